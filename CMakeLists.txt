@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled on purpose: PCL 1.13's CMake config pulls VTK::mpi, whose MPI::MPI_C target
+# only exists when the C language is on.
+project(grains VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(GRAINS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(GRAINS_TSAN "Build with ThreadSanitizer" OFF)
+option(GRAINS_WITH_HEAVY "Build the parts that need PCL/CGAL/Ceres/Ipopt/VTK (scan IO, fitting, output)" ON)
+
+include(cmake/GrainsWarnings.cmake)
+include(cmake/GrainsDeps.cmake)
+
+add_subdirectory(libshape)
+add_subdirectory(libdem)
+add_subdirectory(tools)
+
+# Our own switch: a dependency's CMake config (VTK/PCL) leaves BUILD_TESTING=OFF in the cache.
+option(GRAINS_BUILD_TESTS "Build the GoogleTest suite" ON)
+if(GRAINS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+add_subdirectory(bench)

@@ -1,0 +1,16 @@
+# All dependencies come from Debian 12 packages (see Makefile `deps`).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(GTest REQUIRED)
+
+if(GRAINS_WITH_HEAVY)
+  find_package(Ceres REQUIRED)
+  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+  find_package(CGAL REQUIRED COMPONENTS Core)
+  find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+  find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
+endif()

@@ -1,0 +1,23 @@
+# libshape: geometry, mass properties, contact geometry, scan IO, fitting, descriptors,
+# particle libraries. One static library per folder of src/, so that the folders that
+# include PCL/CGAL/Ceres/Ipopt are compiled and linked only where they are needed.
+#
+#   module       depends on                    third-party (private)
+#   shape        -                             Eigen
+#   contact      shape                         -
+#   io           shape                         PCL, CGAL          (heavy)
+#   morphology   shape io                      CGAL               (heavy)
+#   fit          shape io                      Ceres, Ipopt       (heavy)
+#   library      shape io morphology fit       nlohmann_json      (heavy)
+include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
+
+grains_module(shape    DIR libshape PUBLIC_LIBS Eigen3::Eigen)
+grains_module(contact  DIR libshape DEPENDS shape)
+if(GRAINS_WITH_HEAVY)
+  grains_module(io         DIR libshape DEPENDS shape
+                PRIVATE_LIBS ${PCL_LIBRARIES} CGAL::CGAL
+                PRIVATE_INCLUDES ${PCL_INCLUDE_DIRS})
+  grains_module(morphology DIR libshape DEPENDS shape io PRIVATE_LIBS CGAL::CGAL)
+  grains_module(fit        DIR libshape DEPENDS shape io PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
+  grains_module(library    DIR libshape DEPENDS shape io morphology fit PUBLIC_LIBS nlohmann_json::nlohmann_json)
+endif()

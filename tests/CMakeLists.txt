@@ -1,0 +1,37 @@
+# One GoogleTest executable per folder (tests/shape -> test_shape, ...). tests/support holds
+# shared helpers (random shapes and poses, matchers). Folders whose module needs the heavy
+# dependencies are skipped when GRAINS_WITH_HEAVY is OFF (the sanitizer build).
+include(GoogleTest)
+get_property(mods GLOBAL PROPERTY GRAINS_MODULES)
+set(light_dirs shape contact)
+
+file(GLOB support_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(grains_test_support STATIC ${support_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/empty.cpp)
+target_include_directories(grains_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grains_test_support PUBLIC grains_shape GTest::gtest)
+
+file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS test_dirs)
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(name ${dir} NAME)
+  if(name STREQUAL "support" OR name STREQUAL "data")
+    continue()
+  endif()
+  if(NOT GRAINS_WITH_HEAVY AND NOT name IN_LIST light_dirs)
+    continue()
+  endif()
+  file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(NOT srcs)
+    continue()
+  endif()
+  add_executable(test_${name} ${srcs})
+  target_link_libraries(test_${name} PRIVATE ${mods} grains_test_support GTest::gtest_main grains_warnings)
+  target_compile_definitions(test_${name} PRIVATE
+    GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GRAINS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    GRAINS_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  # Test discovery at run time keeps the configure step cheap; a per-test timeout catches hangs.
+  gtest_discover_tests(test_${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600 LABELS ${name})
+endforeach()

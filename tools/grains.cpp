@@ -1,0 +1,45 @@
+// grains: fit, describe, build libraries of, and simulate real non-spherical grains.
+#include <algorithm>
+#include <iostream>
+
+#include "commands.h"
+#include "grains/shape/poly_superellipsoid.h"
+
+namespace grains::cli {
+std::vector<Command>& registry() {
+  static std::vector<Command> commands;
+  return commands;
+}
+}  // namespace grains::cli
+
+int main(int argc, char** argv) {
+  using namespace grains::cli;
+  CLI::App app{"grains: poly-superellipsoid grains from scans to DEM"};
+  app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
+  app.require_subcommand(1);
+  auto& cmds = registry();
+  std::sort(cmds.begin(), cmds.end(), [](const Command& a, const Command& b) { return a.name < b.name; });
+  std::string current;
+  for (auto& c : cmds) {
+    CLI::App* sub = app.add_subcommand(c.name, c.help);
+    c.setup(*sub);
+    sub->parse_complete_callback([&current, name = c.name] { current = name; });
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 uses its own codes; bad options are bad input (2), help/version are success.
+    const int rc = app.exit(e);
+    return rc == 0 ? Ok : BadInput;
+  } catch (const Exit& e) {
+    std::cerr << "grains " << current << ": " << e.what() << "\n";
+    return e.code;
+  } catch (const grains::ShapeError& e) {
+    std::cerr << "grains " << current << ": " << e.what() << "\n";
+    return BadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "grains " << current << ": error: " << e.what() << "\n";
+    return Failure;
+  }
+  return Ok;
+}
