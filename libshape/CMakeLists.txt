@@ -6,7 +6,7 @@
 #   shape        -                             Eigen
 #   contact      shape                         -
 #   io           shape                         PCL, CGAL          (heavy)
-#   morphology   shape io                      CGAL               (heavy)
+#   morphology   shape io                      CGAL, nlohmann_json (heavy)
 #   fit          shape io                      Ceres, Ipopt       (heavy)
 #   library      shape io morphology fit       nlohmann_json      (heavy)
 include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
@@ -17,7 +17,7 @@ if(GRAINS_WITH_HEAVY)
   grains_module(io         DIR libshape DEPENDS shape
                 PRIVATE_LIBS ${PCL_LIBRARIES} CGAL::CGAL
                 PRIVATE_INCLUDES ${PCL_INCLUDE_DIRS})
-  grains_module(morphology DIR libshape DEPENDS shape io PRIVATE_LIBS CGAL::CGAL)
+  grains_module(morphology DIR libshape DEPENDS shape io PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS CGAL::CGAL)
   grains_module(fit        DIR libshape DEPENDS shape io PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
   grains_module(library    DIR libshape DEPENDS shape io morphology fit PUBLIC_LIBS nlohmann_json::nlohmann_json)
 endif()
