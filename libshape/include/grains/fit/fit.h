@@ -1,0 +1,131 @@
+// Fitting a poly-superellipsoid to a grain's surface points: 14 unknowns (8 shape, 3 centre,
+// 3 rotation), solved by Ceres (default) or Ipopt. Derivations and every report field:
+// docs/fit.md. Ceres and Ipopt stay private to the fit module; no solver type crosses here.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "grains/shape/poly_superellipsoid.h"
+
+namespace grains::io {
+struct Scan;
+}
+
+namespace grains::fit {
+
+using Quat = Eigen::Quaterniond;
+
+// Thrown for input that cannot be fitted (too few points, non-finite, degenerate) or for
+// invalid options; what() names the problem and the offending value.
+class FitError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Solver { Ceres, Ipopt };
+// Radial: the radial Euclidean distance |q| (1 - F(q)^(-e2/2)) (approximates the true
+// distance; default). InsideOutside: the paper's algebraic residual F(q)^e2 - 1 (its eq. 8).
+enum class Objective { Radial, InsideOutside };
+enum class Loss { None, Huber, Cauchy };
+
+const char* to_string(Solver s);
+const char* to_string(Objective o);
+const char* to_string(Loss l);
+// Parse the CLI spellings ("ceres"/"ipopt", "radial"/"inside-outside", "none"/"huber"/"cauchy");
+// throw FitError naming the value and the accepted spellings.
+Solver parse_solver(const std::string& s);
+Objective parse_objective(const std::string& s);
+Loss parse_loss(const std::string& s);
+
+struct FitOptions {
+  Solver solver = Solver::Ceres;
+  Objective objective = Objective::Radial;
+  Loss loss = Loss::None;
+  // Robust-loss scale, relative to the grain's size (the RMS distance of the points from
+  // their centroid): residuals beyond it count less.
+  double loss_scale = 0.02;
+  // Box bounds on the exponents (both e1 and e2) and the radius floor relative to the size.
+  double e_min = 0.1, e_max = 1.9;
+  double radius_floor = 0.01;
+  int max_iterations = 200;
+  // Relative cost-change tolerance of the final solve (Ceres function_tolerance, Ipopt tol).
+  double tolerance = 1e-10;
+  // Starts tried: the 3 choices of which principal axis is the shape's z (see docs/fit.md).
+  int starts = 3;
+  // Points used by the start screening (the full set is used for the final solve).
+  std::size_t screening_points = 2000;
+  // If > 0, the final solve uses at most this many points (deterministic stride subsample);
+  // the distance report always uses every point.
+  std::size_t max_points = 0;
+  int threads = 1;  // threads inside one solve (Ceres residual evaluation)
+  // Throws FitError if an option is out of range.
+  void validate() const;
+};
+
+struct FitReport {
+  std::string solver, objective, loss;
+  std::string status;      // solver's own termination message
+  bool converged = false;  // solver reports convergence (not an iteration/time limit)
+  int iterations = 0;      // of the final solve
+  int starts = 0;          // starts screened
+  double time_s = 0;       // wall time of the whole fit (screening + final + report)
+  double final_cost = 0;   // objective value at the optimum (normalised units)
+  std::size_t n_points = 0;
+  // True point-to-surface distances over every point (scan units), and relative to the
+  // fitted shape's equivalent-volume radius.
+  double rms_distance = 0, max_distance = 0;
+  double rms_relative = 0, max_relative = 0;
+  double equivalent_radius = 0;
+  // Largest disagreement between the two bounds that bracket each true distance (see
+  // docs/fit.md): the accuracy of rms_distance and max_distance.
+  double distance_accuracy = 0;
+  double fitted_volume = 0;
+  std::optional<double> mesh_volume;  // closed meshes only
+  std::optional<double> hull_volume;  // convex hull of the points (when available)
+  // Rotation as intrinsic Z-Y'-X'' Euler angles (yaw, pitch, roll) in degrees.
+  std::array<double, 3> euler_zyx_deg{0, 0, 0};
+  bool orientation_ill_posed = false;
+  std::vector<std::string> notes;
+};
+
+struct FitResult {
+  PolySuperellipsoid shape = PolySuperellipsoid::sphere(1.0);
+  Vec3 centre = Vec3::Zero();            // geometric centre, in the input points' frame
+  Quat orientation = Quat::Identity();   // shape frame -> input frame
+  FitReport report;
+};
+
+// Fit points given in any frame (they are centred and scaled internally). Throws FitError
+// for fewer than 10 points, non-finite coordinates, or points that span no volume.
+FitResult fit_points(std::span<const Vec3> points, const FitOptions& options = {});
+
+// Fit a scan: the points are the scan's (already centred by scan.offset); the returned
+// centre is in the file's frame (offset added back). Fills mesh_volume for closed meshes.
+FitResult fit_scan(const io::Scan& scan, const FitOptions& options = {});
+
+// Signed true distance (positive outside) from a point in the shape frame to the surface,
+// found by minimising over the support map; `accuracy` (if given) receives the gap between
+// the two bounds that bracket it (docs/fit.md).
+double surface_distance(const PolySuperellipsoid& shape, const Vec3& p, double* accuracy = nullptr);
+
+struct DistanceStats {
+  double rms = 0, max = 0, accuracy = 0;
+};
+// True-distance statistics of points (input frame) against a posed shape.
+DistanceStats distance_stats(const PolySuperellipsoid& shape, const Vec3& centre, const Quat& q,
+                             std::span<const Vec3> points);
+
+// Intrinsic Z-Y'-X'' angles (yaw about z, then pitch about the new y, then roll), degrees.
+std::array<double, 3> euler_zyx_deg(const Quat& q);
+
+// Volume of a closed, outward-wound triangle mesh (divergence theorem).
+double mesh_volume(std::span<const Vec3> vertices, std::span<const std::array<int, 3>> triangles);
+
+}  // namespace grains::fit
