@@ -1,0 +1,28 @@
+// Private to the io module: the format readers, each behind a plain-data interface so that
+// the PCL and CGAL headers stay inside read_pcl.cpp and read_cgal.cpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "grains/io/scan.h"
+
+namespace grains::io::detail {
+
+// What a reader returns before any checking: raw coordinates in the file's frame and
+// polygons (any number of corners) as indices into `points`.
+struct RawScan {
+  std::vector<Vec3> points;
+  std::vector<std::vector<int>> polygons;
+  std::vector<std::string> notes;
+};
+
+// PLY, STL, OBJ, OFF through CGAL's polygon-soup readers (they read double PLY correctly).
+// Throws ScanError naming `path`.
+RawScan read_with_cgal(const std::string& path, ScanFormat format);
+// PCD through PCL, converting each coordinate field by its declared type.
+RawScan read_pcd(const std::string& path);
+// Whitespace/comma/semicolon separated x y z per line; one optional header line; '#' comments.
+RawScan read_xyz(const std::string& path);
+
+}  // namespace grains::io::detail
