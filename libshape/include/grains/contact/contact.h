@@ -1,11 +1,21 @@
 // Contact geometry between posed shapes (seed section 5). Pure geometry: no forces, no
 // time. libdem calls this; it never looks inside a shape.
 //
-// DRAFT INTERFACE (the contact-detection work owns and may refine it; keep libdem's use
-// to these names).
+// Conventions (every function below):
+//   normal   unit, from A towards B (for walls and facets: from the particle into the wall)
+//   depth    > 0 overlap; < 0 a proven gap: |depth| is a LOWER bound on the distance
+//            (the support planes along `normal` are that far apart); 0 with Method::None
+//            and touching = false when the bounding prefilter rejected the pair
+//   point_a  on A's surface, point_b on B's surface (world), point_b = point_a - depth*normal
+//            at the common normal
+// All arithmetic is done relative to A's mass centre, so poses 1e6 length units from the
+// origin lose nothing beyond the rounding of the positions themselves.
+// The hot path (every function here) allocates nothing and is thread-safe.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <string>
 
 #include "grains/shape/posed_shape.h"
 
@@ -19,40 +29,77 @@ enum class Method : std::uint8_t {
   Facet,         // particle-triangle: face, edge or vertex
   LM,            // Levenberg-Marquardt on the contact direction
   GJK,           // GJK on eroded shapes
-  EPA,           // deep-contact fallback
+  EPA,           // reserved: deep-contact fallback (not used; see docs/contact.md)
 };
 const char* to_string(Method m);
 
 enum class Status : std::uint8_t { Converged, Separated, NotConverged };
+const char* to_string(Status s);
+
+// Which feature of a triangle produced a facet contact.
+enum class Feature : std::uint8_t { None, Face, Edge, Vertex };
+const char* to_string(Feature f);
 
 struct Options {
   enum class Algorithm { Hybrid, LM, GJK } algorithm = Algorithm::Hybrid;
-  double eps_l = 1e-6;  // |d.c| > (1 - eps_l)|d|  (paper: 0.05, which leaves the normal ~18 deg off)
-  double eps_m = 1e-9;  // parameter step (rad)
-  double eps_c = 1e-6;  // GJK: |v|^2 - v.c < eps_c |v|^2
-  int max_iterations = 50;
+  // LM stop (seed eq. 33): 1 - |d.c|/|d| < eps_l  (d parallel to c: the common normal) AND
+  // the last Newton step (the estimated angular error of the normal, rad) < eps_m.
+  // The seed's eps_l = 0.05 leaves the normal up to 18 deg off; ours default to converged.
+  double eps_l = 1e-6;
+  double eps_m = 1e-6;
+  // GJK stop (seed eq. 34): |v|^2 - v.w < eps_c |v|^2.
+  double eps_c = 1e-6;
+  int max_iterations = 30;  // LM iterations before the hybrid hands over to GJK
+  int max_gjk_iterations = 64;
   // Returns false and fills *why for an impossible value (Ceres' Options::IsValid style).
   bool is_valid(std::string* why) const;
 };
 
 struct Result {
   bool touching = false;
-  double depth = 0;           // > 0 overlap, < 0 separation when known
-  Vec3 normal = Vec3::UnitZ();// unit, from A towards B
-  Vec3 point_a = Vec3::Zero();// on A's surface, world
-  Vec3 point_b = Vec3::Zero();// on B's surface, world
-  int iterations = 0;
-  int support_calls = 0;
+  double depth = 0;
+  Vec3 normal = Vec3::UnitZ();
+  Vec3 point_a = Vec3::Zero();
+  Vec3 point_b = Vec3::Zero();
+  int iterations = 0;     // LM iterations (trial steps) + GJK iterations
+  int support_calls = 0;  // evaluations of the pair's support map (one point of each shape)
   Method method = Method::None;
   Status status = Status::Separated;
+  Feature feature = Feature::None;  // facets only
 };
 
-// Particle-particle. warm_normal: in, the cached contact normal of this pair (or zero for
-// a cold start from the centre-joining direction); out, the normal to cache for next step.
-Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal = nullptr);
+// Particle-particle. warm_normal: in, the cached contact normal of this pair (or zero /
+// nullptr for a cold start from the centre-joining direction); out, the normal to cache
+// for the next step (also written for separated pairs: the separating axis found).
+Result collide(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr);
 
-// Particle against an infinite plane through `point` with outward unit normal `n`
-// (the side particles live on).
+// Particle against an infinite plane through `point` with outward unit normal `n` (the side
+// particles live on). One support call; analytic for spheres.
 Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n);
+
+// Particle against the triangle (v0, v1, v2), two-sided: the side is the one holding the
+// particle's mass centre. Face, edge and vertex contacts. warm_normal as in collide().
+Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, const Vec3& v2,
+                        const Options& opt = {}, Vec3* warm_normal = nullptr);
+
+// Radius about the mass centre of a ball that contains the shape: the prefilter's radius.
+// Never smaller than the true bounding radius (conservative: the octant-box corner).
+double bounding_radius(const PosedShape& a);
+
+// Rare events, counted process-wide (relaxed atomics: cheap, never on the common path).
+struct Counters {
+  std::atomic<long> not_converged{0};   // results with Status::NotConverged
+  std::atomic<long> gjk_fallbacks{0};   // hybrid: LM slow or suspect -> GJK
+  std::atomic<long> erosion_grown{0};   // GJK: eroded cores still overlapped, erosion grown
+  std::atomic<long> lm_restarts{0};     // LM restarted from the centre-joining direction
+  std::atomic<long> second_starts{0};   // a second start looking for a shallower solution
+};
+Counters& counters();
+void reset_counters();
+
+// The pair as one JSON line in the `grains contact --pairs` input format (replayable).
+std::string pair_json(const PosedShape& a, const PosedShape& b);
+// Non-convergence is logged once per process (to stderr, with pair_json) unless disabled.
+void set_log_nonconvergence(bool on);
 
 }  // namespace grains::contact

@@ -1,0 +1,265 @@
+#include "grains/contact/contact.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "detail.h"
+
+namespace grains::contact {
+
+const char* to_string(Method m) {
+  switch (m) {
+    case Method::None: return "none";
+    case Method::SphereSphere: return "sphere-sphere";
+    case Method::SphereWall: return "sphere-wall";
+    case Method::Wall: return "wall";
+    case Method::Facet: return "facet";
+    case Method::LM: return "lm";
+    case Method::GJK: return "gjk";
+    case Method::EPA: return "epa";
+  }
+  return "unknown";
+}
+
+const char* to_string(Status s) {
+  switch (s) {
+    case Status::Converged: return "converged";
+    case Status::Separated: return "separated";
+    case Status::NotConverged: return "not-converged";
+  }
+  return "unknown";
+}
+
+const char* to_string(Feature f) {
+  switch (f) {
+    case Feature::None: return "none";
+    case Feature::Face: return "face";
+    case Feature::Edge: return "edge";
+    case Feature::Vertex: return "vertex";
+  }
+  return "unknown";
+}
+
+bool Options::is_valid(std::string* why) const {
+  auto bad = [&](const char* name, double v, const char* need) {
+    if (why) *why = std::string(name) + " = " + std::to_string(v) + " " + need;
+    return false;
+  };
+  if (!(eps_l > 0 && eps_l < 1)) return bad("eps_l", eps_l, "must lie in (0, 1)");
+  if (!(eps_m > 0 && eps_m < 1)) return bad("eps_m", eps_m, "must lie in (0, 1) rad");
+  if (!(eps_c > 0 && eps_c < 1)) return bad("eps_c", eps_c, "must lie in (0, 1)");
+  if (max_iterations < 1 || max_iterations > 10000) return bad("max_iterations", max_iterations, "must lie in [1, 10000]");
+  if (max_gjk_iterations < 4 || max_gjk_iterations > 10000)
+    return bad("max_gjk_iterations", max_gjk_iterations, "must lie in [4, 10000]");
+  return true;
+}
+
+Counters& counters() {
+  static Counters c;
+  return c;
+}
+void reset_counters() {
+  auto& c = counters();
+  c.not_converged = 0, c.gjk_fallbacks = 0, c.erosion_grown = 0, c.lm_restarts = 0, c.second_starts = 0;
+}
+
+namespace {
+
+std::atomic<bool> g_log_on{true};
+std::atomic<bool> g_logged{false};
+
+void append_posed(std::string* out, const PosedShape& p) {
+  const auto& r = p.shape->radii();
+  const Quat q(p.rotation);
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "{\"shape\": {\"r\": [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g], \"eps\": [%.17g, %.17g]}, "
+                "\"position\": [%.17g, %.17g, %.17g], \"orientation\": [%.17g, %.17g, %.17g, %.17g]}",
+                r[0], r[1], r[2], r[3], r[4], r[5], p.shape->e1(), p.shape->e2(), p.position.x(), p.position.y(),
+                p.position.z(), q.w(), q.x(), q.y(), q.z());
+  *out += buf;
+}
+
+}  // namespace
+
+std::string pair_json(const PosedShape& a, const PosedShape& b) {
+  std::string s = "{\"a\": ";
+  append_posed(&s, a);
+  s += ", \"b\": ";
+  append_posed(&s, b);
+  s += "}";
+  return s;
+}
+
+void set_log_nonconvergence(bool on) { g_log_on = on; }
+
+namespace detail {
+void note_not_converged(const char* what, const std::string& replay) {
+  counters().not_converged.fetch_add(1, std::memory_order_relaxed);
+  if (g_log_on.load(std::memory_order_relaxed) && !g_logged.exchange(true))
+    std::fprintf(stderr,
+                 "grains contact: %s did not converge (logged once; all are counted in "
+                 "contact::counters()); replay with `grains contact --pairs`:\n%s\n",
+                 what, replay.c_str());
+}
+}  // namespace detail
+
+double bounding_radius(const PosedShape& p) {
+  const PolySuperellipsoid& s = *p.shape;
+  const auto& r = s.radii();
+  const Vec3& xc = p.mass_centre;
+  if (s.kind() == ShapeKind::Sphere) return r[0] + xc.norm();
+  // e1, e2 >= 1: the shape lies inside its octant ellipsoids, every point within the largest
+  // radius of the centre. Otherwise: the farthest corner of the octant box from the mass centre.
+  if (s.e1() >= 1 && s.e2() >= 1) return s.max_radius() + xc.norm();
+  const double dx = std::max(r[RxPos] - xc.x(), r[RxNeg] + xc.x());
+  const double dy = std::max(r[RyPos] - xc.y(), r[RyNeg] + xc.y());
+  const double dz = std::max(r[RzPos] - xc.z(), r[RzNeg] + xc.z());
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+namespace {
+
+using detail::Solution;
+
+Result from_solution(const Solution& s, const Vec3& origin, Method m, int calls) {
+  Result r;
+  r.status = s.status;
+  r.depth = s.h;
+  r.touching = s.status != Status::Separated && s.h >= 0;
+  r.normal = s.c;
+  r.point_a = origin + s.pa;
+  r.point_b = origin + s.pb;
+  r.iterations = s.iterations;
+  r.support_calls = calls;
+  r.method = m;
+  return r;
+}
+
+Result sphere_sphere(const PosedShape& a, const PosedShape& b) {
+  // Geometric centres relative to A's mass centre.
+  const Vec3 ga = -(a.rotation * a.mass_centre);
+  const Vec3 gb = (b.position - a.position) - b.rotation * b.mass_centre;
+  const double ra = a.shape->radius(RxPos), rb = b.shape->radius(RxPos);
+  const Vec3 d = gb - ga;
+  const double dist = d.norm();
+  Result r;
+  r.method = Method::SphereSphere;
+  r.normal = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();  // coincident centres: any axis is exact
+  r.depth = ra + rb - dist;
+  r.touching = r.depth >= 0;
+  r.status = r.touching ? Status::Converged : Status::Separated;
+  r.point_a = a.position + ga + ra * r.normal;
+  r.point_b = a.position + gb - rb * r.normal;
+  return r;
+}
+
+}  // namespace
+
+Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal) {
+  const Vec3 rel = b.position - a.position;
+  const double ra = bounding_radius(a), rb = bounding_radius(b);
+  const double dist = rel.norm();
+  const double scale = ra + rb;
+  if (dist > scale) {
+    Result r;
+    r.depth = -(dist - scale);
+    r.normal = rel / dist;
+    r.point_a = a.position + ra * r.normal;
+    r.point_b = b.position - rb * r.normal;
+    return r;
+  }
+  if (a.shape->kind() == ShapeKind::Sphere && b.shape->kind() == ShapeKind::Sphere) {
+    Result r = sphere_sphere(a, b);
+    if (warm_normal) *warm_normal = r.normal;
+    return r;
+  }
+
+  detail::PairMap map{LocalSupport(a, a.position), LocalSupport(b, a.position)};
+  const bool warm = warm_normal && warm_normal->allFinite() && warm_normal->squaredNorm() > 0.25;
+  const bool coincident = !(dist > 1e-12 * scale);
+  const Vec3 centre_dir = coincident ? Vec3(a.rotation.col(2)) : Vec3(rel / dist);
+  const Vec3 c0 = warm ? Vec3(warm_normal->normalized()) : centre_dir;
+  int grown = 0;
+  Solution s;
+  Method method = Method::LM;
+
+  switch (opt.algorithm) {
+    case Options::Algorithm::LM:
+      s = detail::lm_solve(map, c0, opt, opt.max_iterations, scale);
+      if (s.status == Status::NotConverged && warm) {
+        counters().lm_restarts.fetch_add(1, std::memory_order_relaxed);
+        const Solution s2 = detail::lm_solve(map, centre_dir, opt, opt.max_iterations, scale);
+        const int it = s.iterations;
+        s = s2;
+        s.iterations += it;
+      }
+      break;
+    case Options::Algorithm::GJK: {
+      method = Method::GJK;
+      Vec3 pa, pb;
+      const Vec3 S = map.eval(c0, &pa, &pb);
+      const double h0 = c0.dot(S);
+      if (h0 < 0) {
+        s.status = Status::Separated, s.c = c0, s.pa = pa, s.pb = pb, s.h = h0;
+      } else {
+        s = detail::gjk_solve(map, c0, h0, opt, scale, &grown);
+      }
+      break;
+    }
+    case Options::Algorithm::Hybrid: {
+      s = detail::lm_solve(map, c0, opt, opt.max_iterations, scale);
+      if (s.status == Status::Separated) break;
+      // LM's converged normal can be a common normal that is not the shallowest one (sharp
+      // shapes: a vertex's normal cone admits several); any evaluated direction with a
+      // smaller c.S_C is proof. Then, and when LM is slow (flat faces), GJK decides.
+      const bool suspect = s.status == Status::Converged && s.h > s.best_h + 1e-9 * scale;
+      if (s.status == Status::NotConverged || suspect || coincident) {
+        counters().gjk_fallbacks.fetch_add(1, std::memory_order_relaxed);
+        if (suspect || coincident) counters().second_starts.fetch_add(1, std::memory_order_relaxed);
+        const Solution g = detail::gjk_solve(map, s.best_c, s.best_h, opt, scale, &grown);
+        const int it = s.iterations;
+        if (g.status == Status::Separated ||
+            (g.status == Status::Converged && (s.status != Status::Converged || g.h < s.h))) {
+          s = g;
+          method = Method::GJK;
+        } else if (s.status == Status::NotConverged && g.h < s.h) {
+          s = g;
+          method = Method::GJK;
+        }
+        s.iterations += it;
+      }
+      break;
+    }
+  }
+  if (grown) counters().erosion_grown.fetch_add(grown, std::memory_order_relaxed);
+  if (s.status == Status::NotConverged) detail::note_not_converged("particle-particle contact", pair_json(a, b));
+  if (warm_normal) *warm_normal = s.c;
+  return from_solution(s, a.position, method, map.calls);
+}
+
+Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n_in) {
+  const Vec3 n = n_in.normalized();
+  const Vec3 c = -n;
+  Result r;
+  Vec3 pa_rel;
+  if (a.shape->kind() == ShapeKind::Sphere) {
+    pa_rel = -(a.rotation * a.mass_centre) + a.shape->radius(RxPos) * c;
+    r.method = Method::SphereWall;
+  } else {
+    pa_rel = a.support_local(c);  // seed eq. 24
+    r.method = Method::Wall;
+    r.support_calls = 1;
+  }
+  const double height = (a.position - point).dot(n) + pa_rel.dot(n);
+  r.depth = -height;
+  r.touching = r.depth >= 0;
+  r.status = r.touching ? Status::Converged : Status::Separated;
+  r.normal = c;
+  r.point_a = a.position + pa_rel;
+  r.point_b = r.point_a + r.depth * n;  // the projection onto the wall
+  r.feature = Feature::Face;
+  return r;
+}
+
+}  // namespace grains::contact

@@ -1,0 +1,130 @@
+#include "grains/contact/support_map.h"
+
+#include <cmath>
+
+namespace grains::contact {
+namespace {
+
+inline double sgn(double v) { return v >= 0 ? 1.0 : -1.0; }
+
+// The seed's eq. 9 in the ratio form of PolySuperellipsoid::support_general, keeping the
+// intermediate beta1 = cos^2(theta), beta2 = cos^2(phi) (and their complements, formed
+// without cancellation) that the derivative needs.
+struct General {
+  Vec3 x;
+  double b1, b1c, b2, b2c;  // beta1, 1 - beta1, beta2, 1 - beta2
+};
+
+General general_support(const PolySuperellipsoid& s, const Vec3& n) {
+  const Vec3 r = s.octant_radii(n);
+  const double e1 = s.e1(), e2 = s.e2();
+  const double a = r.x() * std::abs(n.x()), b = r.y() * std::abs(n.y()), c = r.z() * std::abs(n.z());
+  const double p1 = 2.0 / (2.0 - e1), p2 = 2.0 / (2.0 - e2);
+  General g{};
+  double fx = 0, fy = 0, big = 0;
+  g.b1 = 1, g.b1c = 0;
+  if (a > 0 || b > 0) {
+    const bool x_major = a >= b;
+    big = x_major ? a : b;
+    const double q = (x_major ? b : a) / big;
+    const double s1 = std::pow(q, p1);
+    const double major = std::pow(1.0 + s1, -0.5 * e1);
+    const double minor = q > 0 ? std::pow(q, e1 / (2.0 - e1)) * major : 0.0;
+    fx = x_major ? major : minor;
+    fy = x_major ? minor : major;
+    big *= (1.0 + s1) * major;  // (a^p1 + b^p1)^(1/p1)
+    const double hi = 1.0 / (1.0 + s1), lo = s1 / (1.0 + s1);
+    g.b1 = x_major ? hi : lo;
+    g.b1c = x_major ? lo : hi;
+  }
+  double gxy = 0, gz = 0;
+  g.b2 = 0, g.b2c = 1;
+  if (big > 0 || c > 0) {
+    const bool xy_major = big >= c;
+    const double top = xy_major ? big : c;
+    const double q = (xy_major ? c : big) / top;
+    const double s2 = std::pow(q, p2);
+    const double major = std::pow(1.0 + s2, -0.5 * e2);
+    const double minor = q > 0 ? std::pow(q, e2 / (2.0 - e2)) * major : 0.0;
+    gxy = xy_major ? major : minor;
+    gz = xy_major ? minor : major;
+    const double hi = 1.0 / (1.0 + s2), lo = s2 / (1.0 + s2);
+    g.b2 = xy_major ? hi : lo;
+    g.b2c = xy_major ? lo : hi;
+  }
+  g.x = {sgn(n.x()) * r.x() * fx * gxy, sgn(n.y()) * r.y() * fy * gxy, sgn(n.z()) * r.z() * gz};
+  return g;
+}
+
+// dS/dn by the chain rule through the logarithms of eq. 9:
+//   d ln x = k1 (1-b1) L1 + k2 (1-b2) L2,  d ln y = -k1 b1 L1 + k2 (1-b2) L2,
+//   d ln z = -k2 b2 L2,  with  L1 = dnx/nx - dny/ny,  L2 = b1 dnx/nx + (1-b1) dny/ny - dnz/nz,
+//   k = e / (2 - e).  Needs every component of n nonzero.
+Mat3 general_jacobian(const PolySuperellipsoid& s, const General& g, const Vec3& n) {
+  const double k1 = s.e1() / (2.0 - s.e1()), k2 = s.e2() / (2.0 - s.e2());
+  const double u = k2 * g.b2c;
+  const double rx = g.x.x() / n.x(), ry = g.x.y() / n.y(), rz = g.x.z() / n.z();  // >= 0
+  const double sx = g.x.x(), sy = g.x.y(), sz = g.x.z();
+  Mat3 J;
+  J(0, 0) = rx * (k1 * g.b1c + u * g.b1);
+  J(0, 1) = (sx / n.y()) * g.b1c * (u - k1);
+  J(0, 2) = -(sx / n.z()) * u;
+  J(1, 0) = (sy / n.x()) * g.b1 * (u - k1);
+  J(1, 1) = ry * (k1 * g.b1 + u * g.b1c);
+  J(1, 2) = -(sy / n.z()) * u;
+  J(2, 0) = -(sz / n.x()) * k2 * g.b2 * g.b1;
+  J(2, 1) = -(sz / n.y()) * k2 * g.b2 * g.b1c;
+  J(2, 2) = rz * k2 * g.b2;
+  return J;
+}
+
+}  // namespace
+
+void support_with_jacobian(const PolySuperellipsoid& s, const Vec3& n_in, Vec3* x, Mat3* J) {
+  const double scale = n_in.cwiseAbs().maxCoeff();
+  if (!(scale > 0)) {
+    *x = Vec3(0, 0, s.radius(RzPos));
+    *J = Mat3::Zero();
+    return;
+  }
+  const Vec3 n = n_in / scale;
+  switch (s.kind()) {
+    case ShapeKind::Sphere: {
+      const double len = n.norm();
+      const Vec3 u = n / len;
+      *x = s.radius(RxPos) * u;
+      *J = (s.radius(RxPos) / (len * scale)) * (Mat3::Identity() - u * u.transpose());
+      return;
+    }
+    case ShapeKind::Ellipsoid:
+    case ShapeKind::PolyEllipsoid: {
+      // x = R^2 n / |R n|,  J = (R^2 - x x^T) / |R n|: no powers.
+      const Vec3 r = s.octant_radii(n);
+      const Vec3 rn = r.cwiseProduct(n);
+      const double m = rn.norm();
+      *x = r.cwiseProduct(rn) / m;
+      Mat3 R2 = Mat3::Zero();
+      R2.diagonal() = r.cwiseProduct(r);
+      *J = (R2 - (*x) * x->transpose()) / (m * scale);
+      return;
+    }
+    default:
+      break;
+  }
+  const General g = general_support(s, n);
+  *x = g.x;
+  // A zero component (an axis-aligned direction, common for face contacts) makes the
+  // derivative 0/0; it is taken at the component nudged to 1e-10 (n has max |n_i| = 1).
+  constexpr double kFloor = 1e-10;
+  if (std::abs(n.x()) >= kFloor && std::abs(n.y()) >= kFloor && std::abs(n.z()) >= kFloor) {
+    *J = general_jacobian(s, g, n) / scale;
+    return;
+  }
+  Vec3 m = n;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(m[i]) < kFloor) m[i] = m[i] >= 0 ? kFloor : -kFloor;
+  const General gm = general_support(s, m);
+  *J = general_jacobian(s, gm, m) / scale;
+}
+
+}  // namespace grains::contact
