@@ -210,24 +210,51 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec
     case Options::Algorithm::Hybrid: {
       s = detail::lm_solve(map, c0, opt, opt.max_iterations, scale);
       if (s.status == Status::Separated) break;
-      // LM's converged normal can be a common normal that is not the shallowest one (sharp
-      // shapes: a vertex's normal cone admits several); any evaluated direction with a
-      // smaller c.S_C is proof. Then, and when LM is slow (flat faces), GJK decides.
-      const bool suspect = s.status == Status::Converged && s.h > s.best_h + 1e-9 * scale;
-      if (s.status == Status::NotConverged || suspect || coincident) {
+      if (s.status == Status::NotConverged) {
+        // Slow LM (flat faces, where the support point races across a face as c turns):
+        // GJK on the eroded shapes from the best direction seen (seed section 5.3.2).
         counters().gjk_fallbacks.fetch_add(1, std::memory_order_relaxed);
-        if (suspect || coincident) counters().second_starts.fetch_add(1, std::memory_order_relaxed);
         const Solution g = detail::gjk_solve(map, s.best_c, s.best_h, opt, scale, &grown);
         const int it = s.iterations;
-        if (g.status == Status::Separated ||
-            (g.status == Status::Converged && (s.status != Status::Converged || g.h < s.h))) {
-          s = g;
-          method = Method::GJK;
-        } else if (s.status == Status::NotConverged && g.h < s.h) {
-          s = g;
-          method = Method::GJK;
-        }
+        if (g.status != Status::NotConverged || g.h < s.h) s = g, method = Method::GJK;
         s.iterations += it;
+        if (s.status != Status::Converged) break;
+      }
+      // The shallowest common normal. LM finds a local minimum of the depth; near a sharp
+      // ridge of C (sharp shapes: e -> 2), in deep overlaps and with coincident centres others
+      // lie close by. Then start again from directions around it and keep the shallowest
+      // (a warm start that stayed put is the previous step's answer: no second start).
+      const double rmin = std::min(a.shape->mean_radius(), b.shape->mean_radius());
+      const bool sharp = s.curvature < 0.05 * rmin;
+      const bool deep = s.h > 0.05 * rmin;
+      const bool stayed = warm && (s.c - c0).norm() < 0.05;
+      if ((sharp || deep || coincident) && !stayed) {
+        counters().second_starts.fetch_add(1, std::memory_order_relaxed);
+        Vec3 starts[19];
+        int n = 0;
+        Vec3 t1, t2;
+        tangent_basis(s.c, &t1, &t2);
+        for (int k = 0; k < 6; ++k) {
+          const double ang = k * M_PI / 3;
+          starts[n++] = detail::rotate_on_sphere(s.c, 0.6 * (std::cos(ang) * t1 + std::sin(ang) * t2));
+        }
+        if (!coincident && (warm || c0 != centre_dir)) starts[n++] = centre_dir;
+        if (deep || coincident)
+          for (int k = 0; k < 3; ++k) {
+            starts[n++] = a.rotation.col(k), starts[n++] = -a.rotation.col(k);
+            starts[n++] = b.rotation.col(k), starts[n++] = -b.rotation.col(k);
+          }
+        for (int k = 0; k < n; ++k) {
+          const Solution t = detail::lm_solve(map, starts[k], opt, opt.max_iterations, scale);
+          s.iterations += t.iterations;
+          if (t.status == Status::Separated || (t.status == Status::Converged && t.h < s.h)) {
+            const int it = s.iterations;
+            s = t;
+            s.iterations = it;
+            method = Method::LM;
+            if (t.status == Status::Separated) break;
+          }
+        }
       }
       break;
     }

@@ -60,6 +60,10 @@ struct Solution {
   // The evaluated direction with the smallest h (every h is an upper bound of the depth).
   double best_h = INFINITY;
   Vec3 best_c = Vec3::UnitZ();
+  // LM: smallest eigenvalue of the depth's Hessian on the sphere at the solution (a length:
+  // the smallest curvature radius of C there, less the depth). Small = a sharp ridge of C,
+  // where other local minima may lie close by.
+  double curvature = INFINITY;
 };
 
 inline Vec3 rotate_on_sphere(const Vec3& c, const Vec3& step) {
@@ -68,12 +72,30 @@ inline Vec3 rotate_on_sphere(const Vec3& c, const Vec3& step) {
   return (std::cos(t) * c + (std::sin(t) / t) * step).normalized();
 }
 
-// LM over the contact direction: minimise phi = |S_C(c)|^2 on the unit sphere, in the
-// tangent frame of the current c (c at the frame's equator: no pole). Residual S_C, its
-// Jacobian J_C [t1 t2] from the analytic support derivative. Hessian = Gauss-Newton plus
-// the residual term -h M (M = T^T J_C T): with it a Newton step solves the common-normal
-// condition T^T S_C = 0 to second order, so convergence is quadratic, not linear at the
-// ratio depth/curvature radius. Stops "separated" at the first c with c.S_C(c) < 0.
+// Smallest eigenvalue and its unit eigenvector of a symmetric 2x2 matrix.
+inline double min_eigen(const Eigen::Matrix2d& H, Eigen::Vector2d* v) {
+  const double a = H(0, 0), b = 0.5 * (H(0, 1) + H(1, 0)), d = H(1, 1);
+  const double m = 0.5 * (a + d), r = std::hypot(0.5 * (a - d), b);
+  const double lo = m - r;
+  // (H - lo I) v = 0: take the better-conditioned row.
+  if (std::abs(a - lo) + std::abs(b) >= std::abs(d - lo) + std::abs(b)) *v = Eigen::Vector2d(-b, a - lo);
+  else *v = Eigen::Vector2d(d - lo, -b);
+  const double n = v->norm();
+  *v = n > 0 ? Eigen::Vector2d(*v / n) : Eigen::Vector2d(1, 0);
+  return lo;
+}
+
+// Levenberg-Marquardt over the contact direction c on the unit sphere, minimising the
+// depth h(c) = c.S_C(c), the support function of the Minkowski difference C = A - B: its
+// minimum over c IS the penetration depth (the distance from the origin to the boundary
+// of C), its stationary points are exactly the common normals (gradient T^T S_C: d x c = 0,
+// seed eq. 29), and any c with h(c) < 0 is a separating axis (seed eq. 32). Minimising
+// |S_C| instead (the seed's eq. 31) also stops at common normals, but for sharp shapes and
+// deep overlaps it can settle on one that is not the shallowest; h cannot.
+//   Tangent frame of the current c (c at the frame's equator: no pole singularity).
+//   Gradient  g = T^T S_C,  Hessian  H = T^T J_C T - h I  (J_C from the analytic support
+//   derivative): Newton's step converges quadratically; where H is not positive definite
+//   (far from the minimum) the step is shifted to a descent step and capped at 0.5 rad.
 template <class Map>
 Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, double scale) {
   Solution out;
@@ -92,42 +114,48 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
   out.best_h = h;
   out.best_c = c;
   if (h < 0) return finish(Status::Separated);
-  double phi = S.squaredNorm();
-  double lambda = 0;
+  double mu = 0;  // LM damping, in units of the curvature scale
   const double tiny = 1e-13 * scale;
   constexpr double kMaxStep = 0.5;  // rad: a trust region for the first, far-off steps
   Vec3 t1, t2;
+  tangent_basis(c, &t1, &t2);
+  Eigen::Vector2d rt(t1.dot(S), t2.dot(S));
+  int escapes = 0;
   for (int it = 0; it < max_iterations;) {
-    tangent_basis(c, &t1, &t2);
     Eigen::Matrix<double, 3, 2> T;
     T.col(0) = t1;
     T.col(1) = t2;
-    const Eigen::Matrix<double, 3, 2> Jr = J * T;
-    const Eigen::Vector2d g = Jr.transpose() * S;
-    Eigen::Matrix2d M = T.transpose() * J * T;
-    M = 0.5 * (M + M.transpose()).eval();
-    const Eigen::Matrix2d GN = Jr.transpose() * Jr;
-    Eigen::Matrix2d H = GN - h * M;
-    const Eigen::Vector2d rt = T.transpose() * S;
+    Eigen::Matrix2d H = T.transpose() * J * T;
+    H = 0.5 * (H + H.transpose()).eval();
+    const double curv = std::max(H.trace(), 1e-9 * scale);  // ~ sum of curvature radii
+    H -= h * Eigen::Matrix2d::Identity();
+    Eigen::Vector2d vmin;
+    const double lo = min_eigen(H, &vmin);
+    const double floor = 1e-6 * curv;
+    const double shift = lo < floor ? floor - lo : 0.0;
+    const Eigen::Matrix2d A = H + Eigen::Matrix2d::Identity() * (shift + mu * curv);
+    const double det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
+    Eigen::Vector2d step(-(A(1, 1) * rt(0) - A(0, 1) * rt(1)) / det, -(A(0, 0) * rt(1) - A(1, 0) * rt(0)) / det);
+    if (!step.allFinite()) step = -rt / curv;
+    double len = step.norm();
     const double snorm = S.norm();
     const bool parallel = std::abs(h) >= (1.0 - opt.eps_l) * snorm || rt.norm() <= tiny;
-    // Newton step with the least damping that keeps the model convex.
-    const double hscale = std::max(GN.trace(), 1e-300);
-    Eigen::Vector2d step;
-    for (;;) {
-      const Eigen::Matrix2d A = H + Eigen::Matrix2d::Identity() * (lambda * hscale);
-      const double det = A.determinant();
-      if (A(0, 0) > 0 && det > 1e-30 * hscale * hscale) {
-        step = -(Eigen::Matrix2d() << A(1, 1), -A(0, 1), -A(1, 0), A(0, 0)).finished() * g / det;
-        break;
+#ifdef GRAINS_CONTACT_TRACE
+    std::fprintf(stderr, "lm it %d h %.12g |rt| %.3g lo %.3g curv %.3g shift %.3g mu %.3g len %.3g par %d\n", it, h, rt.norm(), lo, curv, shift, mu, len, int(parallel));
+#endif
+    if (parallel && len < opt.eps_m) {
+      // A common normal. A minimum of the depth unless the Hessian is clearly indefinite
+      // (a saddle or maximum, e.g. a symmetric start): then step off along the descent
+      // direction of negative curvature and go on.
+      if (lo >= -1e-6 * curv || escapes >= 2) {
+        out.curvature = lo;
+        return finish(Status::Converged);
       }
-      lambda = std::max(4 * lambda, 1e-6);
-      if (lambda > 1e12) { step.setZero(); break; }
+      ++escapes;
+      step = 0.05 * vmin;
+      len = 0.05;
     }
-    const double len = step.norm();
-    if (parallel && len < opt.eps_m) return finish(Status::Converged);
-    if (!(len > 0) || !step.allFinite()) return finish(Status::NotConverged);  // stuck: no descent
-    const Vec3 move = T * (len > kMaxStep ? step * (kMaxStep / len) : step);
+    const Vec3 move = T * (len > kMaxStep ? Eigen::Vector2d(step * (kMaxStep / len)) : step);
     const Vec3 c2 = rotate_on_sphere(c, move);
     Vec3 pa2, pb2;
     Mat3 J2;
@@ -140,17 +168,16 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
       c = c2, pa = pa2, pb = pb2, h = h2;
       return finish(Status::Separated);
     }
-    const double phi2 = S2.squaredNorm();
-    // Below ~1e-8 rad the decrease of phi drowns in rounding; then a smaller tangential
-    // residual (the common-normal condition itself) is the better test.
     Vec3 u1, u2;
     tangent_basis(c2, &u1, &u2);
-    const double rt2 = std::hypot(u1.dot(S2), u2.dot(S2));
-    if (phi2 < phi || (len < 1e-6 && rt2 < rt.norm())) {
-      c = c2, pa = pa2, pb = pb2, h = h2, S = S2, J = J2, phi = phi2;
-      lambda = lambda < 1e-6 ? 0 : lambda / 8;
+    const Eigen::Vector2d rt2(u1.dot(S2), u2.dot(S2));
+    // Below ~1e-7 rad the decrease of h drowns in rounding; then a smaller gradient (the
+    // common-normal condition itself) is the better test.
+    if (h2 < h || (len < 1e-7 && rt2.norm() < rt.norm())) {
+      c = c2, pa = pa2, pb = pb2, h = h2, S = S2, J = J2, t1 = u1, t2 = u2, rt = rt2;
+      mu = mu < 1e-6 ? 0 : mu / 8;
     } else {
-      lambda = std::max(4 * lambda, 1e-4);
+      mu = std::max(4 * mu, 1e-3);
     }
   }
   return finish(Status::NotConverged);

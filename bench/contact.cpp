@@ -1,0 +1,228 @@
+// Contact detection bench: the seed's section 5.3.3 protocol at full size (10^4 pairs per
+// group) for each method and a sweep of tolerances, cold and warm-started.
+//   bench_contact [OUT_DIR] [PAIRS_PER_GROUP]
+// Writes OUT_DIR/summary.csv (one row per group x config x start), OUT_DIR/cdf_*.csv
+// (error CDFs, Fig. 16), OUT_DIR/iterations.csv and OUT_DIR/calls.csv (Fig. 17),
+// OUT_DIR/separated.csv (exclusion after k iterations, Fig. 15) and prints a Markdown table.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "grains/contact/contact.h"
+#include "grains/contact/validation.h"
+
+using namespace grains;
+using namespace grains::contact;
+using validation::Group;
+
+namespace {
+
+struct Config {
+  std::string name;
+  Options opt;
+};
+
+std::vector<Config> configs() {
+  std::vector<Config> c;
+  auto make = [](Options::Algorithm a, double l, double m, double cc) {
+    Options o;
+    o.algorithm = a;
+    o.eps_l = l, o.eps_m = m, o.eps_c = cc;
+    return o;
+  };
+  using A = Options::Algorithm;
+  c.push_back({"hybrid", make(A::Hybrid, 1e-6, 1e-6, 1e-6)});
+  c.push_back({"lm", make(A::LM, 1e-6, 1e-6, 1e-6)});
+  c.push_back({"gjk", make(A::GJK, 1e-6, 1e-6, 1e-6)});
+  c.push_back({"hybrid-seed-tol", make(A::Hybrid, 0.05, 1e-5, 1e-3)});
+  c.push_back({"hybrid-1e-3", make(A::Hybrid, 1e-3, 1e-3, 1e-3)});
+  c.push_back({"hybrid-1e-4", make(A::Hybrid, 1e-4, 1e-4, 1e-4)});
+  c.push_back({"hybrid-1e-8", make(A::Hybrid, 1e-8, 1e-8, 1e-8)});
+  c.push_back({"gjk-1e-3", make(A::GJK, 1e-3, 1e-3, 1e-3)});
+  c.push_back({"gjk-1e-9", make(A::GJK, 1e-9, 1e-9, 1e-9)});
+  return c;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
+}
+
+struct Row {
+  std::string group, config, start;
+  double p50_pt, p95_pt, p999_pt, max_pt, p50_d, p95_d, p999_d, max_d;
+  double frac_pt_1e3, frac_d_1e3;
+  double mean_iter, mean_calls, p50_calls, p95_calls;
+  double ns;
+  int missed, nan, not_converged, shallower;
+};
+
+// Process CPU time, not wall time: the bench machine is shared, and a wall clock would
+// charge this process for its neighbours' work.
+double cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+struct Perturbed {
+  PosedShape a, b;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::filesystem::path out = argc > 1 ? argv[1] : "bench/results/contact";
+  const int n = argc > 2 ? std::atoi(argv[2]) : 10000;
+  std::filesystem::create_directories(out);
+  set_log_nonconvergence(false);
+  const Group groups[3] = {Group::PolySuperellipsoid, Group::Superellipsoid, Group::Ellipsoid};
+  std::vector<Row> rows;
+  std::ofstream iters(out / "iterations.csv"), calls_csv(out / "calls.csv"), sep(out / "separated.csv");
+  iters << "group,config,iterations,fraction\n";
+  calls_csv << "group,config,support_calls,cdf\n";
+  sep << "group,prefilter_fraction,iterations,fraction_of_remaining,cumulative\n";
+
+  for (Group g : groups) {
+    const std::string gname = validation::to_string(g);
+    const auto cases = validation::random_cases(g, n, 0.0, 0.01, 1000 + int(g));
+    // Warm: the pair after a typical DEM step (relative motion 1e-4 of the size).
+    std::mt19937_64 rng(77 + int(g));
+    std::vector<Perturbed> moved;
+    moved.reserve(cases.size());
+    for (const auto& k : cases) {
+      PosedShape b = k.b();
+      b.position += 1e-4 * k.mean_radius * validation::random_unit(rng);
+      b.rotation = Eigen::AngleAxisd(1e-4, validation::random_unit(rng)).toRotationMatrix() * b.rotation;
+      moved.push_back({k.a(), b});
+    }
+    for (const auto& cfg : configs()) {
+      for (const char* start : {"cold", "warm"}) {
+        const bool warm = std::string(start) == "warm";
+        if (warm && cfg.name.find("tol") != std::string::npos) continue;
+        std::vector<Vec3> normals(cases.size(), Vec3::Zero());
+        if (warm)
+          for (std::size_t i = 0; i < cases.size(); ++i) collide(cases[i].a(), cases[i].b(), cfg.opt, &normals[i]);
+        std::vector<Result> res(cases.size());
+        std::vector<PosedShape> as, bs;
+        for (std::size_t i = 0; i < cases.size(); ++i) {
+          as.push_back(warm ? moved[i].a : cases[i].a());
+          bs.push_back(warm ? moved[i].b : cases[i].b());
+        }
+        // Time: best of 3 passes over all pairs.
+        double best = INFINITY;
+        for (int rep = 0; rep < 3; ++rep) {
+          std::vector<Vec3> w = normals;
+          const double t0 = cpu_seconds();
+          for (std::size_t i = 0; i < cases.size(); ++i) res[i] = collide(as[i], bs[i], cfg.opt, warm ? &w[i] : nullptr);
+          const double t1 = cpu_seconds();
+          best = std::min(best, (t1 - t0) * 1e9 / double(cases.size()));
+        }
+        Row row{gname, cfg.name, start, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, best, 0, 0, 0, 0};
+        std::vector<double> pe, de, cl;
+        double it_sum = 0;
+        std::map<int, int> it_hist;
+        for (std::size_t i = 0; i < cases.size(); ++i) {
+          const Result& r = res[i];
+          const auto& k = cases[i];
+          if (!(std::isfinite(r.depth) && r.normal.allFinite() && r.point_a.allFinite())) ++row.nan;
+          if (!warm && !r.touching) ++row.missed;
+          if (warm && r.touching != collide(as[i], bs[i], cfg.opt).touching) ++row.missed;
+          if (r.status == Status::NotConverged) ++row.not_converged;
+          it_sum += r.iterations;
+          ++it_hist[r.iterations];
+          cl.push_back(r.support_calls);
+          if (warm) continue;  // the exact answer is only known for the constructed pose
+          const double p = std::max((r.point_a - k.point_a).norm(), (r.point_b - k.point_b).norm()) / k.mean_radius;
+          const double d = std::abs(r.depth - k.depth) / k.depth;
+          // A shallower common-normal solution than the constructed one is a correct answer
+          // (the constructed depth is an upper bound); count it apart.
+          if (r.depth < k.depth * (1 - 1e-6) && r.status == Status::Converged) ++row.shallower;
+          pe.push_back(p);
+          de.push_back(d);
+        }
+        if (!warm) {
+          row.p50_pt = quantile(pe, 0.5), row.p95_pt = quantile(pe, 0.95), row.p999_pt = quantile(pe, 0.999);
+          row.max_pt = *std::max_element(pe.begin(), pe.end());
+          row.p50_d = quantile(de, 0.5), row.p95_d = quantile(de, 0.95), row.p999_d = quantile(de, 0.999);
+          row.max_d = *std::max_element(de.begin(), de.end());
+          row.frac_pt_1e3 = double(std::count_if(pe.begin(), pe.end(), [](double e) { return e < 1e-3; })) / pe.size();
+          row.frac_d_1e3 = double(std::count_if(de.begin(), de.end(), [](double e) { return e < 1e-3; })) / de.size();
+          std::ofstream cdf(out / ("cdf_" + gname + "_" + cfg.name + ".csv"));
+          cdf << "error_point,error_depth,cdf\n";
+          std::sort(pe.begin(), pe.end());
+          std::sort(de.begin(), de.end());
+          for (std::size_t i = 0; i < pe.size(); i += std::max<std::size_t>(1, pe.size() / 500))
+            cdf << std::max(pe[i], 1e-17) << "," << std::max(de[i], 1e-17) << "," << double(i + 1) / pe.size() << "\n";
+          cdf << std::max(pe.back(), 1e-17) << "," << std::max(de.back(), 1e-17) << ",1\n";
+        }
+        row.mean_iter = it_sum / cases.size();
+        row.mean_calls = 0;
+        for (double c : cl) row.mean_calls += c / cl.size();
+        row.p50_calls = quantile(cl, 0.5), row.p95_calls = quantile(cl, 0.95);
+        rows.push_back(row);
+        const std::string tag = cfg.name + (warm ? "-warm" : "");
+        for (auto [k, v] : it_hist) iters << gname << "," << tag << "," << k << "," << double(v) / cases.size() << "\n";
+        std::sort(cl.begin(), cl.end());
+        for (std::size_t i = 0; i < cl.size(); ++i)
+          if (i + 1 == cl.size() || cl[i + 1] != cl[i]) calls_csv << gname << "," << tag << "," << cl[i] << "," << double(i + 1) / cl.size() << "\n";
+      }
+    }
+    // Separated pairs: how fast they are excluded (seed Fig. 15).
+    const auto far = validation::random_cases(g, n, -0.25, 0.0, 2000 + int(g));
+    std::map<int, int> hist;
+    int pre = 0, touching = 0;
+    for (const auto& k : far) {
+      const Result r = collide(k.a(), k.b());
+      touching += r.touching && k.depth < -1e-12;
+      if (r.method == Method::None) ++pre;
+      else ++hist[r.iterations];
+    }
+    const int rest = int(far.size()) - pre;
+    double cum = 0;
+    for (auto [k, v] : hist) {
+      cum += double(v) / rest;
+      sep << gname << "," << double(pre) / far.size() << "," << k << "," << double(v) / rest << "," << cum << "\n";
+    }
+    std::printf("separated %s: %d/%d rejected by the bounding prefilter; of the rest %.3f excluded at 0, %.3f within 1, %.3f within 2, %.3f within 3 iterations; wrongly touching: %d\n",
+                gname.c_str(), pre, int(far.size()), double(hist[0]) / rest, double(hist[0] + hist[1]) / rest,
+                double(hist[0] + hist[1] + hist[2]) / rest, double(hist[0] + hist[1] + hist[2] + hist[3]) / rest, touching);
+  }
+
+  std::ofstream sum(out / "summary.csv");
+  sum << "group,config,start,p50_point,p95_point,p999_point,max_point,p50_depth,p95_depth,p999_depth,max_depth,"
+         "frac_point_lt_1e-3,frac_depth_lt_1e-3,mean_iterations,mean_calls,p50_calls,p95_calls,ns_per_detection,"
+         "missed,nan,not_converged,shallower\n";
+  std::printf("\n| group | config | start | point err p50 / p99.9 / max | depth err p50 / p99.9 / max | <1e-3 (pt, d) | iter mean | calls mean / p50 / p95 | ns | missed | NaN | not conv. | shallower |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Row& r : rows) {
+    char buf[1024];
+    std::snprintf(buf, sizeof buf, "%s,%s,%s,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.5f,%.5f,%.3f,%.3f,%.0f,%.0f,%.0f,%d,%d,%d,%d\n",
+                  r.group.c_str(), r.config.c_str(), r.start.c_str(), r.p50_pt, r.p95_pt, r.p999_pt, r.max_pt, r.p50_d,
+                  r.p95_d, r.p999_d, r.max_d, r.frac_pt_1e3, r.frac_d_1e3, r.mean_iter, r.mean_calls, r.p50_calls,
+                  r.p95_calls, r.ns, r.missed, r.nan, r.not_converged, r.shallower);
+    sum << buf;
+    if (r.start == "warm")
+      std::printf("| %s | %s | warm | - | - | - | %.2f | %.2f / %.0f / %.0f | %.0f | %d | %d | %d | - |\n", r.group.c_str(),
+                  r.config.c_str(), r.mean_iter, r.mean_calls, r.p50_calls, r.p95_calls, r.ns, r.missed, r.nan,
+                  r.not_converged);
+    else
+      std::printf("| %s | %s | cold | %.1e / %.1e / %.1e | %.1e / %.1e / %.1e | %.4f, %.4f | %.2f | %.2f / %.0f / %.0f | %.0f | %d | %d | %d | %d |\n",
+                  r.group.c_str(), r.config.c_str(), r.p50_pt, r.p999_pt, r.max_pt, r.p50_d, r.p999_d, r.max_d,
+                  r.frac_pt_1e3, r.frac_d_1e3, r.mean_iter, r.mean_calls, r.p50_calls, r.p95_calls, r.ns, r.missed,
+                  r.nan, r.not_converged, r.shallower);
+  }
+  const auto& c = counters();
+  std::printf("\ncounters: not_converged %ld, gjk_fallbacks %ld, erosion_grown %ld, lm_restarts %ld, second_starts %ld\n",
+              c.not_converged.load(), c.gjk_fallbacks.load(), c.erosion_grown.load(), c.lm_restarts.load(),
+              c.second_starts.load());
+  return 0;
+}
