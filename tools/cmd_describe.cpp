@@ -94,11 +94,10 @@ std::string num(const std::optional<double>& v, int prec = 6) {
   return s.str();
 }
 
-void print_axes(std::ostream& o, const char* label, const std::optional<morphology::AxisDescriptors>& a,
-                const std::string& why) {
+void print_axes(std::ostream& o, const char* label, const std::optional<morphology::AxisDescriptors>& a) {
   char buf[256];
   if (!a) {
-    std::snprintf(buf, sizeof buf, "  %-20s undefined: %s\n", label, why.c_str());
+    std::snprintf(buf, sizeof buf, "  %-20s undefined\n", label);
     o << buf;
     return;
   }
@@ -117,34 +116,33 @@ void print_human(std::ostream& o, const Entry& e) {
   o << ", " << d.points << " points, " << d.triangles << " triangles";
   if (!e.scan_format.empty()) o << "; centred by offset (" << e.offset.x() << ", " << e.offset.y() << ", " << e.offset.z() << ")";
   o << "\n";
-  auto row = [&](const char* label, const std::optional<double>& v, const char* key) {
+  auto row = [&](const char* label, const std::optional<double>& v) {
     char buf[512];
     if (v)
       std::snprintf(buf, sizeof buf, "  %-24s %s\n", label, num(v).c_str());
     else
-      std::snprintf(buf, sizeof buf, "  %-24s undefined: %s\n", label, d.why_undefined(key).c_str());
+      std::snprintf(buf, sizeof buf, "  %-24s undefined\n", label);
     o << buf;
   };
-  row("volume", d.volume, "volume");
-  row("surface area", d.surface_area, "surface_area");
-  row("equivalent diameter", d.equivalent_diameter, "equivalent_diameter");
-  row("Wadell sphericity", d.wadell_sphericity, "wadell_sphericity");
-  row("convexity V/V_hull", d.convexity, "convexity");
-  row("convex hull volume", d.hull_volume, "convex_hull_volume");
-  row("convex hull area", d.hull_area, "convex_hull_area");
+  row("volume", d.volume);
+  row("surface area", d.surface_area);
+  row("equivalent diameter", d.equivalent_diameter);
+  row("Wadell sphericity", d.wadell_sphericity);
+  row("convexity V/V_hull", d.convexity);
+  row("convex hull volume", d.hull_volume);
+  row("convex hull area", d.hull_area);
   char buf[256];
   std::snprintf(buf, sizeof buf, "  %-20s %-11s %-11s %-11s %-6s %-6s %-6s %-9s %-6s %-6s\n", "axes (full lengths)", "L",
                 "I", "S", "I/L", "S/I", "S/L", "Zingg", "Krumb.", "S&F");
   o << buf;
-  print_axes(o, "inertia ellipsoid", d.inertia_ellipsoid, d.why_undefined("inertia_ellipsoid"));
-  print_axes(o, "min-volume box", d.min_volume_box, d.why_undefined("min_volume_box"));
+  print_axes(o, "inertia ellipsoid", d.inertia_ellipsoid);
+  print_axes(o, "min-volume box", d.min_volume_box);
   if (d.orientation)
     std::snprintf(buf, sizeof buf, "  %-24s %.4f (eigenvalues %.4f %.4f %.4f)\n", "orientation anisotropy",
                   d.orientation->anisotropy, d.orientation->eigenvalues[0], d.orientation->eigenvalues[1],
                   d.orientation->eigenvalues[2]);
   else
-    std::snprintf(buf, sizeof buf, "  %-24s undefined: %s\n", "orientation anisotropy",
-                  d.why_undefined("orientation_tensor").c_str());
+    std::snprintf(buf, sizeof buf, "  %-24s undefined\n", "orientation anisotropy");
   o << buf;
   if (d.asymmetry) {
     std::snprintf(buf, sizeof buf, "  %-24s x %.4f  y %.4f  z %.4f\n", "asymmetry (r+-r-)/(r++r-)", (*d.asymmetry)[0],
@@ -156,6 +154,16 @@ void print_human(std::ostream& o, const Entry& e) {
                   d.angularity->e1, d.angularity->e2);
     o << buf;
   }
+  // Each distinct reason once, with the descriptors it makes undefined.
+  std::vector<std::pair<std::string, std::string>> reasons;
+  for (const auto& [key, why] : d.undefined) {
+    auto it = std::find_if(reasons.begin(), reasons.end(), [&](const auto& r) { return r.first == why; });
+    if (it == reasons.end())
+      reasons.emplace_back(why, key);
+    else
+      it->second += ", " + key;
+  }
+  for (const auto& [why, keys] : reasons) o << "  undefined (" << keys << "): " << why << "\n";
   for (const auto& n : d.notes) o << "  note: " << n << "\n";
   o << "\n";
 }

@@ -207,7 +207,8 @@ TEST(Descriptors, OpenMeshUndefinedAreNull) {
 
 TEST(Descriptors, FlatSlabAndPointCloud) {
   const Descriptors a0 = describe_scan(io::read_scan(kScans + "/ibois_stones_MIT/ibois_stone_A0_decimated500_mesh.ply"));
-  EXPECT_NEAR(a0.min_volume_box->s_over_l, 0.12, 0.03);
+  EXPECT_NEAR(a0.min_volume_box->s_over_l, 0.12, 0.015);
+  EXPECT_NEAR(a0.inertia_ellipsoid->s_over_l, 0.12, 0.015);
   EXPECT_EQ(a0.points, 252u);
   EXPECT_NE(a0.min_volume_box->zingg, Zingg::Spheroid);
   // Stone 15 as a point cloud (its hull) and as a closed mesh: the hull bounds the mesh.
