@@ -136,9 +136,9 @@ TEST(ContactFacet, FaceEdgeVertexAndSeparated) {
   r = collide_triangle(posed(s, Vec3(0.3, -2.49, 0.0)), v0, v1, v2);
   EXPECT_EQ(r.feature, Feature::Edge) << to_string(r.feature);
   EXPECT_TRUE(r.touching);
-  EXPECT_NEAR(r.depth, 0.01, 1e-5);
-  EXPECT_NEAR(r.normal.y(), 1, 1e-3);
-  EXPECT_NEAR(r.point_b.y(), -2, 1e-6);
+  EXPECT_NEAR(r.depth, 0.01, 1e-10);
+  EXPECT_NEAR(r.normal.y(), 1, 1e-8);
+  EXPECT_NEAR(r.point_b.y(), -2, 1e-10);
   // Vertex v2 = (0, 2, 0): the particle straight above-beyond it.
   const Vec3 dir = Vec3(0, 1, 1).normalized();
   const Vec3 ps = s.support(-dir);  // the particle point that should touch v2

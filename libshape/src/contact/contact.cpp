@@ -230,31 +230,18 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec
       const bool stayed = warm && (s.c - c0).norm() < 0.05;
       if ((sharp || deep || coincident) && !stayed) {
         counters().second_starts.fetch_add(1, std::memory_order_relaxed);
-        Vec3 starts[19];
+        Vec3 extra[13];
         int n = 0;
-        Vec3 t1, t2;
-        tangent_basis(s.c, &t1, &t2);
-        for (int k = 0; k < 6; ++k) {
-          const double ang = k * M_PI / 3;
-          starts[n++] = detail::rotate_on_sphere(s.c, 0.6 * (std::cos(ang) * t1 + std::sin(ang) * t2));
-        }
-        if (!coincident && (warm || c0 != centre_dir)) starts[n++] = centre_dir;
+        if (!coincident && (warm || c0 != centre_dir)) extra[n++] = centre_dir;
         if (deep || coincident)
           for (int k = 0; k < 3; ++k) {
-            starts[n++] = a.rotation.col(k), starts[n++] = -a.rotation.col(k);
-            starts[n++] = b.rotation.col(k), starts[n++] = -b.rotation.col(k);
+            extra[n++] = a.rotation.col(k), extra[n++] = -a.rotation.col(k);
+            extra[n++] = b.rotation.col(k), extra[n++] = -b.rotation.col(k);
           }
-        for (int k = 0; k < n; ++k) {
-          const Solution t = detail::lm_solve(map, starts[k], opt, opt.max_iterations, scale);
-          s.iterations += t.iterations;
-          if (t.status == Status::Separated || (t.status == Status::Converged && t.h < s.h)) {
-            const int it = s.iterations;
-            s = t;
-            s.iterations = it;
-            method = Method::LM;
-            if (t.status == Status::Separated) break;
-          }
-        }
+        const Status before = s.status;
+        const double h_before = s.h;
+        detail::second_starts(map, &s, opt, scale, extra, n);
+        if (s.status != before || s.h < h_before) method = Method::LM;
       }
       break;
     }

@@ -183,6 +183,36 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
   return finish(Status::NotConverged);
 }
 
+// Second starts for the shallowest common normal: LM from `extra` directions and from six
+// directions 0.6 rad around s.c; keeps the shallowest converged answer (or the first
+// separating axis). Returns the number of LM runs made.
+template <class Map>
+int second_starts(Map& map, Solution* s, const Options& opt, double scale, const Vec3* extra, int n_extra) {
+  Vec3 t1, t2;
+  tangent_basis(s->c, &t1, &t2);
+  const Vec3 c1 = s->c;
+  int runs = 0;
+  for (int k = 0; k < 6 + n_extra; ++k) {
+    Vec3 start;
+    if (k < 6) {
+      const double ang = k * M_PI / 3;
+      start = rotate_on_sphere(c1, 0.6 * (std::cos(ang) * t1 + std::sin(ang) * t2));
+    } else {
+      start = extra[k - 6];
+    }
+    const Solution t = lm_solve(map, start, opt, opt.max_iterations, scale);
+    ++runs;
+    s->iterations += t.iterations;
+    if (t.status == Status::Separated || (t.status == Status::Converged && t.h < s->h)) {
+      const int it = s->iterations;
+      *s = t;
+      s->iterations = it;
+      if (t.status == Status::Separated) break;
+    }
+  }
+  return runs;
+}
+
 // Eroded Minkowski difference: S_C(d) - delta d (d unit). Notes any separating axis seen.
 template <class Map>
 struct ErodedMap {

@@ -1,4 +1,5 @@
 // Particle-triangle contact: face, edge and vertex (seed section 5.2 extended to facets).
+#include <algorithm>
 #include <cmath>
 
 #include "detail.h"
@@ -80,6 +81,8 @@ Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, con
     return r;
   };
 
+  detail::Solution face;
+  bool have_face = false;
   if (area2 > 1e-14 * scale * scale) {
     nf /= area2;
     if (V[0].dot(nf) > 0) nf = -nf;  // two-sided: nf points to the mass centre's side
@@ -104,7 +107,15 @@ Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, con
     const double bv = (d11 * d20 - d01 * d21) / den, bw = (d00 * d21 - d01 * d20) / den;
     if (bv >= 0 && bw >= 0 && bv + bw <= 1) {
       s.status = Status::Converged;
-      return finish(s, Feature::Face);
+      // The face normal is a common normal; the shallowest one unless the overlap reaches
+      // an edge: with q farther from every edge than the depth (and the depth small against
+      // the particle) no sideways escape can be shorter.
+      const double bu = 1 - bv - bw;
+      const double edge_dist = std::min({bu * area2 / (V[2] - V[1]).norm(), bv * area2 / (V[2] - V[0]).norm(),
+                                         bw * area2 / (V[1] - V[0]).norm()});
+      if (edge_dist > 2 * s.h + 1e-9 * scale && s.h < 0.05 * a.shape->mean_radius()) return finish(s, Feature::Face);
+      face = s;
+      have_face = true;
     }
   }
 
@@ -123,17 +134,118 @@ Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, con
   int grown = 0;
   s = detail::gjk_solve(map, c0, h0, opt, scale, &grown);
   if (grown) counters().erosion_grown.fetch_add(grown, std::memory_order_relaxed);
-  // The triangle's contact point: the point of T nearest to pa - h c, and its feature.
+  if (s.status == Status::Separated) return finish(s, Feature::None);
+  // GJK found the feature (globally: particle minus triangle is convex); its answer is good
+  // to eps_c. Polish it on that feature, where the problem is smooth: a vertex is a point
+  // (LM on the particle against it), an edge a line (Newton on the great circle of normals
+  // perpendicular to it). The polished normal is kept only if it is not deeper.
   const Vec3 target = s.pa - s.h * s.c;
   int k = 0;
-  s.pb = gjk_detail::Simplex::triangle(V[0] - target, V[1] - target, V[2] - target, &k) + target;
-  // Feature by geometry, with a tolerance (rounding puts pb a hair inside a face):
-  // the face when the normal is the face normal, a vertex when pb sits on one, else an edge.
-  Feature f = Feature::Edge;
-  const double tol = 1e-7 * scale;
-  if (area2 > 0 && std::abs(s.c.dot(nf)) > 1 - 1e-9) f = Feature::Face;
-  else if ((s.pb - V[0]).norm() < tol || (s.pb - V[1]).norm() < tol || (s.pb - V[2]).norm() < tol) f = Feature::Vertex;
-  (void)k;
+  const Vec3 near_pt = gjk_detail::Simplex::triangle(V[0] - target, V[1] - target, V[2] - target, &k) + target;
+  int ends[2] = {-1, -1}, m = 0;
+  for (int i = 0; i < 3; ++i)
+    if (k & (1 << i)) ends[m < 2 ? m : 1] = i, ++m;
+  if (m == 3) {  // GJK ended inside the face: the edge nearest to its point
+    double best = INFINITY;
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3;
+      const Vec3 e = V[j] - V[i];
+      const double t = std::clamp((near_pt - V[i]).dot(e) / e.squaredNorm(), 0.0, 1.0);
+      const double d = (V[i] + t * e - near_pt).norm();
+      if (d < best) best = d, ends[0] = i, ends[1] = j;
+    }
+    m = 2;
+  }
+  auto exact_h = [&](const Vec3& c, Vec3* pa_out) {
+    *pa_out = map.A.point(c);
+    ++map.calls;
+    return c.dot(*pa_out - map.vertex(-c));
+  };
+  detail::Solution best = s;
+  Feature f = m == 1 ? Feature::Vertex : Feature::Edge;
+  bool polished = false;
+  auto offer = [&](const Vec3& c, const Vec3& pa, double h, const Vec3& pb, Feature feat) {
+    if (h <= best.h + 1e-12 * scale) {
+      best.c = c, best.pa = pa, best.h = h, best.pb = pb;
+      f = feat;
+      polished = true;
+    }
+  };
+  // Edge (i, j): minimise h over the normals perpendicular to it, c(theta) on a great
+  // circle, by Newton with the analytic support derivative. Returns the edge parameter t of
+  // the contact point (outside [0, 1]: the contact is at a vertex instead).
+  auto edge_solve = [&](int i, int j, const Vec3& c_start) {
+    const Vec3 P = V[i], E = V[j] - V[i];
+    const double elen = E.norm();
+    const Vec3 ehat = E / elen;
+    Vec3 u = c_start - c_start.dot(ehat) * ehat;
+    if (!(u.norm() > 1e-12)) return 0.5;
+    u.normalize();
+    const Vec3 w = ehat.cross(u);
+    double theta = 0;
+    for (int it = 0; it < 30; ++it) {
+      const Vec3 c = std::cos(theta) * u + std::sin(theta) * w, dc = -std::sin(theta) * u + std::cos(theta) * w;
+      Mat3 J;
+      const Vec3 pa = map.A.point(c, &J);
+      ++map.calls;
+      ++best.iterations;
+      const double fval = c.dot(pa - P), g = (pa - P).dot(dc), H = dc.dot(J * dc) - fval;
+      double step = H > 1e-9 * scale ? -g / H : (g > 0 ? -0.1 : 0.1);
+      step = std::clamp(step, -0.5, 0.5);
+      theta += step;
+      if (std::abs(step) < opt.eps_m) {
+        const Vec3 cf = std::cos(theta) * u + std::sin(theta) * w;
+        Vec3 paf;
+        const double h = exact_h(cf, &paf);
+        const double t = (paf - P).dot(ehat) / elen;
+        if (t >= 0 && t <= 1) offer(cf, paf, h, paf - h * cf, Feature::Edge);
+        else if (h < 0) offer(cf, paf, h, paf - h * cf, Feature::None);  // a separating axis all the same
+        return t;
+      }
+    }
+    return 0.5;
+  };
+  auto vertex_solve = [&](int i, const Vec3& c_start) {
+    detail::PointMap pm{map.A, V[i]};
+    detail::Solution t = detail::lm_solve(pm, c_start, opt, opt.max_iterations, scale);
+    // On a sharp ridge of the particle other local minima lie close by (see collide()).
+    if (t.status == Status::Converged && t.curvature < 0.05 * a.shape->mean_radius()) {
+      counters().second_starts.fetch_add(1, std::memory_order_relaxed);
+      detail::second_starts(pm, &t, opt, scale, nullptr, 0);
+    }
+    map.calls += pm.calls;
+    best.iterations += t.iterations;
+    if (t.status == Status::Converged || t.status == Status::Separated) {
+      Vec3 pa;
+      const double h = exact_h(t.c, &pa);
+      offer(t.c, pa, h, V[i], Feature::Vertex);
+    }
+  };
+  if (m == 2) {
+    const double t = edge_solve(ends[0], ends[1], s.c);
+    if (t < 0 || t > 1) vertex_solve(t < 0 ? ends[0] : ends[1], s.c);
+  } else if (m == 1) {
+    // A vertex: its normal cone borders those of its two edges, where the minimum may sit.
+    vertex_solve(ends[0], s.c);
+    edge_solve(ends[0], (ends[0] + 1) % 3, s.c);
+    edge_solve(ends[0], (ends[0] + 2) % 3, s.c);
+  }
+  // A deep overlap (erosion far beyond the particle's curvature: GJK's answer is only an
+  // upper bound): try every edge and vertex, each from the direction towards it.
+  if (best.h > 0.05 * a.shape->mean_radius()) {
+    counters().second_starts.fetch_add(1, std::memory_order_relaxed);
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3;
+      const Vec3 e = V[j] - V[i];
+      const Vec3 foot = V[i] + std::clamp(-V[i].dot(e) / e.squaredNorm(), 0.0, 1.0) * e;
+      if (foot.norm() > 1e-12 * scale) edge_solve(i, j, foot.normalized());
+      if (V[i].norm() > 1e-12 * scale) vertex_solve(i, V[i].normalized());
+    }
+  }
+  if (!polished) best.pb = near_pt;
+  s = best;
+  if (have_face && face.h <= s.h) return finish(face, Feature::Face);
+  if (s.h < 0) s.status = Status::Separated;
   if (s.status == Status::NotConverged) detail::note_not_converged("particle-triangle contact", triangle_json(a, V));
   return finish(s, s.status == Status::Separated ? Feature::None : f);
 }
