@@ -12,6 +12,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# Use ccache when the machine has it (not a dependency): the PCL/CGAL/Ceres units are
+# expensive and are rebuilt often in parallel checkouts.
+find_program(GRAINS_CCACHE ccache)
+if(GRAINS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${GRAINS_CCACHE})
+endif()
+
 option(GRAINS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(GRAINS_TSAN "Build with ThreadSanitizer" OFF)
 option(GRAINS_WITH_HEAVY "Build the parts that need PCL/CGAL/Ceres/Ipopt/VTK (scan IO, fitting, output)" ON)
