@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -44,6 +45,7 @@ struct Csv {
   std::size_t rows = 0;
   std::vector<bool> finite;  // per column: has at least one finite value
   std::vector<double> lo, hi;  // per column: range of the finite values
+  std::set<double> stages;     // distinct values of a column named "stage" (histograms)
 
   std::optional<std::size_t> find(const std::string& name) const {
     for (std::size_t i = 0; i < columns.size(); ++i)
@@ -138,6 +140,7 @@ Csv read_csv(const fs::path& path, const std::string& run) {
         csv.finite[i] = true;
         csv.lo[i] = std::min(csv.lo[i], v);
         csv.hi[i] = std::max(csv.hi[i], v);
+        if (csv.columns[i] == "stage" && csv.stages.size() < 64) csv.stages.insert(v);
       }
     }
     ++csv.rows;
@@ -173,6 +176,7 @@ struct Panel {
   std::string xlabel, ylabel;
   bool enhanced_labels = false;  // true for the paper's figures (subscripts, Greek)
   std::vector<Curve> curves;
+  std::string style = "lines lw 2";
   // A log axis when every curve is positive and spans more than 4 decades: kinetic energy
   // of a settling packing falls by 10 orders of magnitude, invisible on a linear axis.
   bool log_y() const {
@@ -219,7 +223,7 @@ std::string script_for(const Figure& f, const fs::path& png) {
     for (std::size_t i = 0; i < p.curves.size(); ++i) {
       const Curve& c = p.curves[i];
       s << (i ? ", \\\n     " : "") << gq(c.csv->path.string()) << " skip " << c.csv->skip << " using " << c.x << ":"
-        << c.y << " with lines lw 2 title " << gq(c.title);
+        << c.y << " with " << p.style << " title " << gq(c.title);
     }
     s << "\n";
   }
@@ -286,8 +290,8 @@ const Group kGroups[] = {
     {"coordination", "coordination number", [](const std::string& c) { return has(c, "coordination"); }},
     {"void_ratio", "void ratio / porosity",
      [](const std::string& c) { return has(c, "void") || has(c, "porosity") || has(c, "fraction"); }},
-    {"stress", "stress", [](const std::string& c) { return has(c, "stress") || has(c, "pressure"); }},
-    {"walls", "wall position", [](const std::string& c) { return has(c, "wall"); }},
+    {"stress", "stress", [](const std::string& c) { return has(c, "stress") || has(c, "pressure") || has(c, "deviatoric"); }},
+    {"walls", "wall position", [](const std::string& c) { return has(c, "wall") && !has(c, "contact"); }},
 };
 
 std::string curve_title(const Csv& c, const std::string& what, std::size_t nruns) {
@@ -332,6 +336,31 @@ void series_figures(const std::string& stem, const std::vector<const Csv*>& csvs
     for (std::size_t i = 1; i < c->columns.size(); ++i)
       if (std::find(cols.begin(), cols.end(), c->columns[i]) == cols.end()) cols.push_back(c->columns[i]);
   const std::string xname = csvs.front()->columns.front();
+  // A distribution per stage (the engine's coordination.csv: coordination,stage,count,
+  // fraction; the paper's Fig. 21D): one histogram per run and stage, not time series.
+  const auto is_hist = [](const Csv* c) {
+    const std::string x = lower(c->columns.front());
+    return c->find("stage") && (c->find("fraction") || c->find("count")) && !has(x, "time") && !has(x, "step");
+  };
+  if (only.empty() && std::all_of(csvs.begin(), csvs.end(), is_hist)) {
+    Figure f{safe_name(stem) + "_histogram", stem + ": distribution per stage", {{xname, "", false, {}}}};
+    for (const Csv* c : csvs) {
+      const bool frac = c->find("fraction").has_value();
+      const std::size_t y = frac ? *c->find("fraction") : *c->find("count");
+      const std::size_t st = *c->find("stage");
+      f.panels[0].ylabel = frac ? "fraction" : "count";
+      for (double s : c->stages) {
+        char v[32];
+        std::snprintf(v, sizeof v, "%g", s);
+        const std::string pick = "(" + col(st) + "==" + v + " ? " + col(y) + " : 1/0)";
+        f.panels[0].curves.push_back({c, "1", pick, (nruns > 1 ? c->run + ": " : std::string()) + "stage " + v});
+      }
+    }
+    if (f.panels[0].curves.size() == 1) f.panels[0].style = "boxes fill solid 0.5 border";
+    else f.panels[0].style = "linespoints lw 2 pt 7";
+    if (!f.panels[0].curves.empty()) out.push_back(f);
+    return;
+  }
   auto curves_of = [&](const std::string& name) {
     std::vector<Curve> v;
     for (const Csv* c : csvs)
@@ -361,7 +390,8 @@ void series_figures(const std::string& stem, const std::vector<const Csv*>& csvs
     if (!f.panels[0].curves.empty()) out.push_back(f);
   }
   for (const auto& name : cols) {
-    if (grouped.count(name)) continue;
+    // counters against time are not worth a figure each
+    if (grouped.count(name) || name == "step" || name == "stage") continue;
     Figure f{safe_name(stem) + "_" + safe_name(name), stem + ": " + name, {{xname, name, false, {}}}};
     f.panels[0].curves = curves_of(name);
     if (!f.panels[0].curves.empty()) out.push_back(f);

@@ -121,6 +121,27 @@ TEST(Plot, OneRunDefaultsToItsPlotsFolderAndSelectedColumns) {
   EXPECT_FALSE(fs::exists(d / "sel" / "energy_energy.png"));
 }
 
+TEST(Plot, PerStageDistributionsBecomeOneHistogram) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const fs::path d = fresh("plot_hist");
+  fs::create_directories(d / "run");
+  {
+    std::ofstream h(d / "run" / "coordination.csv");
+    h << "coordination,stage,count,fraction\n";
+    for (int st = 0; st < 2; ++st)
+      for (int z = 0; z < 12; ++z) h << z << "," << st << "," << 10 * z << "," << 0.01 * z << "\n";
+  }
+  const Result r = run(q(d / "run") + " -o " + q(d / "out"));
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_TRUE(is_png(d / "out" / "coordination_histogram.png"));
+  EXPECT_FALSE(fs::exists(d / "out" / "coordination_count.png"));  // not plotted as series
+  std::ifstream gp(d / "out" / "coordination_histogram.gp");
+  std::stringstream s;
+  s << gp.rdbuf();
+  EXPECT_NE(s.str().find("title 'stage 0'"), std::string::npos) << s.str();
+  EXPECT_NE(s.str().find("title 'stage 1'"), std::string::npos) << s.str();
+}
+
 TEST(Plot, BadInputExitsTwoWithANamedError) {
   const fs::path d = fresh("plot_bad");
   Result r = run(q(d / "missing"));
