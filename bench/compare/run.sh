@@ -147,30 +147,56 @@ if ensure yade yade; then
 fi
 
 # ---------------------------------------------------------------- grains
-grains_case() {  # grains_case SCENE_NAME CMD_VAR SCENE_FILE
-  local name="$1" cmd="$2" scene="$3"
+# grains_steps_seconds LOG -> "STEPS SECONDS" from "grains run: N steps of P particles in X s"
+grains_steps_seconds() { sed -n 's/^grains run: \([0-9]*\) steps of [0-9]* particles in \([0-9.]*\) s.*/\1 \2/p' "$1" | tail -1; }
+
+grains_case() {  # grains_case NAME CMD SCENE_FILE TEMPLATE
+  local name="$1" cmd="$2" scene="$3" template="$4" reported
   log="$out/grains_$name.log"
   if [ -n "$cmd" ]; then
     PACKING="$packing" STEPS="$STEPS" OUT="$out/grains_$name" run_timed "${pin[@]}" bash -c "$cmd"
   elif [ -f "$scene" ] && [ -x "$GRAINS" ]; then
-    PACKING="$packing" STEPS="$STEPS" run_timed "${pin[@]}" "$GRAINS" run "$scene"
+    PACKING="$packing" STEPS="$STEPS" run_timed "${pin[@]}" "$GRAINS" run "$scene" --threads 1 --no-progress -o "$out/grains_$name"
+  elif [ -f "$template" ] && [ -x "$GRAINS" ]; then
+    # The scene of this folder, settled and timed in grains itself: two runs that differ only
+    # in the timed stage (1 step and STEPS steps); the difference of their step-loop times
+    # is the cost of STEPS - 1 steps on the settled packing.
+    local s1 s2 best_s="" best_c="" r a b
+    sed -e "s/@SETTLE@/$SETTLE/" -e "s/@STEPS@/1/" "$template" > "$out/grains_${name}_short.toml"
+    sed -e "s/@SETTLE@/$SETTLE/" -e "s/@STEPS@/$STEPS/" "$template" > "$out/grains_${name}_long.toml"
+    for r in $(seq "$REPEAT"); do
+      log="$out/grains_${name}_short_$r.log"
+      run_timed "${pin[@]}" "$GRAINS" run "$out/grains_${name}_short.toml" --threads 1 --no-progress -o "$out/grains_${name}_short"
+      s1=$(grains_steps_seconds "$log"); a=$cpu
+      log="$out/grains_${name}_long_$r.log"
+      run_timed "${pin[@]}" "$GRAINS" run "$out/grains_${name}_long.toml" --threads 1 --no-progress -o "$out/grains_${name}_long"
+      s2=$(grains_steps_seconds "$log"); b=$cpu
+      if [ -z "$s1" ] || [ -z "$s2" ]; then note "grains $name failed, see $log"; break; fi
+      local d dc
+      d=$(echo "$s1 $s2" | awk '{ print $4 - $2 }'); dc=$(echo "$a $b" | awk '{ print $2 - $1 }')
+      note "grains $name run $r: $((STEPS - 1)) timed steps in $d s (cpu $dc s)"
+      best_s=$(printf '%s\n' $best_s "$d" | sort -g | head -1); best_c=$(printf '%s\n' $best_c "$dc" | sort -g | head -1)
+    done
+    [ -n "$best_s" ] && echo "grains,$name,$GRAINS_PARTICLES,$STEPS,$best_s,$(rate "$GRAINS_PARTICLES" $((STEPS - 1)) "$best_s"),$(rate "$GRAINS_PARTICLES" $((STEPS - 1)) "$best_c"),own settling (same scene); timed stage by difference" >> "$results.tmp"
+    return
   else
-    note "grains $name: no scene yet ($scene missing or $GRAINS not built) and no GRAINS_CMD given: skipped"
-    echo "grains,$name,,,,,,not run: no scene $scene" >> "$results.tmp"
+    note "grains $name: no scene ($scene or $template) or $GRAINS not built, and no GRAINS_CMD: skipped"
+    echo "grains,$name,,,,,,not run: no scene or no grains binary" >> "$results.tmp"
     return
   fi
-  local reported
   # "2.5e6 particle-steps/s" or "particle-steps/s: 2.5e6"
   reported=$(grep -oE "[0-9][0-9.eE+-]* *particle-steps/s|particle-steps/s[ :=]+[0-9][0-9.eE+-]*" "$log" | tail -1 |
              grep -oE "[0-9][0-9.]*([eE][+-]?[0-9]+)?" | head -1)
   if [ -n "$reported" ]; then
-    echo "grains,$name,$GRAINS_PARTICLES,$STEPS,,$reported,,reported by grains (timed stage)" >> "$results.tmp"
+    echo "grains,$name,$GRAINS_PARTICLES,$STEPS,,$reported,,reported by grains (its whole run unless the command says otherwise)" >> "$results.tmp"
   else
     echo "grains,$name,$GRAINS_PARTICLES,$STEPS,$wall,$(rate "$GRAINS_PARTICLES" "$STEPS" "$wall"),,whole command timed (includes setup)" >> "$results.tmp"
   fi
 }
-grains_case spheres "${GRAINS_CMD:-}" "$GRAINS_SCENE"
-grains_case superellipsoids "${GRAINS_SQ_CMD:-}" "$GRAINS_SQ_SCENE"
+if [ "${GRAINS_SKIP:-0}" != 1 ]; then
+  grains_case spheres "${GRAINS_CMD:-}" "$GRAINS_SCENE" "$here/grains_spheres.toml.in"
+  grains_case superellipsoids "${GRAINS_SQ_CMD:-}" "$GRAINS_SQ_SCENE" "$here/grains_superellipsoids.toml.in"
+fi
 
 mv "$results.tmp" "$results"
 
