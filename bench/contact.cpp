@@ -60,6 +60,7 @@ struct Row {
   std::string group, config, start;
   double p50_pt, p95_pt, p999_pt, max_pt, p50_d, p95_d, p999_d, max_d;
   double frac_pt_1e3, frac_d_1e3;
+  double frac_pt_1e3_true, frac_d_1e3_true;  // excluding pairs where a shallower solution was found
   double mean_iter, mean_calls, p50_calls, p95_calls;
   double ns;
   int missed, nan, not_converged, shallower;
@@ -126,8 +127,8 @@ int main(int argc, char** argv) {
           const double t1 = cpu_seconds();
           best = std::min(best, (t1 - t0) * 1e9 / double(cases.size()));
         }
-        Row row{gname, cfg.name, start, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, best, 0, 0, 0, 0};
-        std::vector<double> pe, de, cl;
+        Row row{gname, cfg.name, start, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, best, 0, 0, 0, 0};
+        std::vector<double> pe, de, cl, pe_true, de_true;
         double it_sum = 0;
         std::map<int, int> it_hist;
         for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -145,9 +146,11 @@ int main(int argc, char** argv) {
           const double d = std::abs(r.depth - k.depth) / k.depth;
           // A shallower common-normal solution than the constructed one is a correct answer
           // (the constructed depth is an upper bound); count it apart.
-          if (r.depth < k.depth * (1 - 1e-6) && r.status == Status::Converged) ++row.shallower;
+          const bool shallower = r.depth < k.depth * (1 - 1e-6) && r.status == Status::Converged;
+          if (shallower) ++row.shallower;
           pe.push_back(p);
           de.push_back(d);
+          if (!shallower) pe_true.push_back(p), de_true.push_back(d);
         }
         if (!warm) {
           row.p50_pt = quantile(pe, 0.5), row.p95_pt = quantile(pe, 0.95), row.p999_pt = quantile(pe, 0.999);
@@ -156,6 +159,10 @@ int main(int argc, char** argv) {
           row.max_d = *std::max_element(de.begin(), de.end());
           row.frac_pt_1e3 = double(std::count_if(pe.begin(), pe.end(), [](double e) { return e < 1e-3; })) / pe.size();
           row.frac_d_1e3 = double(std::count_if(de.begin(), de.end(), [](double e) { return e < 1e-3; })) / de.size();
+          row.frac_pt_1e3_true =
+              double(std::count_if(pe_true.begin(), pe_true.end(), [](double e) { return e < 1e-3; })) / pe_true.size();
+          row.frac_d_1e3_true =
+              double(std::count_if(de_true.begin(), de_true.end(), [](double e) { return e < 1e-3; })) / de_true.size();
           std::ofstream cdf(out / ("cdf_" + gname + "_" + cfg.name + ".csv"));
           cdf << "error_point,error_depth,cdf\n";
           std::sort(pe.begin(), pe.end());
@@ -199,25 +206,26 @@ int main(int argc, char** argv) {
 
   std::ofstream sum(out / "summary.csv");
   sum << "group,config,start,p50_point,p95_point,p999_point,max_point,p50_depth,p95_depth,p999_depth,max_depth,"
-         "frac_point_lt_1e-3,frac_depth_lt_1e-3,mean_iterations,mean_calls,p50_calls,p95_calls,ns_per_detection,"
+         "frac_point_lt_1e-3,frac_depth_lt_1e-3,frac_point_lt_1e-3_excl_shallower,frac_depth_lt_1e-3_excl_shallower,mean_iterations,mean_calls,p50_calls,p95_calls,ns_per_detection,"
          "missed,nan,not_converged,shallower\n";
-  std::printf("\n| group | config | start | point err p50 / p99.9 / max | depth err p50 / p99.9 / max | <1e-3 (pt, d) | iter mean | calls mean / p50 / p95 | ns | missed | NaN | not conv. | shallower |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("\n| group | config | start | point err p50 / p99.9 / max | depth err p50 / p99.9 / max | <1e-3 (pt, d) | <1e-3 excl. shallower | iter mean | calls mean / p50 / p95 | ns | missed | NaN | not conv. | shallower |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     char buf[1024];
-    std::snprintf(buf, sizeof buf, "%s,%s,%s,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.5f,%.5f,%.3f,%.3f,%.0f,%.0f,%.0f,%d,%d,%d,%d\n",
+    std::snprintf(buf, sizeof buf, "%s,%s,%s,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.0f,%.0f,%.0f,%d,%d,%d,%d\n",
                   r.group.c_str(), r.config.c_str(), r.start.c_str(), r.p50_pt, r.p95_pt, r.p999_pt, r.max_pt, r.p50_d,
-                  r.p95_d, r.p999_d, r.max_d, r.frac_pt_1e3, r.frac_d_1e3, r.mean_iter, r.mean_calls, r.p50_calls,
+                  r.p95_d, r.p999_d, r.max_d, r.frac_pt_1e3, r.frac_d_1e3, r.frac_pt_1e3_true, r.frac_d_1e3_true, r.mean_iter, r.mean_calls, r.p50_calls,
                   r.p95_calls, r.ns, r.missed, r.nan, r.not_converged, r.shallower);
     sum << buf;
     if (r.start == "warm")
-      std::printf("| %s | %s | warm | - | - | - | %.2f | %.2f / %.0f / %.0f | %.0f | %d | %d | %d | - |\n", r.group.c_str(),
+      std::printf("| %s | %s | warm | - | - | - | - | %.2f | %.2f / %.0f / %.0f | %.0f | %d | %d | %d | - |\n", r.group.c_str(),
                   r.config.c_str(), r.mean_iter, r.mean_calls, r.p50_calls, r.p95_calls, r.ns, r.missed, r.nan,
                   r.not_converged);
     else
-      std::printf("| %s | %s | cold | %.1e / %.1e / %.1e | %.1e / %.1e / %.1e | %.4f, %.4f | %.2f | %.2f / %.0f / %.0f | %.0f | %d | %d | %d | %d |\n",
+      std::printf("| %s | %s | cold | %.1e / %.1e / %.1e | %.1e / %.1e / %.1e | %.4f, %.4f | %.4f, %.4f | %.2f | %.2f / %.0f / %.0f | %.0f | %d | %d | %d | %d |\n",
                   r.group.c_str(), r.config.c_str(), r.p50_pt, r.p999_pt, r.max_pt, r.p50_d, r.p999_d, r.max_d,
-                  r.frac_pt_1e3, r.frac_d_1e3, r.mean_iter, r.mean_calls, r.p50_calls, r.p95_calls, r.ns, r.missed,
+                  r.frac_pt_1e3, r.frac_d_1e3, r.frac_pt_1e3_true, r.frac_d_1e3_true, r.mean_iter, r.mean_calls, r.p50_calls,
+                  r.p95_calls, r.ns, r.missed,
                   r.nan, r.not_converged, r.shallower);
   }
   const auto& c = counters();
