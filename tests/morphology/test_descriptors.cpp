@@ -112,6 +112,8 @@ TEST(Descriptors, ZinggClassesAndAngularity) {
   EXPECT_NEAR(angularity_of_exponent(1.0), 0.0, 1e-12);
   EXPECT_NEAR(angularity_of_exponent(1e-9), 1.0, 1e-6);
   EXPECT_NEAR(angularity_of_exponent(2.0), 1.0, 1e-12);
+  EXPECT_NEAR(angularity_of_exponent(0.5), 0.660, 1e-3);  // docs/morphology.md examples
+  EXPECT_NEAR(angularity_of_exponent(1.5), 0.526, 1e-3);
   EXPECT_LT(angularity_of_exponent(0.5), angularity_of_exponent(0.2));
   EXPECT_LT(angularity_of_exponent(1.5), angularity_of_exponent(1.8));
 }
@@ -128,9 +130,10 @@ TEST(Descriptors, ShapeSphereEllipsoidAndPolySuperellipsoid) {
   EXPECT_NEAR(e.inertia_ellipsoid->L, 6, 1e-9);
   EXPECT_NEAR(e.inertia_ellipsoid->I, 4, 1e-9);
   EXPECT_NEAR(e.inertia_ellipsoid->S, 2, 1e-9);
-  // CGAL's box is an approximation of the optimal one (a randomised search): within 0.1 %.
-  EXPECT_NEAR(e.min_volume_box->L, 6, 6e-3);
-  EXPECT_NEAR(e.min_volume_box->S, 2, 2e-3);
+  // The box of an ellipsoid is its own axis-aligned box; extents exact from the support function.
+  EXPECT_NEAR(e.min_volume_box->L, 6, 1e-12);
+  EXPECT_NEAR(e.min_volume_box->I, 4, 1e-12);
+  EXPECT_NEAR(e.min_volume_box->S, 2, 1e-12);
   // Near-cube superellipsoid: sphericity above the cube's 0.806, the area converged (a mesh
   // twice as fine changes it by < 1e-4).
   const auto cube = PolySuperellipsoid::superellipsoid(1, 1, 1, 0.1, 0.1);

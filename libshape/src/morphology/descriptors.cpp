@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -46,12 +47,14 @@ void shape_surface_mesh(const PolySuperellipsoid& shape, int n, std::vector<Vec3
   tris.clear();
   // Vertices are keyed by integer lattice coordinates on the cube [-n, n]^3 (step 2), so the
   // edges shared by two cube faces get one vertex: the mesh is watertight by construction.
-  const int side = 2 * n + 1;
+  // A hash map, not a (2n+1)^3 array: only the 6 n^2 + 2 surface sites are ever used.
+  const long long side = 2LL * n + 1;
   auto key = [&](int x, int y, int z) { return ((x + n) * side + (y + n)) * side + (z + n); };
-  std::vector<int> index(static_cast<std::size_t>(side) * side * side, -1);
+  std::unordered_map<long long, int> index;
+  index.reserve(6 * static_cast<std::size_t>(n + 1) * (n + 1));
   auto vertex = [&](const std::array<int, 3>& c) {
-    int& id = index[key(c[0], c[1], c[2])];
-    if (id >= 0) return id;
+    const auto [it, fresh] = index.try_emplace(key(c[0], c[1], c[2]), static_cast<int>(points.size()));
+    if (!fresh) return it->second;
     // Equal-angle warp of the cube grid: cells of nearly equal solid angle.
     Vec3 d;
     for (int k = 0; k < 3; ++k) d[k] = std::tan(M_PI / 4 * static_cast<double>(c[k]) / n);
@@ -61,9 +64,8 @@ void shape_surface_mesh(const PolySuperellipsoid& shape, int n, std::vector<Vec3
     // A second scaling removes the rounding left by the powers at extreme exponents.
     const double F1 = shape.inside_outside(p);
     if (std::abs(F1 - 1) > 1e-12) p *= std::pow(F1, -0.5 * shape.e2());
-    id = static_cast<int>(points.size());
     points.push_back(p);
-    return id;
+    return it->second;
   };
   for (int axis = 0; axis < 3; ++axis)
     for (int sgn : {-1, 1}) {
@@ -263,14 +265,29 @@ Descriptors describe_shape(const PolySuperellipsoid& shape, int resolution) {
   d.convexity = 1.0;
   d.inertia_ellipsoid = inertia_axes(raw.volume, raw.first, raw.second);
   d.orientation = orientation_of(m.orientation);
-  // The box optimiser's cost grows with the hull's vertex count, and every vertex of a convex
-  // mesh is on its hull: a 16-cell mesh keeps it fast. Its vertices include the six axis tips
-  // (cube-face centres, n even), which set the extents of an axis-aligned box exactly.
+  // Minimum-volume box of the shape. CGAL's optimiser (a randomised search whose cost grows
+  // with the hull's vertex count, and every vertex of a convex mesh is on its hull) proposes an
+  // orientation from a coarse 218-vertex mesh; the shape's own axes are the other candidate.
+  // For either, the extents come exactly from the support function, h(u) + h(-u) with
+  // h(u) = u . support(u), so the inscribed mesh does not shrink the box; the smaller box wins.
   {
     std::vector<Vec3> bp;
     std::vector<detail::Tri> bt;
-    detail::shape_surface_mesh(shape, 16, bp, bt);
-    d.min_volume_box = box_axes(bp);
+    detail::shape_surface_mesh(shape, 6, bp, bt);
+    Vec3 unused;
+    Mat3 cgal_dirs;
+    detail::min_volume_box(bp, unused, cgal_dirs);
+    auto extents = [&](const Mat3& dirs) {
+      Vec3 len;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 u = dirs.col(k).normalized();
+        len[k] = u.dot(shape.support(u)) - u.dot(shape.support(-u));
+      }
+      return len;
+    };
+    const Vec3 own = extents(Mat3::Identity()), cgal = extents(cgal_dirs);
+    d.min_volume_box = own.prod() <= cgal.prod() ? make_axis_descriptors(own, Mat3::Identity())
+                                                 : make_axis_descriptors(cgal, cgal_dirs);
   }
   const auto& r = shape.radii();
   d.asymmetry = std::array<double, 3>{(r[RxPos] - r[RxNeg]) / (r[RxPos] + r[RxNeg]),
@@ -283,7 +300,7 @@ Descriptors describe_shape(const PolySuperellipsoid& shape, int resolution) {
   d.angularity = a;
   d.notes.push_back("volume and inertia exact (closed form); area from " + std::to_string(tris.size()) +
                     "- and " + std::to_string(tris.size() / 4) +
-                    "-triangle surface meshes (Richardson); orientation tensor from the finer, box from a 3072-triangle mesh");
+                    "-triangle surface meshes (Richardson); orientation tensor from the finer; box extents exact (support function)");
   return d;
 }
 

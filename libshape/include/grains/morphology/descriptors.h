@@ -76,10 +76,13 @@ struct Descriptors {
 // of its points are given). Throws io::ScanError if the hull is degenerate.
 Descriptors describe_scan(const io::Scan& scan);
 
-// From a fitted shape: exact volume and inertia (closed form), surface area, box and
-// orientation tensor from a watertight surface mesh with `resolution` cells per cube-face
-// edge (6 n^2 quads; 64 gives area to about 1e-4), convexity 1 (a poly-superellipsoid with
-// 0 < e1, e2 < 2 is convex), asymmetry and angularity from the parameters.
+// From a fitted shape (shape frame): exact volume and inertia (closed form); surface area
+// from watertight surface meshes with resolution/2 and `resolution` cells per cube-face edge
+// and one Richardson step (64: relative error 4e-8 sphere, 6e-5 rounded cube, 2e-4 for an
+// e2 = 1.4 poly-superellipsoid; bench/scanio.md); orientation tensor from the finer mesh;
+// minimum-volume box with exact extents (support function); convexity 1 (a
+// poly-superellipsoid with 0 < e1, e2 < 2 is convex); asymmetry and angularity from the
+// parameters. Throws std::invalid_argument for resolution < 2.
 Descriptors describe_shape(const PolySuperellipsoid& shape, int resolution = 64);
 
 // nlohmann ADL serialisers. Undefined descriptors are null, with the reason under "undefined".
