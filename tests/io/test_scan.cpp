@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <filesystem>
 #include <string>
 
@@ -201,6 +203,62 @@ TEST(ScanRead, SmallFormats) {
   EXPECT_EQ(d.points.size(), m.v.size());
   EXPECT_NEAR(d.offset.x(), 500.0, 1e-3);
   EXPECT_NEAR(extent(d).x(), extent(c).x(), 1e-5);
+}
+
+TEST(ScanRead, BinaryFormats) {
+  tmesh::TempDir dir("scanio");
+  const tmesh::Mesh m = tmesh::icosphere(1, 0.05);
+  const Vec3 far(326.0, -137.0, 381.0);
+  auto put = [](std::ofstream& o, auto v) { o.write(reinterpret_cast<const char*>(&v), sizeof v); };
+  // Binary little-endian PLY, double coordinates far from the origin (the E22 trap, generated).
+  {
+    std::ofstream o(dir.file("d.ply"), std::ios::binary);
+    o << "ply\nformat binary_little_endian 1.0\nelement vertex " << m.v.size()
+      << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << m.f.size()
+      << "\nproperty list uchar uint vertex_indices\nend_header\n";
+    for (const auto& p : m.v)
+      for (int k = 0; k < 3; ++k) put(o, static_cast<double>(p[k] + far[k]));
+    for (const auto& t : m.f) {
+      put(o, static_cast<unsigned char>(3));
+      for (int v : t) put(o, static_cast<unsigned>(v));
+    }
+  }
+  // Binary STL, wound inward: read, welded, flipped outward.
+  {
+    std::ofstream o(dir.file("in.stl"), std::ios::binary);
+    o << std::string(80, ' ');
+    put(o, static_cast<std::uint32_t>(m.f.size()));
+    for (const auto& t : m.f) {
+      for (int k = 0; k < 3; ++k) put(o, 0.0f);
+      for (int v : {t[0], t[2], t[1]})
+        for (int k = 0; k < 3; ++k) put(o, static_cast<float>(m.v[v][k]));
+      put(o, static_cast<std::uint16_t>(0));
+    }
+  }
+  // Binary PCD, float fields plus an extra intensity field between them.
+  {
+    std::ofstream o(dir.file("p.pcd"), std::ios::binary);
+    o << "VERSION 0.7\nFIELDS x intensity y z\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH " << m.v.size()
+      << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << m.v.size() << "\nDATA binary\n";
+    for (const auto& p : m.v) {
+      put(o, static_cast<float>(p.x()));
+      put(o, 7.0f);
+      put(o, static_cast<float>(p.y()));
+      put(o, static_cast<float>(p.z()));
+    }
+  }
+  const Scan d = read_scan(dir.file("d.ply"));
+  EXPECT_TRUE(d.closed);
+  EXPECT_LT((d.offset - far).norm(), 1e-9);
+  EXPECT_NEAR(signed_volume(d), tmesh::volume(m), 1e-12);
+  const Scan stl = read_scan(dir.file("in.stl"));
+  EXPECT_TRUE(stl.closed);
+  EXPECT_TRUE(stl.flipped);
+  EXPECT_EQ(stl.points.size(), m.v.size());
+  EXPECT_NEAR(signed_volume(stl), tmesh::volume(m), 1e-6 * tmesh::volume(m));
+  const Scan pcd = read_scan(dir.file("p.pcd"));
+  EXPECT_EQ(pcd.points.size(), m.v.size());
+  EXPECT_NEAR(extent(pcd).z(), extent(d).z(), 1e-6);
 }
 
 TEST(ScanRead, BadInputsNameFileAndReason) {

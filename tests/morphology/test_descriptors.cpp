@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "grains/morphology/descriptors.h"
 #include "grains/shape/mass_properties.h"
@@ -223,4 +226,36 @@ TEST(Descriptors, FlatSlabAndPointCloud) {
   // The scanner's cloud and the reconstructed mesh differ by a few % (smoothing).
   EXPECT_LT(rel(*cloud.volume, *mesh.hull_volume), 0.1);
   EXPECT_LT(rel(cloud.min_volume_box->L, mesh.min_volume_box->L), 0.1);
+}
+
+TEST(Descriptors, RealStonesWithinSandAtlasRanges) {
+  // Plausibility, not truth: the published voxel-based values for three sands span a range;
+  // the closed real stones' sphericity and convexity fall in it (with 0.05 slack for the
+  // method difference: voxels against meshes).
+  double psi_lo = 1, psi_hi = 0, cx_lo = 1, cx_hi = 0;
+  for (const char* name : {"hostun-0000005.csv", "ottawa-0000008.csv", "caicos-0000001.csv"}) {
+    std::ifstream in(std::string(GRAINS_SHARED_DIR) + "/data/sand_atlas_descriptors/" + name);
+    ASSERT_TRUE(in) << name;
+    std::string line;
+    std::getline(in, line);  // header: ..., True Sphericity (col 6), Convexity (col 7), ...
+    while (std::getline(in, line)) {
+      std::stringstream ls(line);
+      std::string cell;
+      std::vector<double> v;
+      while (std::getline(ls, cell, ',')) v.push_back(std::stod(cell));
+      ASSERT_GE(v.size(), 8u);
+      psi_lo = std::min(psi_lo, v[6]), psi_hi = std::max(psi_hi, v[6]);
+      cx_lo = std::min(cx_lo, v[7]), cx_hi = std::max(cx_hi, v[7]);
+    }
+  }
+  for (const auto& f : io::expand_inputs({kScans + "/ibois_stones_MIT", kScans + "/eesd_stones_GPL3", kScans + "/geotaichi_GPL3"})) {
+    const io::Scan s = io::read_scan(f);
+    if (!s.closed) continue;
+    SCOPED_TRACE(f);
+    const Descriptors d = describe_scan(s);
+    EXPECT_GT(*d.wadell_sphericity, psi_lo - 0.05);
+    EXPECT_LT(*d.wadell_sphericity, psi_hi + 0.05);
+    EXPECT_GT(*d.convexity, cx_lo - 0.05);
+    EXPECT_LE(*d.convexity, std::min(1.0, cx_hi + 0.05));
+  }
 }
