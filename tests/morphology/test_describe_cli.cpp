@@ -49,6 +49,13 @@ TEST(DescribeCli, BatchExitCodesAndJson) {
   EXPECT_TRUE(o["undefined"]["volume"].is_string());
   EXPECT_GT(j["grains"][1]["descriptors"]["wadell_sphericity"].get<double>(), 0.8);
 
+  // The same inputs on 1 or 2 threads give the same bytes (hull order is canonical).
+  const std::string one = dir.file("t1.json"), two = dir.file("t2.json");
+  const std::string cloud = kScans + "/eesd_stones_GPL3/eesd_stone15_scan_pointcloud_normals.ply";
+  ASSERT_EQ(run(good + " " + cloud + " " + open + " --json --threads 1 -o " + one), 0);
+  ASSERT_EQ(run(good + " " + cloud + " " + open + " --json --threads 2 -o " + two), 0);
+  EXPECT_EQ(read_json(one).dump(), read_json(two).dump());
+
   grains::testmesh::write_text(dir.file("bad.xyz"), "1 2 nan\n");
   EXPECT_EQ(run(good + " " + dir.file("bad.xyz") + " --json -o " + out), 3);
   const nlohmann::json partial = read_json(out);

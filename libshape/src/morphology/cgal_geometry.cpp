@@ -9,6 +9,7 @@
 #define CGAL_EIGEN3_ENABLED 1
 #endif
 
+#include <algorithm>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -59,6 +60,29 @@ void convex_hull(const std::vector<Vec3>& points, std::vector<Vec3>& hull_points
     if (k != 3) throw std::runtime_error("convex hull face is not a triangle");
     hull_tris.push_back(t);
   }
+  // Canonical order of vertices and faces. CGAL's hull may visit them in an order that depends
+  // on its (thread-local) random state, which changes the summation order of every integral in
+  // the last bits: a batch described on 1 or 8 threads would then differ. Sorted, the same
+  // points give bit-identical descriptors whatever ran before them on the thread.
+  std::vector<int> order(hull_points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  auto less = [](const Vec3& a, const Vec3& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() != b.y() ? a.y() < b.y() : a.z() < b.z();
+  };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return less(hull_points[a], hull_points[b]); });
+  std::vector<int> rank(order.size());
+  std::vector<Vec3> sorted(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    rank[order[i]] = static_cast<int>(i);
+    sorted[i] = hull_points[order[i]];
+  }
+  hull_points = std::move(sorted);
+  for (Tri& t : hull_tris) {
+    for (int& v : t) v = rank[v];
+    // Rotate (keeping the winding) so that the smallest index comes first.
+    while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
+  }
+  std::sort(hull_tris.begin(), hull_tris.end());
 }
 
 void min_volume_box(const std::vector<Vec3>& points, Vec3& lengths, Mat3& directions) {
