@@ -1,0 +1,82 @@
+// The particle store: one struct-of-arrays (hot columns the step touches every time) and a
+// table of shared shapes (many grains, few shapes). libdem never looks inside a shape: it
+// asks the shape table for a PosedShape and calls the support map through it.
+//
+// Frames (one place to get them right):
+//  - shape frame: the poly-superellipsoid's own axes, origin at its geometric centre;
+//  - principal frame: origin at the mass centre, axes = principal axes of inertia;
+//  - particle orientation q rotates principal-frame vectors into the world;
+//  - world <- shape = R(q) * P^T, where P = principal_to_shape (columns = principal axes
+//    expressed in the shape frame). PosedShape wants exactly that matrix.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "grains/shape/mass_properties.h"
+#include "grains/shape/posed_shape.h"
+
+namespace grains::dem {
+
+// One shared shape. `scale` multiplies every length of `base` (radius expansion scales all
+// shapes of a world at once, so it lives here and not per particle).
+struct ShapeEntry {
+  PolySuperellipsoid base;       // as generated / read from the library
+  PolySuperellipsoid shape;      // base scaled by `scale`: what contact detection sees
+  double scale = 1;
+  MassProperties unit;           // of `base` at density 1
+  Mat3 principal_to_shape = Mat3::Identity();
+  double base_bounding_radius = 0;  // about the mass centre, of `base`
+  bool sphere = false;
+
+  explicit ShapeEntry(const PolySuperellipsoid& s);
+  void set_scale(double s);
+  double volume() const { return unit.volume * scale * scale * scale; }
+  Vec3 mass_centre() const { return unit.mass_centre * scale; }  // shape frame
+  // Principal moments per unit density at the current scale (length^5).
+  Vec3 moments_per_density() const { return unit.principal_moments * std::pow(scale, 5); }
+  double bounding_radius() const { return base_bounding_radius * scale; }
+  // Radius of the sphere of equal volume (Hertz contact radius of non-spherical grains).
+  double equivalent_radius() const { return std::cbrt(3 * volume() / (4 * M_PI)); }
+};
+
+// Bounding radius about the mass centre: max over directions of the support function
+// h(n) = n . (S(n) - xc), sampled densely and refined; exact for spheres. Slightly
+// enlarged (by 1e-3 relative) so that the sampling never under-estimates it.
+double bounding_radius_about_centre(const PolySuperellipsoid& s, const Vec3& centre);
+
+struct ShapeTable {
+  std::vector<ShapeEntry> entries;
+  std::uint32_t add(const PolySuperellipsoid& s);  // deduplicates identical shapes
+  const ShapeEntry& operator[](std::uint32_t i) const { return entries[i]; }
+  ShapeEntry& operator[](std::uint32_t i) { return entries[i]; }
+  std::size_t size() const { return entries.size(); }
+  bool all_spheres() const;
+};
+
+// Hot columns: positions are of the MASS CENTRE. Angular velocity and torque are world
+// frame. `rot` caches world <- shape for non-spherical particles (refreshed after every
+// drift), so that every contact of a particle reuses it.
+struct Particles {
+  std::vector<Vec3> x, v, w, f, t;
+  std::vector<Quat> q;                 // world <- principal
+  std::vector<Mat3> rot;               // world <- shape (cache)
+  std::vector<double> mass, inv_mass;
+  std::vector<Vec3> inertia;           // principal moments
+  std::vector<double> radius;          // bounding radius about the mass centre
+  std::vector<std::uint32_t> shape, material;
+  std::vector<std::int64_t> id;        // stable over spatial sorting
+  std::vector<std::uint8_t> fixed;     // 1: not integrated (boundary grains)
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+  // Appends a particle at rest. mass and inertia are filled by World::refresh_mass().
+  std::size_t add(std::uint32_t shape_id, std::uint32_t material_id, const Vec3& pos, const Quat& q);
+  // new index k holds old particle perm[k].
+  void permute(const std::vector<std::uint32_t>& perm);
+};
+
+}  // namespace grains::dem

@@ -1,0 +1,83 @@
+// Stages: a list of effects plus a stop condition. A simulation is the world, the effects
+// active in every stage, and the stages in order. Running a stage builds its per-phase
+// effect lists once; an effect no stage lists is never constructed.
+//
+// A protocol (packing, triaxial) is just stages: e.g. triaxial = consolidate (servo_walls on
+// all six walls, stop when converged) -> shear (servo_walls on the four lateral walls +
+// wall_velocity on the top/bottom, stop at an axial strain / a time).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grains/dem/world.h"
+
+namespace grains::dem {
+
+struct StopCondition {
+  std::int64_t steps = 0;  // stop after this many steps of the stage (0: no limit)
+  double time = 0;         // stop after this much simulated time in the stage (0: no limit)
+  // "until" conditions: when any is set, the stage also stops once ALL set ones hold,
+  // checked every check_every steps and not before min_steps.
+  std::optional<double> kinetic_energy_below;  // J, translational + rotational
+  bool converged = false;                      // every effect reports converged()
+  // A custom predicate (e.g. a triaxial stage's axial strain), same rules as the above.
+  std::function<bool(const World&)> predicate;
+  std::int64_t min_steps = 0;
+  std::int64_t check_every = 100;
+  bool has_until() const { return kinetic_energy_below.has_value() || converged || bool(predicate); }
+};
+
+struct Stage {
+  std::string name;
+  std::vector<std::unique_ptr<Effect>> effects;
+  StopCondition stop;
+  std::optional<double> dt;                  // replaces the world's dt from this stage on
+  std::vector<Material> material_overrides;  // replace materials of the same name at the start
+};
+
+// Called by Simulation::run. All hooks optional.
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void stage_started(const World&, const Stage&, int /*index*/) {}
+  // After every step; `stage_step` counts the stage's steps (1 after its first).
+  virtual void stepped(const World&, const Stage&, int /*index*/, std::int64_t /*stage_step*/) {}
+  virtual void stage_ended(const World&, const Stage&, int /*index*/, const std::string& /*why*/) {}
+};
+
+class Simulation {
+ public:
+  World world;
+  std::vector<std::unique_ptr<Effect>> global_effects;  // active in every stage
+  std::vector<Stage> stages;
+
+  // Progress (saved in checkpoints).
+  int stage_index = 0;
+  std::int64_t stage_step = 0;
+  double stage_start_time = 0;
+  bool forces_ready = false;  // the first force evaluation happened
+  bool stop_requested = false;  // set from outside (signal handler) to stop after the step
+
+  // Runs from the current position (stage_index, stage_step) to the end of the last stage.
+  // `resumed`: the effects' states were just loaded from a checkpoint (do not re-initialise).
+  void run(Observer* obs = nullptr);
+  // Effects of stage k in phase-list order (globals first): what a checkpoint saves.
+  std::vector<Effect*> effects_of(int k) const;
+  // Prepares stage k (overrides, dt, attach, phase lists) without stepping: run() does it,
+  // checkpoint loading needs it before the effects' own states are read back.
+  void begin_stage(int k);
+  bool stage_prepared() const { return prepared_ == stage_index; }
+  // Why stage k should stop now (empty: keep going).
+  std::string should_stop(int k) const;
+
+ private:
+  PhaseLists lists_;
+  int prepared_ = -1;
+};
+
+}  // namespace grains::dem

@@ -1,0 +1,181 @@
+// The world: particles, shapes, materials, walls, contacts, time. World::step() is the
+// whole fixed step, in this order (each line one phase; effects run only where a stage
+// listed them):
+//
+//   1. BeforeStep effects        servo walls set wall velocities, expansion grows shapes
+//   2. half kick                 v += dt/2 F/m ;  L += dt/2 T   (full inertia, body frame)
+//   3. drift                     x += dt v ; free-rotor splitting R1(h/2)R2(h/2)R3(h)R2(h/2)R1(h/2)
+//                                walls move with their velocities
+//   4. broad phase               neighbour list (cell grid, Verlet skin) rebuilt only when
+//                                something moved more than skin/2; spatial sort now and then
+//   5. contacts                  per pair: analytic sphere-sphere, else contact::collide with
+//                                the pair's cached normal; forces per contact (seed eq. 23)
+//   6. reduction                 per particle, in a fixed order: deterministic for any thread count
+//   7. Force effects             gravity, ...
+//   8. Damping effects           Cundall local damping, ...
+//   9. half kick                 v, w at the full step
+//  10. AfterStep effects         measurements
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grains/contact/contact.h"
+#include "grains/dem/contact_law.h"
+#include "grains/dem/effect.h"
+#include "grains/dem/particles.h"
+#include "grains/dem/walls.h"
+
+namespace grains::dem {
+
+// Particle-particle candidate pairs (the neighbour list) with their persistent contact
+// state. Sorted by (i, j), i < j. `spring` exists only when some pair has friction.
+struct PairStore {
+  std::vector<std::uint32_t> i, j;
+  std::vector<Vec3> normal;    // unit, i -> j: warm start of non-sphere pairs, zero = cold
+  std::vector<Vec3> spring;    // tangential force on j (incremental), friction only
+  std::vector<std::uint8_t> touching;
+  // Results of the last contact phase (zero when not touching):
+  std::vector<Vec3> force;     // total contact force on j (on i: -force)
+  std::vector<Vec3> torque_i, torque_j;
+  std::vector<Vec3> point;     // contact point (midway between the surface points)
+  std::vector<double> depth;   // overlap
+  std::vector<double> fn;      // normal force magnitude
+  std::size_t size() const { return i.size(); }
+  void resize(std::size_t n, bool with_spring);
+};
+
+// Contacts of particles with plane walls: dense per (wall, particle), index w*N + p,
+// because every particle is tested against every plane (a handful) each step.
+struct PlaneContacts {
+  std::vector<Vec3> force;   // on the particle
+  std::vector<Vec3> point;
+  std::vector<double> fn, kn;
+  std::vector<Vec3> spring;  // only when some wall has friction
+  std::vector<std::uint8_t> touching;
+};
+
+enum class BroadPhaseKind { Grid, SweepAndPrune };
+
+struct WorldOptions {
+  double dt = 1e-5;
+  double skin = 0;              // Verlet skin; 0: 0.2 x the mean bounding radius
+  int sort_every = 20;          // spatial sort every this many neighbour-list rebuilds (0: never)
+  BroadPhaseKind broad_phase = BroadPhaseKind::Grid;
+  contact::Options detector;
+  bool is_valid(std::string* why) const;
+};
+
+// Time per phase (and per effect), filled only when enabled.
+struct Profile {
+  bool enabled = false;
+  static constexpr int kSlots = 10;
+  std::array<double, kSlots> seconds{};  // see slot names in slot_name()
+  std::vector<std::pair<std::string, double>> effect_seconds;
+  static const char* slot_name(int k);
+  enum Slot { BeforeStepFx, Kick1, Drift, Broad, Contacts, Reduce, ForceFx, DampingFx, Kick2, AfterStepFx };
+};
+
+// Counters of the last step and cumulative ones (for support calls per contact per step).
+struct StepStats {
+  std::int64_t touching_pairs = 0, wall_contacts = 0, narrow_calls = 0, support_calls = 0;
+  std::int64_t rebuilds = 0, sorts = 0;
+  std::int64_t total_narrow_calls = 0, total_support_calls = 0, total_touching = 0, steps = 0;
+};
+
+// The effects of the current stage, one list per phase (built once per stage).
+struct PhaseLists {
+  std::array<std::vector<Effect*>, kPhaseCount> list;
+  void build(const std::vector<Effect*>& effects);
+};
+
+class World {
+ public:
+  ShapeTable shapes;
+  Particles p;
+  MaterialTable materials;
+  ContactLawOptions law;
+  std::vector<Wall> walls;
+  std::optional<Box> box;
+  Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Ones();  // potential-energy reference: domain_lo
+  WorldOptions opt;
+  double time = 0;
+  std::int64_t step_count = 0;
+
+  PairStore pairs;
+  PlaneContacts plane_contacts;
+  Profile profile;
+  StepStats stats;
+  // Effects of the running stage (set by the stage runner): told when particles are re-ordered.
+  std::vector<Effect*> active_effects;
+
+  // Call after adding particles/walls/materials (and after changing shape scales):
+  // masses, inertias, radii, rotation caches, pair tables, neighbour list, initial forces.
+  void initialise();
+  // Materials were edited (a stage's overrides): pair table, friction state, masses.
+  void materials_changed();
+  // Recomputes masses, inertias and bounding radii from the shape table (radius expansion).
+  void refresh_mass();
+  // One step (see the top of this file).
+  void step(const PhaseLists& fx);
+
+  // Contact forces at the current positions, without moving anything (initial forces).
+  void compute_forces(const PhaseLists& fx);
+
+  // Posed shape of particle k for contact detection.
+  PosedShape posed(std::size_t k) const;
+  const ShapeEntry& shape_of(std::size_t k) const { return shapes[p.shape[k]]; }
+  bool has_friction() const { return !pairs.spring.empty() || !plane_contacts.spring.empty(); }
+
+  // sqrt(m_min / k_max): the time scale of the stiffest, lightest contact. A linear
+  // undamped spring-mass is stable below 2x this; a safe dt is a fraction of it.
+  double critical_dt() const;
+
+  // Measurements.
+  double kinetic_translational() const;
+  double kinetic_rotational() const;
+  double elastic_energy() const;
+  double solid_volume() const;
+  // Number of contacts of each particle (particles + walls).
+  std::vector<int> coordination() const;
+  // Mean particle-particle coordination 2 C / N.
+  double mean_coordination() const;
+  // Void ratio in the box (if any), else in the domain.
+  double void_ratio() const;
+  // Love-Weber stress tensor of the particle contacts over volume V (seed eq. 39), plus
+  // wall contacts taken at their contact points.
+  Mat3 contact_stress(double volume) const;
+
+  // Neighbour list rebuild (public for benches and tests).
+  void rebuild_neighbours();
+  double skin() const { return skin_; }
+
+ private:
+  void kick(double h);
+  void drift(double h);
+  void refresh_rotation_cache();
+  bool need_rebuild() const;
+  void spatial_sort();
+  void contact_phase();
+  void plane_phase();
+  void reduce();
+  void build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
+  void build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
+
+  double skin_ = 0;
+  std::vector<Vec3> x_at_build_;
+  std::vector<Vec3> wall_at_build_;
+  std::vector<double> radius_at_build_;
+  // CSR: for particle k, entries [off_[k], off_[k+1]) of ref_ are pair indices * 2 + role
+  // (role 0: k is i, 1: k is j).
+  std::vector<std::uint32_t> off_, ref_;
+  int rebuilds_since_sort_ = 0;
+  bool all_spheres_ = false;
+  friend struct CheckpointIO;
+};
+
+}  // namespace grains::dem

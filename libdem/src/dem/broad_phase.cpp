@@ -1,0 +1,273 @@
+// Broad phase: a neighbour list of bounding-sphere pairs closer than the Verlet skin, kept
+// between steps and rebuilt only when the largest displacement (plus radius growth) since
+// the last build could have let a pair through. Two builders (cell grid, sweep and prune)
+// for the measurement in bench/dem.md; contact state is carried over by merging the sorted
+// old and new lists.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+
+#include "grains/dem/world.h"
+
+namespace grains::dem {
+
+namespace {
+inline std::uint64_t key(std::uint32_t i, std::uint32_t j) {
+  return (static_cast<std::uint64_t>(i) << 32) | j;
+}
+}  // namespace
+
+bool World::need_rebuild() const {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  if (x_at_build_.size() != p.size()) return true;
+  double d2 = 0, grow = 0;
+#pragma omp parallel for schedule(static) reduction(max : d2, grow)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    d2 = std::max(d2, (p.x[k] - x_at_build_[k]).squaredNorm());
+    grow = std::max(grow, p.radius[k] - radius_at_build_[k]);
+  }
+  return 2 * (std::sqrt(d2) + grow) > skin_;
+}
+
+void World::build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const {
+  const std::size_t n = p.size();
+  if (n < 2) return;
+  Vec3 lo = p.x[0], hi = p.x[0];
+  double rmax = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    lo = lo.cwiseMin(p.x[k]);
+    hi = hi.cwiseMax(p.x[k]);
+    rmax = std::max(rmax, p.radius[k]);
+  }
+  // Any candidate pair lies in neighbouring cells when the cell is at least the largest
+  // possible interaction distance.
+  double cell = 2 * rmax + skin_;
+  std::array<long, 3> dims{};
+  for (;;) {
+    long total = 1;
+    for (int a = 0; a < 3; ++a) {
+      dims[a] = std::max(1L, static_cast<long>(std::floor((hi[a] - lo[a]) / cell)) + 1);
+      total *= dims[a];
+    }
+    if (total <= static_cast<long>(4 * n + 64)) break;
+    cell *= 1.5;
+  }
+  const long ncell = dims[0] * dims[1] * dims[2];
+  std::vector<std::uint32_t> start(ncell + 1, 0), items(n), cell_of(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    long c[3];
+    for (int a = 0; a < 3; ++a) c[a] = std::min(dims[a] - 1, static_cast<long>((p.x[k][a] - lo[a]) / cell));
+    cell_of[k] = static_cast<std::uint32_t>((c[2] * dims[1] + c[1]) * dims[0] + c[0]);
+    ++start[cell_of[k] + 1];
+  }
+  for (long c = 0; c < ncell; ++c) start[c + 1] += start[c];
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) items[fill[cell_of[k]]++] = static_cast<std::uint32_t>(k);
+  }
+  std::vector<std::uint32_t> js;
+  for (std::size_t i = 0; i < n; ++i) {
+    const long c = cell_of[i];
+    const long cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+    js.clear();
+    for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z)
+      for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y)
+        for (long x = std::max(0L, cx - 1); x <= std::min(dims[0] - 1, cx + 1); ++x) {
+          const long cc = (z * dims[1] + y) * dims[0] + x;
+          for (std::uint32_t e = start[cc]; e < start[cc + 1]; ++e) {
+            const std::uint32_t j = items[e];
+            if (j <= i) continue;
+            const double r = p.radius[i] + p.radius[j] + skin_;
+            if ((p.x[j] - p.x[i]).squaredNorm() < r * r) js.push_back(j);
+          }
+        }
+    std::sort(js.begin(), js.end());
+    for (std::uint32_t j : js) {
+      oi.push_back(static_cast<std::uint32_t>(i));
+      oj.push_back(j);
+    }
+  }
+}
+
+void World::build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const {
+  const std::size_t n = p.size();
+  if (n < 2) return;
+  // Sweep along the axis of largest spread.
+  Vec3 lo = p.x[0], hi = p.x[0];
+  for (std::size_t k = 0; k < n; ++k) {
+    lo = lo.cwiseMin(p.x[k]);
+    hi = hi.cwiseMax(p.x[k]);
+  }
+  int ax = 0;
+  (hi - lo).maxCoeff(&ax);
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  const double h = 0.5 * skin_;
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const double la = p.x[a][ax] - p.radius[a], lb = p.x[b][ax] - p.radius[b];
+    return la < lb || (la == lb && a < b);
+  });
+  std::vector<std::uint64_t> found;
+  for (std::size_t s = 0; s < n; ++s) {
+    const std::uint32_t i = order[s];
+    const double top = p.x[i][ax] + p.radius[i] + h;
+    for (std::size_t u = s + 1; u < n; ++u) {
+      const std::uint32_t j = order[u];
+      if (p.x[j][ax] - p.radius[j] - h > top) break;
+      const double r = p.radius[i] + p.radius[j] + skin_;
+      if ((p.x[j] - p.x[i]).squaredNorm() < r * r) found.push_back(key(std::min(i, j), std::max(i, j)));
+    }
+  }
+  std::sort(found.begin(), found.end());
+  for (std::uint64_t k : found) {
+    oi.push_back(static_cast<std::uint32_t>(k >> 32));
+    oj.push_back(static_cast<std::uint32_t>(k & 0xffffffffu));
+  }
+}
+
+void World::spatial_sort() {
+  const std::size_t n = p.size();
+  if (n < 2) return;
+  Vec3 lo = p.x[0];
+  double rmax = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    lo = lo.cwiseMin(p.x[k]);
+    rmax = std::max(rmax, p.radius[k]);
+  }
+  const double cell = std::max(2 * rmax + skin_, 1e-300);
+  std::vector<std::uint64_t> keys(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    // Cells in z-y-x order: neighbours in memory are neighbours in space (along x at least).
+    const auto c = ((p.x[k] - lo) / cell).cast<long>();
+    keys[k] = (static_cast<std::uint64_t>(c.z()) << 42) | (static_cast<std::uint64_t>(c.y()) << 21) |
+              static_cast<std::uint64_t>(c.x());
+  }
+  std::vector<std::uint32_t> perm(n);
+  std::iota(perm.begin(), perm.end(), 0u);
+  std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+  bool identity = true;
+  for (std::size_t k = 0; k < n && identity; ++k) identity = perm[k] == k;
+  if (identity) return;
+  std::vector<std::uint32_t> inv(n);
+  for (std::size_t k = 0; k < n; ++k) inv[perm[k]] = static_cast<std::uint32_t>(k);
+  p.permute(perm);
+  auto permute_vec = [&](std::vector<Vec3>& col) {
+    std::vector<Vec3> out(col.size());
+    for (std::size_t k = 0; k < n; ++k) out[k] = col[perm[k]];
+    col.swap(out);
+  };
+  permute_vec(x_at_build_);
+  {
+    std::vector<double> out(n);
+    for (std::size_t k = 0; k < n; ++k) out[k] = radius_at_build_[perm[k]];
+    radius_at_build_.swap(out);
+  }
+  // Per-(wall, particle) plane contact state.
+  const std::size_t nw = walls.size();
+  auto permute_plane = [&](auto& col) {
+    if (col.empty()) return;
+    auto out = col;
+    for (std::size_t w = 0; w < nw; ++w)
+      for (std::size_t k = 0; k < n; ++k) out[w * n + k] = col[w * n + perm[k]];
+    col.swap(out);
+  };
+  permute_plane(plane_contacts.force);
+  permute_plane(plane_contacts.point);
+  permute_plane(plane_contacts.fn);
+  permute_plane(plane_contacts.kn);
+  permute_plane(plane_contacts.spring);
+  permute_plane(plane_contacts.touching);
+  // Pair state: renumber, keep i < j (the normal and spring flip with the pair), re-sort.
+  const std::size_t np = pairs.size();
+  std::vector<std::uint64_t> keys2(np);
+  std::vector<std::uint32_t> order(np);
+  for (std::size_t k = 0; k < np; ++k) {
+    std::uint32_t a = inv[pairs.i[k]], b = inv[pairs.j[k]];
+    if (a > b) {
+      std::swap(a, b);
+      pairs.normal[k] = -pairs.normal[k];
+      if (!pairs.spring.empty()) pairs.spring[k] = -pairs.spring[k];
+      pairs.force[k] = -pairs.force[k];
+      std::swap(pairs.torque_i[k], pairs.torque_j[k]);
+    }
+    pairs.i[k] = a;
+    pairs.j[k] = b;
+    keys2[k] = key(a, b);
+    order[k] = static_cast<std::uint32_t>(k);
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys2[a] < keys2[b]; });
+  PairStore sorted;
+  sorted.resize(np, !pairs.spring.empty());
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::uint32_t o = order[k];
+    sorted.i[k] = pairs.i[o]; sorted.j[k] = pairs.j[o];
+    sorted.normal[k] = pairs.normal[o];
+    if (!pairs.spring.empty()) sorted.spring[k] = pairs.spring[o];
+    sorted.touching[k] = pairs.touching[o];
+    sorted.force[k] = pairs.force[o];
+    sorted.torque_i[k] = pairs.torque_i[o];
+    sorted.torque_j[k] = pairs.torque_j[o];
+    sorted.point[k] = pairs.point[o];
+    sorted.depth[k] = pairs.depth[o];
+    sorted.fn[k] = pairs.fn[o];
+  }
+  pairs = std::move(sorted);
+  for (Effect* e : active_effects) e->permute(perm);
+  ++stats.sorts;
+}
+
+void World::rebuild_neighbours() {
+  if (x_at_build_.size() == p.size() && opt.sort_every > 0 && ++rebuilds_since_sort_ >= opt.sort_every) {
+    rebuilds_since_sort_ = 0;
+    spatial_sort();
+  }
+  std::vector<std::uint32_t> ni, nj;
+  ni.reserve(pairs.size() + 16);
+  nj.reserve(pairs.size() + 16);
+  if (opt.broad_phase == BroadPhaseKind::Grid) build_grid_pairs(ni, nj);
+  else build_sap_pairs(ni, nj);
+  const bool fric = materials.any_friction;
+  PairStore next;
+  next.resize(ni.size(), fric);
+  next.i = std::move(ni);
+  next.j = std::move(nj);
+  // Carry the state of pairs that stay candidates (both lists sorted by (i, j)).
+  std::size_t o = 0;
+  const std::size_t no = pairs.size();
+  for (std::size_t k = 0; k < next.size(); ++k) {
+    const std::uint64_t kk = key(next.i[k], next.j[k]);
+    while (o < no && key(pairs.i[o], pairs.j[o]) < kk) ++o;
+    if (o < no && key(pairs.i[o], pairs.j[o]) == kk) {
+      next.normal[k] = pairs.normal[o];
+      if (fric && !pairs.spring.empty()) next.spring[k] = pairs.spring[o];
+      next.touching[k] = pairs.touching[o];
+      next.force[k] = pairs.force[o];
+      next.torque_i[k] = pairs.torque_i[o];
+      next.torque_j[k] = pairs.torque_j[o];
+      next.point[k] = pairs.point[o];
+      next.depth[k] = pairs.depth[o];
+      next.fn[k] = pairs.fn[o];
+    }
+  }
+  pairs = std::move(next);
+  // Per-particle list of its pairs, in pair order: the reduction sums in this fixed order.
+  const std::size_t n = p.size();
+  off_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    ++off_[pairs.i[k] + 1];
+    ++off_[pairs.j[k] + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) off_[k + 1] += off_[k];
+  ref_.resize(2 * pairs.size());
+  std::vector<std::uint32_t> fill(off_.begin(), off_.end() - 1);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    ref_[fill[pairs.i[k]]++] = static_cast<std::uint32_t>(2 * k);
+    ref_[fill[pairs.j[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
+  }
+  x_at_build_ = p.x;
+  radius_at_build_ = p.radius;
+  ++stats.rebuilds;
+}
+
+}  // namespace grains::dem

@@ -1,0 +1,256 @@
+// Contact kernels: particle-particle pairs from the neighbour list (analytic for two
+// spheres, contact::collide with the pair's cached normal otherwise) and particle-plane
+// contacts (one support call, seed eq. 24), with the contact law of seed eq. 23:
+//   Fn = kn d (linear) or 4/3 E* sqrt(R*) d^1.5 (Hertz), optional viscous damping;
+//   Ft incremental: the previous spring rotated into the new contact plane, minus
+//   kt * (relative tangential displacement this step), capped by mu |Fn|;
+//   optional rolling resistance, a torque mu_r R* |Fn| against the relative rolling.
+// Forces are stored per contact; reduce() sums them per particle in a fixed order.
+#include <algorithm>
+#include <cmath>
+
+#include "grains/dem/world.h"
+
+namespace grains::dem {
+
+namespace {
+struct LawOut {
+  Vec3 force;  // on the second body ("B"), A -> B normal
+  double fn;
+  double kn;   // normal stiffness used (tangent stiffness for Hertz)
+};
+
+// n: unit A -> B. vrel: velocity of B's contact point minus A's. spring: tangential force
+// on B (updated in place), or null without friction.
+inline LawOut apply_law(const PairParams& pp, bool hertz, bool tdamp, double rstar, double mstar, double depth,
+                        const Vec3& n, const Vec3& vrel, double dt, Vec3* spring) {
+  double kn = pp.kn, kt = pp.kt, fn;
+  if (hertz) {
+    const double a = std::sqrt(rstar * depth);
+    kn = 2 * pp.e_star * a;
+    kt = 8 * pp.g_star * a;
+    fn = (4.0 / 3.0) * pp.e_star * a * depth;
+  } else {
+    fn = kn * depth;
+  }
+  const double vn = n.dot(vrel);
+  double c = 0;
+  if (pp.damping_ratio > 0) {
+    c = 2 * pp.damping_ratio * std::sqrt(mstar * kn);
+    fn -= c * vn;  // vn < 0: approaching, more repulsion
+  }
+  fn = std::max(fn, 0.0);  // no attraction
+  Vec3 F = fn * n;
+  if (spring && pp.friction > 0) {
+    Vec3 s = *spring;
+    // Rotate the previous spring into the new contact plane, keeping its magnitude.
+    const double s0 = s.norm();
+    s -= n * n.dot(s);
+    const double s1 = s.norm();
+    if (s1 > 0) s *= s0 / s1;
+    const Vec3 vt = vrel - vn * n;
+    s -= (kt * dt) * vt;
+    const double cap = pp.friction * fn, sn = s.norm();
+    if (sn > cap) s *= sn > 0 ? cap / sn : 0.0;
+    *spring = s;
+    F += s;
+    if (tdamp && c > 0 && sn <= cap) {
+      Vec3 d = -(c * std::sqrt(kt / kn)) * vt;
+      const double room = cap - s.norm(), dn = d.norm();
+      if (dn > room) d *= dn > 0 ? room / dn : 0.0;
+      F += d;
+    }
+  }
+  return {F, fn, kn};
+}
+
+inline double reduced(double a, double b) { return a * b / (a + b); }
+}  // namespace
+
+void World::contact_phase() {
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(pairs.size());
+  const bool fric = !pairs.spring.empty();
+  const bool hertz = law.normal == NormalModel::Hertz;
+  const bool tdamp = law.tangential_damping;
+  const bool rolling = materials.any_rolling;
+  const double dt = opt.dt;
+  long long calls = 0, supp = 0, touching = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching)
+  for (std::ptrdiff_t k = 0; k < np; ++k) {
+    const std::uint32_t i = pairs.i[k], j = pairs.j[k];
+    const Vec3 d = p.x[j] - p.x[i];
+    const double rr = p.radius[i] + p.radius[j];
+    const double dist2 = d.squaredNorm();
+    auto clear = [&] {
+      pairs.touching[k] = 0;
+      pairs.force[k].setZero();
+      pairs.torque_i[k].setZero();
+      pairs.torque_j[k].setZero();
+      pairs.fn[k] = 0;
+      pairs.depth[k] = 0;
+      if (fric) pairs.spring[k].setZero();
+    };
+    if (dist2 >= rr * rr) {
+      if (pairs.touching[k]) clear();
+      continue;
+    }
+    const ShapeEntry& A = shapes[p.shape[i]];
+    const ShapeEntry& B = shapes[p.shape[j]];
+    Vec3 n, cp;
+    double depth;
+    if (A.sphere && B.sphere) {
+      const double dist = std::sqrt(dist2);
+      n = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
+      depth = rr - dist;
+      cp = p.x[i] + (p.radius[i] - 0.5 * depth) * n;
+    } else {
+      Vec3 warm = pairs.normal[k];
+      const contact::Result res = contact::collide(posed(i), posed(j), opt.detector, &warm);
+      ++calls;
+      supp += res.support_calls;
+      pairs.normal[k] = warm;
+      if (!res.touching || !(res.depth > 0)) {
+        if (pairs.touching[k]) clear();
+        continue;
+      }
+      n = res.normal;
+      depth = res.depth;
+      cp = 0.5 * (res.point_a + res.point_b);
+    }
+    ++touching;
+    const PairParams& pp = materials.pair(p.material[i], p.material[j]);
+    const Vec3 ri = cp - p.x[i], rj = cp - p.x[j];
+    const Vec3 vrel = (p.v[j] + p.w[j].cross(rj)) - (p.v[i] + p.w[i].cross(ri));
+    const double rstar = hertz ? reduced(A.equivalent_radius(), B.equivalent_radius()) : 0.0;
+    const double mstar = p.inv_mass[i] == 0 ? p.mass[j] : p.inv_mass[j] == 0 ? p.mass[i] : reduced(p.mass[i], p.mass[j]);
+    const LawOut out = apply_law(pp, hertz, tdamp, rstar, mstar, depth, n, vrel, dt, fric ? &pairs.spring[k] : nullptr);
+    Vec3 ti = ri.cross(-out.force), tj = rj.cross(out.force);
+    if (rolling && pp.rolling > 0) {
+      const Vec3 wr = p.w[i] - p.w[j];
+      const double wn = wr.norm();
+      if (wn > 0) {
+        const double rs = reduced(p.radius[i], p.radius[j]);
+        const Vec3 M = (pp.rolling * rs * out.fn / wn) * wr;
+        ti -= M;
+        tj += M;
+      }
+    }
+    pairs.touching[k] = 1;
+    pairs.force[k] = out.force;
+    pairs.torque_i[k] = ti;
+    pairs.torque_j[k] = tj;
+    pairs.point[k] = cp;
+    pairs.depth[k] = depth;
+    pairs.fn[k] = out.fn;
+  }
+  stats.narrow_calls = calls;
+  stats.support_calls = supp;
+  stats.touching_pairs = touching;
+}
+
+void World::reduce() {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (std::uint32_t e = off_[k]; e < off_[k + 1]; ++e) {
+      const std::uint32_t r = ref_[e], c = r >> 1;
+      if (!pairs.touching[c]) continue;
+      if (r & 1u) {
+        f += pairs.force[c];
+        t += pairs.torque_j[c];
+      } else {
+        f -= pairs.force[c];
+        t += pairs.torque_i[c];
+      }
+    }
+    p.f[k] = f;
+    p.t[k] = t;
+  }
+}
+
+void World::plane_phase() {
+  const std::size_t nw = walls.size();
+  if (nw == 0) return;
+  const std::size_t n = p.size();
+  const bool fric = !plane_contacts.spring.empty();
+  const bool hertz = law.normal == NormalModel::Hertz;
+  const bool tdamp = law.tangential_damping;
+  const double dt = opt.dt;
+  long long touching = 0;
+#pragma omp parallel for schedule(static) reduction(+ : touching)
+  for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    for (std::size_t w = 0; w < nw; ++w) {
+      const Wall& W = walls[w];
+      if (W.kind != Wall::Kind::Plane) continue;
+      const std::size_t idx = w * n + k;
+      const Vec3& nw_ = W.normal;
+      const double dist = (p.x[k] - W.point).dot(nw_);
+      auto clear = [&] {
+        if (!plane_contacts.touching[idx]) return;
+        plane_contacts.touching[idx] = 0;
+        plane_contacts.force[idx].setZero();
+        plane_contacts.fn[idx] = 0;
+        plane_contacts.kn[idx] = 0;
+        if (fric) plane_contacts.spring[idx].setZero();
+      };
+      if (dist >= p.radius[k]) {
+        clear();
+        continue;
+      }
+      const ShapeEntry& A = shapes[p.shape[k]];
+      Vec3 pa;
+      double depth;
+      if (A.sphere) {
+        pa = p.x[k] - p.radius[k] * nw_;
+        depth = p.radius[k] - dist;
+      } else {
+        pa = p.x[k] + p.rot[k] * (A.shape.support(p.rot[k].transpose() * (-nw_)) - A.mass_centre());
+        depth = (W.point - pa).dot(nw_);
+      }
+      if (!(depth > 0)) {
+        clear();
+        continue;
+      }
+      ++touching;
+      const Vec3 cp = pa + 0.5 * depth * nw_;
+      const PairParams& pp = materials.pair(p.material[k], W.material);
+      const Vec3 r = cp - p.x[k];
+      // Body B is the particle, A the wall: n = wall normal points A -> B.
+      const Vec3 vrel = (p.v[k] + p.w[k].cross(r)) - W.velocity;
+      const double rstar = hertz ? A.equivalent_radius() : 0.0;
+      const LawOut out = apply_law(pp, hertz, tdamp, rstar, p.mass[k], depth, nw_, vrel, dt,
+                                   fric ? &plane_contacts.spring[idx] : nullptr);
+      p.f[k] += out.force;
+      p.t[k] += r.cross(out.force);
+      if (pp.rolling > 0) {
+        const double wn = p.w[k].norm();
+        if (wn > 0) p.t[k] -= (pp.rolling * p.radius[k] * out.fn / wn) * p.w[k];
+      }
+      plane_contacts.touching[idx] = 1;
+      plane_contacts.force[idx] = out.force;
+      plane_contacts.point[idx] = cp;
+      plane_contacts.fn[idx] = out.fn;
+      plane_contacts.kn[idx] = out.kn;
+    }
+  }
+  stats.wall_contacts = touching;
+  // Per-wall sums in particle order: deterministic.
+  for (std::size_t w = 0; w < nw; ++w) {
+    Wall& W = walls[w];
+    W.force.setZero();
+    W.stiffness_sum = 0;
+    W.contacts = 0;
+    if (W.kind != Wall::Kind::Plane) continue;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t idx = w * n + k;
+      if (!plane_contacts.touching[idx]) continue;
+      W.force -= plane_contacts.force[idx];
+      W.stiffness_sum += plane_contacts.kn[idx];
+      ++W.contacts;
+    }
+  }
+}
+
+}  // namespace grains::dem

@@ -1,0 +1,106 @@
+// Measurements for the time series: energies, coordination, void ratio, contact stress.
+#include <cmath>
+
+#include "grains/dem/world.h"
+
+namespace grains::dem {
+
+double World::kinetic_translational() const {
+  double e = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) e += 0.5 * p.mass[k] * p.v[k].squaredNorm();
+  return e;
+}
+
+double World::kinetic_rotational() const {
+  double e = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const Vec3 wb = p.q[k].conjugate() * p.w[k];
+    e += 0.5 * wb.dot(p.inertia[k].cwiseProduct(wb));
+  }
+  return e;
+}
+
+double World::elastic_energy() const {
+  const bool hertz = law.normal == NormalModel::Hertz;
+  auto energy = [&](const PairParams& pp, double depth, double fn, const Vec3* spring) {
+    double e = hertz ? 0.4 * fn * depth : 0.5 * pp.kn * depth * depth;
+    if (spring && !hertz && pp.kt > 0) e += 0.5 * spring->squaredNorm() / pp.kt;
+    return e;
+  };
+  double e = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!pairs.touching[k]) continue;
+    const PairParams& pp = materials.pair(p.material[pairs.i[k]], p.material[pairs.j[k]]);
+    e += energy(pp, pairs.depth[k], pairs.fn[k], pairs.spring.empty() ? nullptr : &pairs.spring[k]);
+  }
+  const std::size_t n = p.size();
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t idx = w * n + k;
+      if (idx >= plane_contacts.touching.size() || !plane_contacts.touching[idx]) continue;
+      const PairParams& pp = materials.pair(p.material[k], walls[w].material);
+      const double depth = hertz ? 0.0 : plane_contacts.fn[idx] / pp.kn;
+      e += hertz ? 0.0 : energy(pp, depth, plane_contacts.fn[idx],
+                                plane_contacts.spring.empty() ? nullptr : &plane_contacts.spring[idx]);
+    }
+  return e;
+}
+
+double World::solid_volume() const {
+  double v = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) v += shapes[p.shape[k]].volume();
+  return v;
+}
+
+std::vector<int> World::coordination() const {
+  const std::size_t n = p.size();
+  std::vector<int> z(n, 0);
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (pairs.touching[k]) {
+      ++z[pairs.i[k]];
+      ++z[pairs.j[k]];
+    }
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    for (std::size_t k = 0; k < n; ++k)
+      if (w * n + k < plane_contacts.touching.size() && plane_contacts.touching[w * n + k]) ++z[k];
+  return z;
+}
+
+double World::mean_coordination() const {
+  if (p.size() == 0) return 0;
+  std::size_t c = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) c += pairs.touching[k];
+  return 2.0 * static_cast<double>(c) / static_cast<double>(p.size());
+}
+
+double World::void_ratio() const {
+  const double vs = solid_volume();
+  if (!(vs > 0)) return 0;
+  double vt;
+  if (box) vt = box->volume(walls);
+  else {
+    const Vec3 d = domain_hi - domain_lo;
+    vt = d.x() * d.y() * d.z();
+  }
+  return vt / vs - 1;
+}
+
+Mat3 World::contact_stress(double volume) const {
+  Mat3 s = Mat3::Zero();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!pairs.touching[k]) continue;
+    const Vec3 l = p.x[pairs.j[k]] - p.x[pairs.i[k]];
+    s += pairs.force[k] * l.transpose();
+  }
+  const std::size_t n = p.size();
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t idx = w * n + k;
+      if (idx >= plane_contacts.touching.size() || !plane_contacts.touching[idx]) continue;
+      const Vec3 l = p.x[k] - plane_contacts.point[idx];
+      s += plane_contacts.force[idx] * l.transpose();
+    }
+  return volume > 0 ? Mat3(s / volume) : s;
+}
+
+}  // namespace grains::dem

@@ -1,0 +1,128 @@
+#include "grains/dem/particles.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace grains::dem {
+
+double bounding_radius_about_centre(const PolySuperellipsoid& s, const Vec3& c) {
+  if (s.kind() == ShapeKind::Sphere && c.squaredNorm() == 0) return s.radius(RxPos);
+  // max |x - c| over the body = max over unit n of h(n) = n.(S(n) - c). The iteration
+  // n <- (S(n) - c)/|S(n) - c| never decreases h (h(n') >= n'.(S(n) - c) = |S(n) - c|), so
+  // polishing the best samples climbs to the local maxima the samples sit near.
+  constexpr int kSamples = 600;
+  std::vector<std::pair<double, Vec3>> best;
+  best.reserve(kSamples + 26);
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int k = 0; k < kSamples; ++k) {
+    const double z = 1.0 - (2.0 * k + 1.0) / kSamples, rho = std::sqrt(1.0 - z * z);
+    const Vec3 n(rho * std::cos(golden * k), rho * std::sin(golden * k), z);
+    best.emplace_back(n.dot(s.support(n) - c), n);
+  }
+  for (int a = -1; a <= 1; ++a)
+    for (int b = -1; b <= 1; ++b)
+      for (int d = -1; d <= 1; ++d) {
+        if (a == 0 && b == 0 && d == 0) continue;
+        const Vec3 n = Vec3(a, b, d).normalized();
+        best.emplace_back(n.dot(s.support(n) - c), n);
+      }
+  std::partial_sort(best.begin(), best.begin() + 12, best.end(),
+                    [](const auto& u, const auto& v) { return u.first > v.first; });
+  double r = best.front().first;
+  for (int k = 0; k < 12; ++k) {
+    Vec3 n = best[k].second;
+    for (int it = 0; it < 100; ++it) {
+      const Vec3 d = s.support(n) - c;
+      const double len = d.norm();
+      r = std::max(r, len);
+      const Vec3 nn = d / len;
+      if ((nn - n).squaredNorm() < 1e-24) break;
+      n = nn;
+    }
+  }
+  return r * (1.0 + 1e-6);
+}
+
+ShapeEntry::ShapeEntry(const PolySuperellipsoid& s) : base(s), shape(s), unit(mass_properties(s, 1.0)) {
+  sphere = s.kind() == ShapeKind::Sphere;
+  if (sphere) {
+    // Exact: the closed form leaves round-off in the axes of an isotropic tensor.
+    unit.mass_centre.setZero();
+    principal_to_shape.setIdentity();
+    const double r = s.radius(RxPos);
+    unit.principal_moments.setConstant(0.4 * unit.volume * r * r);
+  } else {
+    principal_to_shape = unit.principal_axes;
+  }
+  base_bounding_radius = bounding_radius_about_centre(s, unit.mass_centre);
+}
+
+void ShapeEntry::set_scale(double s) {
+  if (s == scale) return;
+  scale = s;
+  auto r = base.radii();
+  for (double& v : r) v *= s;
+  shape = PolySuperellipsoid(r, base.e1(), base.e2());
+}
+
+std::uint32_t ShapeTable::add(const PolySuperellipsoid& s) {
+  // Deduplicate only the common case (the last shape again): a full search would make
+  // generation quadratic for thousands of random shapes.
+  if (!entries.empty() && entries.back().base == s && entries.back().scale == 1)
+    return static_cast<std::uint32_t>(entries.size() - 1);
+  for (std::size_t k = 0; k < entries.size() && k < 64; ++k)
+    if (entries[k].base == s && entries[k].scale == 1) return static_cast<std::uint32_t>(k);
+  entries.emplace_back(s);
+  return static_cast<std::uint32_t>(entries.size() - 1);
+}
+
+bool ShapeTable::all_spheres() const {
+  return std::all_of(entries.begin(), entries.end(), [](const ShapeEntry& e) { return e.sphere; });
+}
+
+void Particles::resize(std::size_t n) {
+  x.resize(n, Vec3::Zero());
+  v.resize(n, Vec3::Zero());
+  w.resize(n, Vec3::Zero());
+  f.resize(n, Vec3::Zero());
+  t.resize(n, Vec3::Zero());
+  q.resize(n, Quat::Identity());
+  rot.resize(n, Mat3::Identity());
+  mass.resize(n, 0);
+  inv_mass.resize(n, 0);
+  inertia.resize(n, Vec3::Zero());
+  radius.resize(n, 0);
+  shape.resize(n, 0);
+  material.resize(n, 0);
+  id.resize(n, 0);
+  fixed.resize(n, 0);
+}
+
+std::size_t Particles::add(std::uint32_t shape_id, std::uint32_t material_id, const Vec3& pos, const Quat& orientation) {
+  const std::size_t k = size();
+  resize(k + 1);
+  shape[k] = shape_id;
+  material[k] = material_id;
+  x[k] = pos;
+  q[k] = orientation.normalized();
+  id[k] = static_cast<std::int64_t>(k);
+  return k;
+}
+
+namespace {
+template <class T>
+void apply(std::vector<T>& col, const std::vector<std::uint32_t>& perm) {
+  std::vector<T> out(col.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) out[k] = col[perm[k]];
+  col.swap(out);
+}
+}  // namespace
+
+void Particles::permute(const std::vector<std::uint32_t>& perm) {
+  apply(x, perm); apply(v, perm); apply(w, perm); apply(f, perm); apply(t, perm);
+  apply(q, perm); apply(rot, perm); apply(mass, perm); apply(inv_mass, perm);
+  apply(inertia, perm); apply(radius, perm); apply(shape, perm); apply(material, perm);
+  apply(id, perm); apply(fixed, perm);
+}
+
+}  // namespace grains::dem

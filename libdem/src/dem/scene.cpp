@@ -1,0 +1,832 @@
+// Scene reader: TOML -> Simulation. Parsing lives only here; effects and the world take
+// plain option structs. Every table is read through Tab, which remembers the keys it was
+// asked for, so that any other key is reported (with its line) as unknown.
+#include "grains/dem/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "grains/dem/effects.h"
+#include "grains/library/library.h"
+
+namespace grains::dem {
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+namespace {
+
+struct Ctx {
+  std::string file;
+  std::filesystem::path base;
+};
+
+std::string where(const Ctx& c, const toml::source_region& r) {
+  std::ostringstream o;
+  o << c.file;
+  if (r.begin.line > 0) o << ":" << r.begin.line << ":" << r.begin.column;
+  return o.str();
+}
+
+[[noreturn]] void fail(const Ctx& c, const toml::source_region& r, const std::string& key, const std::string& msg) {
+  throw SceneError(where(c, r) + ": " + key + ": " + msg);
+}
+
+// A table being read: every key asked for is marked used; finish() reports the others.
+class Tab {
+ public:
+  Tab(const Ctx& c, const toml::table& t, std::string path) : c_(c), t_(t), path_(std::move(path)) {}
+  const Ctx& ctx() const { return c_; }
+  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
+  const toml::source_region& region() const { return t_.source(); }
+  bool has(const std::string& k) const { return t_.contains(k); }
+  const toml::node* node(const std::string& k) {
+    used_.insert(k);
+    return t_.get(k);
+  }
+  [[noreturn]] void bad(const std::string& k, const std::string& msg) {
+    const toml::node* n = t_.get(k);
+    fail(c_, n ? n->source() : t_.source(), key(k), msg);
+  }
+  double num(const std::string& k, std::optional<double> def = {}) {
+    const toml::node* n = node(k);
+    if (!n) {
+      if (!def) fail(c_, t_.source(), key(k), "missing (a number is required)");
+      return *def;
+    }
+    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
+      if (!std::isfinite(*v)) bad(k, "must be finite");
+      return *v;
+    }
+    bad(k, std::string("expected a number, got ") + type_name(*n));
+  }
+  double positive(const std::string& k, std::optional<double> def = {}) {
+    const double v = num(k, def);
+    if (!(v > 0)) bad(k, "= " + fmt(v) + " must be > 0");
+    return v;
+  }
+  double nonneg(const std::string& k, std::optional<double> def = {}) {
+    const double v = num(k, def);
+    if (!(v >= 0)) bad(k, "= " + fmt(v) + " must be >= 0");
+    return v;
+  }
+  std::int64_t integer(const std::string& k, std::optional<std::int64_t> def = {}) {
+    const toml::node* n = node(k);
+    if (!n) {
+      if (!def) fail(c_, t_.source(), key(k), "missing (an integer is required)");
+      return *def;
+    }
+    if (!n->is_integer()) bad(k, std::string("expected an integer, got ") + type_name(*n));
+    return *n->value<std::int64_t>();
+  }
+  bool boolean(const std::string& k, bool def) {
+    const toml::node* n = node(k);
+    if (!n) return def;
+    if (!n->is_boolean()) bad(k, std::string("expected true or false, got ") + type_name(*n));
+    return *n->value<bool>();
+  }
+  std::string str(const std::string& k, std::optional<std::string> def = {}) {
+    const toml::node* n = node(k);
+    if (!n) {
+      if (!def) fail(c_, t_.source(), key(k), "missing (a string is required)");
+      return *def;
+    }
+    if (!n->is_string()) bad(k, std::string("expected a string, got ") + type_name(*n));
+    return *n->value<std::string>();
+  }
+  std::string choice(const std::string& k, const std::vector<std::string>& allowed, std::optional<std::string> def = {}) {
+    const std::string v = str(k, def);
+    if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+      std::string all;
+      for (const auto& a : allowed) all += (all.empty() ? "" : ", ") + ("\"" + a + "\"");
+      bad(k, "\"" + v + "\" is not one of " + all);
+    }
+    return v;
+  }
+  std::vector<double> numbers(const std::string& k, std::size_t min_len, std::size_t max_len) {
+    const toml::node* n = node(k);
+    if (!n) fail(c_, t_.source(), key(k), "missing (an array of numbers is required)");
+    const toml::array* a = n->as_array();
+    if (!a) bad(k, std::string("expected an array of numbers, got ") + type_name(*n));
+    std::vector<double> out;
+    for (const toml::node& e : *a) {
+      auto v = e.value<double>();
+      if (!v || !(e.is_floating_point() || e.is_integer()))
+        fail(c_, e.source(), key(k), std::string("expected a number, got ") + type_name(e));
+      if (!std::isfinite(*v)) fail(c_, e.source(), key(k), "must be finite");
+      out.push_back(*v);
+    }
+    if (out.size() < min_len || out.size() > max_len) {
+      std::ostringstream o;
+      o << "expected " << min_len;
+      if (max_len != min_len) o << " to " << max_len;
+      o << " numbers, got " << out.size();
+      bad(k, o.str());
+    }
+    return out;
+  }
+  Vec3 vec3(const std::string& k, std::optional<Vec3> def = {}) {
+    if (!has(k)) {
+      used_.insert(k);
+      if (!def) fail(c_, t_.source(), key(k), "missing (an array of 3 numbers is required)");
+      return *def;
+    }
+    const auto v = numbers(k, 3, 3);
+    return {v[0], v[1], v[2]};
+  }
+  // A number or [min, max] (uniform); returns {lo, hi}.
+  std::pair<double, double> range(const std::string& k, std::optional<std::pair<double, double>> def = {}) {
+    const toml::node* n = t_.get(k);
+    used_.insert(k);
+    if (!n) {
+      if (!def) fail(c_, t_.source(), key(k), "missing (a number or [min, max] is required)");
+      return *def;
+    }
+    if (n->is_array()) {
+      const auto v = numbers(k, 2, 2);
+      if (v[0] > v[1]) bad(k, "[min, max] with min > max");
+      return {v[0], v[1]};
+    }
+    const double x = num(k);
+    return {x, x};
+  }
+  std::vector<std::string> strings(const std::string& k) {
+    const toml::node* n = node(k);
+    if (!n) fail(c_, t_.source(), key(k), "missing (a string or an array of strings is required)");
+    std::vector<std::string> out;
+    if (n->is_string()) {
+      out.push_back(*n->value<std::string>());
+      return out;
+    }
+    const toml::array* a = n->as_array();
+    if (!a) bad(k, std::string("expected a string or an array of strings, got ") + type_name(*n));
+    for (const toml::node& e : *a) {
+      if (!e.is_string()) fail(c_, e.source(), key(k), std::string("expected a string, got ") + type_name(e));
+      out.push_back(*e.value<std::string>());
+    }
+    return out;
+  }
+  std::optional<Tab> table(const std::string& k) {
+    const toml::node* n = node(k);
+    if (!n) return std::nullopt;
+    const toml::table* t = n->as_table();
+    if (!t) bad(k, std::string("expected a table, got ") + type_name(*n));
+    return Tab(c_, *t, key(k));
+  }
+  // [[k]] array of tables (or absent).
+  std::vector<Tab> tables(const std::string& k) {
+    std::vector<Tab> out;
+    const toml::node* n = node(k);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) bad(k, std::string("expected an array of tables ([[") + k + "]]), got " + type_name(*n));
+    int idx = 0;
+    for (const toml::node& e : *a) {
+      const toml::table* t = e.as_table();
+      if (!t) fail(c_, e.source(), key(k), "expected tables");
+      out.emplace_back(c_, *t, key(k) + "[" + std::to_string(idx++) + "]");
+    }
+    return out;
+  }
+  void finish() const {
+    for (auto&& [k, v] : t_) {
+      const std::string name(k.str());
+      if (!used_.count(name)) fail(c_, v.source(), key(name), "unknown key");
+    }
+  }
+  std::filesystem::path file(const std::string& k) {
+    const std::string s = str(k);
+    std::filesystem::path p(s);
+    if (p.is_relative()) p = c_.base / p;
+    if (!std::filesystem::exists(p)) bad(k, "file '" + p.string() + "' does not exist");
+    return p;
+  }
+  static std::string fmt(double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  }
+  static const char* type_name(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::string: return "a string";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a number";
+      case toml::node_type::boolean: return "a boolean";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::table: return "a table";
+      default: return "a date/time";
+    }
+  }
+
+ private:
+  const Ctx& c_;
+  const toml::table& t_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+Material read_material(Tab& t, const Material& base) {
+  Material m = base;
+  m.name = t.str("name", base.name == "default" ? std::optional<std::string>() : std::optional<std::string>(base.name));
+  m.density = t.positive("density", base.density);
+  m.kn = t.positive("kn", base.kn);
+  m.kt = t.nonneg("kt", base.kt);
+  m.friction = t.nonneg("friction", base.friction);
+  m.rolling_friction = t.nonneg("rolling_friction", base.rolling_friction);
+  m.restitution = t.num("restitution", base.restitution);
+  if (!(m.restitution > 0 && m.restitution <= 1)) t.bad("restitution", "= " + Tab::fmt(m.restitution) + " must be in (0, 1]");
+  m.youngs = t.nonneg("youngs", base.youngs);
+  m.poisson = t.num("poisson", base.poisson);
+  if (!(m.poisson > -1 && m.poisson < 0.5)) t.bad("poisson", "= " + Tab::fmt(m.poisson) + " must be in (-1, 0.5)");
+  t.finish();
+  return m;
+}
+
+std::unique_ptr<Effect> read_effect(Tab& t) {
+  const std::string type = t.choice("type", {"gravity", "local_damping", "viscous_damping", "servo_walls",
+                                             "radius_expansion", "velocity_reset", "wall_velocity"});
+  std::unique_ptr<Effect> e;
+  std::string why;
+  auto check = [&](bool ok) {
+    if (!ok) fail(t.ctx(), t.region(), t.key("type = " + type), why);
+  };
+  if (type == "gravity") {
+    Gravity::Options o;
+    o.g = t.vec3("g", Vec3(0, 0, -9.81));
+    e = std::make_unique<Gravity>(o);
+  } else if (type == "local_damping") {
+    LocalDamping::Options o;
+    o.alpha = t.num("alpha", 0.3);
+    if (!(o.alpha >= 0 && o.alpha < 1)) t.bad("alpha", "= " + Tab::fmt(o.alpha) + " must be in [0, 1)");
+    e = std::make_unique<LocalDamping>(o);
+  } else if (type == "viscous_damping") {
+    ViscousDamping::Options o;
+    o.coefficient = t.nonneg("coefficient");
+    e = std::make_unique<ViscousDamping>(o);
+  } else if (type == "servo_walls") {
+    ServoWalls::Options o;
+    o.walls = t.strings("walls");
+    if (o.walls.size() == 1 && o.walls[0] == "box") o.walls = {"x-", "x+", "y-", "y+", "z-", "z+"};
+    if (t.has("stress") && t.node("stress")->is_array()) o.stress = t.numbers("stress", 1, 64);
+    else o.stress = {t.positive("stress")};
+    o.gain = t.num("gain", 0.5);
+    o.max_velocity = t.nonneg("max_velocity", 0.0);
+    o.tolerance = t.positive("tolerance", 0.01);
+    check(o.is_valid(&why));
+    e = std::make_unique<ServoWalls>(o);
+  } else if (type == "radius_expansion") {
+    RadiusExpansion::Options o;
+    o.target_scale = t.positive("target_scale", 1.0);
+    o.rate = t.nonneg("rate", 0.0);
+    o.duration = t.nonneg("duration", 0.0);
+    check(o.is_valid(&why));
+    e = std::make_unique<RadiusExpansion>(o);
+  } else if (type == "velocity_reset") {
+    VelocityReset::Options o;
+    o.every = t.integer("every", 100);
+    if (o.every <= 0) t.bad("every", "must be > 0");
+    e = std::make_unique<VelocityReset>(o);
+  } else if (type == "wall_velocity") {
+    WallVelocity::Options o;
+    o.walls = t.strings("walls");
+    const toml::node* n = t.node("velocity");
+    if (!n) t.bad("velocity", "missing");
+    if (n->is_array() && n->as_array()->size() > 0 && n->as_array()->get(0)->is_array()) {
+      for (const toml::node& v : *n->as_array()) {
+        const toml::array* a = v.as_array();
+        if (!a || a->size() != 3) fail(t.ctx(), v.source(), t.key("velocity"), "expected [x, y, z]");
+        o.velocity.emplace_back(a->get(0)->value<double>().value_or(0), a->get(1)->value<double>().value_or(0),
+                                a->get(2)->value<double>().value_or(0));
+      }
+    } else {
+      o.velocity = {t.vec3("velocity")};
+    }
+    check(o.is_valid(&why));
+    e = std::make_unique<WallVelocity>(o);
+  }
+  t.finish();
+  return e;
+}
+
+struct ShapeGen {
+  enum class Kind { Sphere, Poly, Fixed, Library } kind = Kind::Sphere;
+  std::pair<double, double> radius{0.05, 0.05};
+  std::pair<double, double> e1{1, 1}, e2{1, 1}, lx{0.1, 0.1}, ly{0.1, 0.1}, lz{0.1, 0.1}, ex{0.5, 0.5}, ey{0.5, 0.5},
+      ez{0.5, 0.5};
+  bool ly_ratio = false, lz_ratio = false;
+  std::optional<std::pair<double, double>> diameter;  // equivalent diameter, rescales
+  std::array<double, 8> params{};
+  std::vector<PolySuperellipsoid> library;
+  bool library_random = true;
+  std::pair<double, double> scale{1, 1};
+};
+
+double uniform(std::mt19937_64& rng, const std::pair<double, double>& r) {
+  if (r.first == r.second) return r.first;
+  return std::uniform_real_distribution<double>(r.first, r.second)(rng);
+}
+
+PolySuperellipsoid make_shape(const ShapeGen& g, std::mt19937_64& rng, std::size_t k) {
+  PolySuperellipsoid s = PolySuperellipsoid::sphere(1);
+  switch (g.kind) {
+    case ShapeGen::Kind::Sphere: s = PolySuperellipsoid::sphere(uniform(rng, g.radius)); break;
+    case ShapeGen::Kind::Fixed: s = PolySuperellipsoid::from_params(g.params); break;
+    case ShapeGen::Kind::Library: {
+      const std::size_t idx = g.library_random
+                                  ? std::uniform_int_distribution<std::size_t>(0, g.library.size() - 1)(rng)
+                                  : k % g.library.size();
+      s = g.library[idx];
+      break;
+    }
+    case ShapeGen::Kind::Poly: {
+      const double e1 = uniform(rng, g.e1), e2 = uniform(rng, g.e2);
+      const double lx = uniform(rng, g.lx);
+      double ly = uniform(rng, g.ly), lz = uniform(rng, g.lz);
+      if (g.ly_ratio) ly *= lx;
+      if (g.lz_ratio) lz *= lx;
+      const double ex = uniform(rng, g.ex), ey = uniform(rng, g.ey), ez = uniform(rng, g.ez);
+      // Seed eq. 37: r+ = l e, r- = l (1 - e), l the full length along the axis.
+      s = PolySuperellipsoid({lx * ex, lx * (1 - ex), ly * ey, ly * (1 - ey), lz * ez, lz * (1 - ez)}, e1, e2);
+      break;
+    }
+  }
+  double f = uniform(rng, g.scale);
+  if (g.diameter) {
+    const double d = uniform(rng, *g.diameter);
+    const double deq = std::cbrt(6 * mass_properties(s).volume / M_PI);
+    f *= d / deq;
+  }
+  if (f != 1) {
+    auto r = s.radii();
+    for (double& v : r) v *= f;
+    s = PolySuperellipsoid(r, s.e1(), s.e2());
+  }
+  return s;
+}
+
+Quat random_rotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0, 1);
+  Quat q(n(rng), n(rng), n(rng), n(rng));
+  return q.normalized();
+}
+
+// Uniform hash grid of placed bounding spheres for rejection sampling.
+struct PlacementGrid {
+  double cell;
+  Vec3 lo;
+  std::map<std::array<long, 3>, std::vector<std::pair<Vec3, double>>> cells;
+  std::array<long, 3> key(const Vec3& x) const {
+    return {static_cast<long>(std::floor((x.x() - lo.x()) / cell)), static_cast<long>(std::floor((x.y() - lo.y()) / cell)),
+            static_cast<long>(std::floor((x.z() - lo.z()) / cell))};
+  }
+  bool free(const Vec3& x, double r) const {
+    const auto k = key(x);
+    for (long a = -1; a <= 1; ++a)
+      for (long b = -1; b <= 1; ++b)
+        for (long c = -1; c <= 1; ++c) {
+          auto it = cells.find({k[0] + a, k[1] + b, k[2] + c});
+          if (it == cells.end()) continue;
+          for (const auto& [y, s] : it->second)
+            if ((x - y).squaredNorm() < (r + s) * (r + s)) return false;
+        }
+    return true;
+  }
+  void add(const Vec3& x, double r) { cells[key(x)].emplace_back(x, r); }
+};
+
+void read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double>& initial_scale, PlacementGrid* shared_grid,
+                    const Vec3& default_lo, const Vec3& default_hi) {
+  ShapeGen g;
+  const int mat = [&] {
+    const std::string name = t.str("material", w.materials.materials.size() == 1 ? std::optional<std::string>(w.materials.materials[0].name) : std::nullopt);
+    const int m = w.materials.find(name);
+    if (m < 0) t.bad("material", "no material named '" + name + "'");
+    return m;
+  }();
+  if (t.has("library")) {
+    g.kind = ShapeGen::Kind::Library;
+    const auto path = t.file("library");
+    try {
+      const library::Library lib = library::read_library(path.string());
+      for (const auto& pp : lib.particles) g.library.push_back(pp.shape);
+    } catch (const std::exception& e) {
+      t.bad("library", e.what());
+    }
+    if (g.library.empty()) t.bad("library", "the library has no particles");
+    g.library_random = t.choice("pick", {"random", "cycle"}, "random") == "random";
+    if (t.has("shape")) t.bad("shape", "give either library or shape, not both");
+  } else {
+    auto st = t.table("shape");
+    if (!st) fail(t.ctx(), t.region(), t.key("shape"), "missing (a shape table or a library file is required)");
+    const std::string kind = st->choice("kind", {"sphere", "poly_superellipsoid", "superellipsoid", "ellipsoid", "params"});
+    auto positive_range = [&](const char* k, std::pair<double, double> def) {
+      auto r = st->range(k, def);
+      if (!(r.first > 0)) st->bad(k, "must be > 0");
+      return r;
+    };
+    if (kind == "sphere") {
+      g.kind = ShapeGen::Kind::Sphere;
+      g.radius = positive_range("radius", {0.05, 0.05});
+    } else if (kind == "params") {
+      g.kind = ShapeGen::Kind::Fixed;
+      const auto v = st->numbers("params", 8, 8);
+      std::copy(v.begin(), v.end(), g.params.begin());
+      try {
+        (void)PolySuperellipsoid::from_params(g.params);
+      } catch (const std::exception& e) {
+        st->bad("params", e.what());
+      }
+    } else {
+      g.kind = ShapeGen::Kind::Poly;
+      if (kind != "ellipsoid") {
+        g.e1 = st->range("e1", std::pair{1.0, 1.0});
+        g.e2 = st->range("e2", std::pair{1.0, 1.0});
+        for (auto [k, r] : {std::pair{"e1", g.e1}, std::pair{"e2", g.e2}})
+          if (!(r.first > 0 && r.second < 2)) st->bad(k, "must lie in (0, 2)");
+      }
+      g.lx = positive_range("lx", {0.1, 0.1});
+      if (st->has("ly_ratio")) {
+        g.ly = positive_range("ly_ratio", {1, 1});
+        g.ly_ratio = true;
+      } else {
+        g.ly = positive_range("ly", g.lx);
+      }
+      if (st->has("lz_ratio")) {
+        g.lz = positive_range("lz_ratio", {1, 1});
+        g.lz_ratio = true;
+      } else {
+        g.lz = positive_range("lz", g.lx);
+      }
+      if (kind == "poly_superellipsoid") {
+        g.ex = st->range("ex", std::pair{0.5, 0.5});
+        g.ey = st->range("ey", std::pair{0.5, 0.5});
+        g.ez = st->range("ez", std::pair{0.5, 0.5});
+        for (auto [k, r] : {std::pair{"ex", g.ex}, std::pair{"ey", g.ey}, std::pair{"ez", g.ez}})
+          if (!(r.first > 0 && r.second < 1)) st->bad(k, "eccentricity must lie in (0, 1)");
+      }
+    }
+    if (st->has("diameter")) {
+      g.diameter = positive_range("diameter", {1, 1});
+    }
+    st->finish();
+  }
+  if (t.has("scale")) {
+    g.scale = t.range("scale");
+    if (!(g.scale.first > 0)) t.bad("scale", "must be > 0");
+  }
+  const double s0 = t.positive("initial_scale", 1.0);
+  if (initial_scale && *initial_scale != s0)
+    t.bad("initial_scale", "every [[particles]] block must use the same initial_scale (shapes scale together)");
+  initial_scale = s0;
+
+  Vec3 lo = default_lo, hi = default_hi;
+  if (auto r = t.table("region")) {
+    lo = r->vec3("min");
+    hi = r->vec3("max");
+    if (!((hi - lo).minCoeff() > 0)) r->bad("max", "region max must exceed min on every axis");
+    r->finish();
+  }
+  const std::string placement = t.choice("placement", {"lattice", "random"}, "random");
+  const std::string orient = t.choice("orientation", {"random", "identity"}, "random");
+  const Vec3 vel = t.vec3("velocity", Vec3::Zero());
+  const bool allow_overlap = t.boolean("overlap", false);
+  const std::int64_t attempts = t.integer("max_attempts", 2000);
+  if (t.has("seed")) rng.seed(static_cast<std::uint64_t>(t.integer("seed")));
+
+  std::int64_t count = -1;
+  double target_volume = -1;
+  if (t.has("count")) {
+    count = t.integer("count");
+    if (count <= 0) t.bad("count", "must be > 0");
+  }
+  if (t.has("volume_fraction") || t.has("void_ratio")) {
+    if (count >= 0) t.bad(t.has("volume_fraction") ? "volume_fraction" : "void_ratio", "give count or a volume fraction/void ratio, not both");
+    double vf;
+    if (t.has("volume_fraction")) {
+      vf = t.num("volume_fraction");
+      if (!(vf > 0 && vf < 1)) t.bad("volume_fraction", "must lie in (0, 1)");
+    } else {
+      const double e = t.positive("void_ratio");
+      vf = 1 / (1 + e);
+    }
+    const Vec3 d = hi - lo;
+    target_volume = vf * d.x() * d.y() * d.z();
+  }
+  std::array<long, 3> dims{0, 0, 0};
+  if (placement == "lattice") {
+    const auto v = t.numbers("lattice", 3, 3);
+    for (int a = 0; a < 3; ++a) {
+      if (v[a] < 1 || v[a] != std::floor(v[a])) t.bad("lattice", "expected three positive integers");
+      dims[a] = static_cast<long>(v[a]);
+    }
+    const std::int64_t cells = dims[0] * dims[1] * dims[2];
+    if (count < 0 && target_volume < 0) count = cells;
+    if (count > cells) t.bad("count", "more particles than lattice sites (" + std::to_string(cells) + ")");
+  } else if (count < 0 && target_volume < 0) {
+    fail(t.ctx(), t.region(), t.key("count"), "missing (give count, volume_fraction or void_ratio)");
+  }
+  t.finish();
+
+  // Generate shapes first (by count or until the target volume, at full scale).
+  std::vector<PolySuperellipsoid> shapes;
+  double vol = 0;
+  for (std::size_t k = 0;; ++k) {
+    if (count >= 0 && static_cast<std::int64_t>(shapes.size()) >= count) break;
+    if (count < 0 && vol >= target_volume) break;
+    if (shapes.size() > 10'000'000) fail(t.ctx(), t.region(), t.key("volume_fraction"), "more than 1e7 particles needed");
+    PolySuperellipsoid s = make_shape(g, rng, k);
+    vol += mass_properties(s).volume;
+    shapes.push_back(s);
+  }
+  // Largest first for random placement: the hardest to fit go in while there is room.
+  std::vector<std::size_t> order(shapes.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<double> rad(shapes.size());
+  std::vector<std::uint32_t> ids(shapes.size());
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    ids[k] = w.shapes.add(shapes[k]);
+    w.shapes[ids[k]].set_scale(s0);
+    rad[k] = w.shapes[ids[k]].bounding_radius();
+  }
+  if (placement == "random")
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rad[a] > rad[b]; });
+  double rmax = 0;
+  for (double r : rad) rmax = std::max(rmax, r);
+  PlacementGrid local{std::max(2 * rmax, 1e-9), lo, {}};
+  PlacementGrid& grid = shared_grid ? *shared_grid : local;
+  if (grid.cells.empty()) grid.cell = std::max(grid.cell, 2 * rmax), grid.lo = lo;
+  for (std::size_t n = 0; n < order.size(); ++n) {
+    const std::size_t k = order[n];
+    const double r = rad[k];
+    Vec3 pos;
+    if (placement == "lattice") {
+      const long i = static_cast<long>(k) % dims[0], j = (static_cast<long>(k) / dims[0]) % dims[1],
+                 l = static_cast<long>(k) / (dims[0] * dims[1]);
+      const Vec3 d = (hi - lo).cwiseQuotient(Vec3(dims[0], dims[1], dims[2]));
+      pos = lo + Vec3((i + 0.5) * d.x(), (j + 0.5) * d.y(), (l + 0.5) * d.z());
+    } else {
+      if (!((hi - lo).minCoeff() > 2 * r))
+        fail(t.ctx(), t.region(), t.key("region"), "a particle of bounding radius " + Tab::fmt(r) + " does not fit in the region");
+      bool placed = false;
+      for (std::int64_t a = 0; a < attempts; ++a) {
+        for (int c = 0; c < 3; ++c)
+          pos[c] = std::uniform_real_distribution<double>(lo[c] + r, hi[c] - r)(rng);
+        if (allow_overlap || grid.free(pos, r)) {
+          placed = true;
+          break;
+        }
+      }
+      if (!placed)
+        fail(t.ctx(), t.region(), t.key("placement"),
+             "could not place particle " + std::to_string(n + 1) + " of " + std::to_string(order.size()) + " without overlap in " +
+                 std::to_string(attempts) + " attempts (lower the volume fraction or initial_scale, or raise max_attempts)");
+      grid.add(pos, r);
+    }
+    const Quat q = orient == "random" ? random_rotation(rng) : Quat::Identity();
+    // Orientation is world <- principal; "identity" means the shape axes are the world's,
+    // so undo the principal frame.
+    const ShapeEntry& e = w.shapes[ids[k]];
+    const Quat qp = orient == "random" ? q : Quat(e.principal_to_shape);
+    const std::size_t idx = w.p.add(ids[k], static_cast<std::uint32_t>(mat), pos, qp);
+    w.p.v[idx] = vel;
+  }
+}
+
+void read_walls(Tab& t, World& w) {
+  const std::string type = t.choice("type", {"plane", "box"});
+  auto material = [&] {
+    const std::string name = t.str("material", w.materials.materials.size() == 1 ? std::optional<std::string>(w.materials.materials[0].name) : std::nullopt);
+    const int m = w.materials.find(name);
+    if (m < 0) t.bad("material", "no material named '" + name + "'");
+    return static_cast<std::uint32_t>(m);
+  };
+  if (type == "box") {
+    if (w.box) t.bad("type", "only one box per scene");
+    const Vec3 lo = t.vec3("min"), hi = t.vec3("max");
+    if (!((hi - lo).minCoeff() > 0)) t.bad("max", "box max must exceed min on every axis");
+    const std::uint32_t m = material();
+    Box b;
+    const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+    for (int k = 0; k < 6; ++k) {
+      Wall W;
+      W.name = names[k];
+      W.material = m;
+      const int axis = k / 2;
+      W.normal = Vec3::Zero();
+      W.normal[axis] = k % 2 == 0 ? 1 : -1;
+      W.point = k % 2 == 0 ? lo : hi;
+      b.wall[k] = static_cast<int>(w.walls.size());
+      w.walls.push_back(W);
+    }
+    w.box = b;
+  } else {
+    Wall W;
+    W.name = t.str("name", "plane" + std::to_string(w.walls.size()));
+    W.point = t.vec3("point");
+    const Vec3 n = t.vec3("normal");
+    if (!(n.norm() > 0)) t.bad("normal", "must not be zero");
+    W.normal = n.normalized();
+    W.velocity = t.vec3("velocity", Vec3::Zero());
+    W.material = material();
+    w.walls.push_back(W);
+  }
+  t.finish();
+}
+
+}  // namespace
+
+Scene load_scene_text(const std::string& text, const std::string& name, const std::string& base_dir) {
+  Ctx ctx{name, base_dir};
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(where(ctx, e.source()) + ": " + std::string(e.description()));
+  }
+  Scene scene;
+  scene.path = name;
+  scene.hash = fnv1a(text);
+  Simulation& sim = scene.sim;
+  World& w = sim.world;
+  Tab top(ctx, root, "");
+
+  // Domain.
+  if (auto d = top.table("domain")) {
+    w.domain_lo = d->vec3("min");
+    w.domain_hi = d->vec3("max");
+    if (!((w.domain_hi - w.domain_lo).minCoeff() > 0)) d->bad("max", "domain max must exceed min on every axis");
+    d->finish();
+  } else {
+    fail(ctx, root.source(), "domain", "missing ([domain] with min and max is required)");
+  }
+
+  // Materials.
+  for (Tab& m : top.tables("materials")) {
+    Material mat = read_material(m, Material{});
+    if (w.materials.find(mat.name) >= 0) fail(ctx, m.region(), m.key("name"), "duplicate material '" + mat.name + "'");
+    w.materials.materials.push_back(mat);
+  }
+  if (w.materials.materials.empty()) fail(ctx, root.source(), "materials", "missing (at least one [[materials]] is required)");
+
+  // Contact law and broad phase.
+  bool auto_dt = false;
+  double safety = 0.2, warn_fraction = 0.5;
+  if (auto c = top.table("contact")) {
+    w.law.normal = c->choice("model", {"linear", "hertz"}, "linear") == "hertz" ? NormalModel::Hertz : NormalModel::Linear;
+    w.law.tangential_damping = c->boolean("tangential_damping", false);
+    w.opt.skin = c->nonneg("skin", 0.0);
+    w.opt.broad_phase = c->choice("broad_phase", {"grid", "sap"}, "grid") == "sap" ? BroadPhaseKind::SweepAndPrune : BroadPhaseKind::Grid;
+    w.opt.sort_every = static_cast<int>(c->integer("sort_every", 20));
+    if (w.opt.sort_every < 0) c->bad("sort_every", "must be >= 0");
+    const std::string alg = c->choice("algorithm", {"hybrid", "lm", "gjk"}, "hybrid");
+    w.opt.detector.algorithm = alg == "lm" ? contact::Options::Algorithm::LM
+                               : alg == "gjk" ? contact::Options::Algorithm::GJK : contact::Options::Algorithm::Hybrid;
+    w.opt.detector.eps_l = c->positive("eps_l", w.opt.detector.eps_l);
+    w.opt.detector.eps_m = c->positive("eps_m", w.opt.detector.eps_m);
+    w.opt.detector.eps_c = c->positive("eps_c", w.opt.detector.eps_c);
+    c->finish();
+  }
+  if (w.law.normal == NormalModel::Hertz)
+    for (const Material& m : w.materials.materials)
+      if (!(m.youngs > 0)) fail(ctx, root.source(), "materials", "model = \"hertz\" needs youngs > 0 for material '" + m.name + "'");
+
+  // Time step.
+  std::optional<double> user_dt;
+  if (auto t = top.table("time")) {
+    if (const toml::node* n = t->node("dt"); n && n->is_string()) {
+      if (*n->value<std::string>() != "auto") t->bad("dt", "expected a number or \"auto\"");
+      auto_dt = true;
+    } else {
+      user_dt = t->positive("dt");
+    }
+    safety = t->positive("safety", 0.2);
+    warn_fraction = t->positive("warn_fraction", 0.5);
+    t->finish();
+  } else {
+    auto_dt = true;
+  }
+
+  // Walls.
+  for (Tab& wt : top.tables("walls")) read_walls(wt, w);
+  Vec3 region_lo = w.domain_lo, region_hi = w.domain_hi;
+  if (w.box) {
+    region_lo = w.box->lo(w.walls);
+    region_hi = w.box->hi(w.walls);
+  }
+
+  // Particles.
+  std::mt19937_64 rng(12345);
+  std::optional<double> initial_scale;
+  PlacementGrid shared{1, region_lo, {}};
+  for (Tab& pt : top.tables("particles")) read_particles(pt, w, rng, initial_scale, &shared, region_lo, region_hi);
+  if (w.p.size() == 0) fail(ctx, root.source(), "particles", "missing (at least one [[particles]] block is required)");
+
+  // Effects of every stage.
+  for (Tab& et : top.tables("effects")) sim.global_effects.push_back(read_effect(et));
+
+  // Stages.
+  for (Tab& st : top.tables("stages")) {
+    Stage s;
+    s.name = st.str("name", "stage" + std::to_string(sim.stages.size() + 1));
+    if (st.has("dt")) s.dt = st.positive("dt");
+    if (auto sc = st.table("stop")) {
+      s.stop.steps = sc->integer("steps", 0);
+      if (s.stop.steps < 0) sc->bad("steps", "must be >= 0");
+      s.stop.time = sc->nonneg("time", 0.0);
+      if (sc->has("kinetic_energy_below")) s.stop.kinetic_energy_below = sc->positive("kinetic_energy_below");
+      s.stop.converged = sc->boolean("converged", false);
+      s.stop.min_steps = sc->integer("min_steps", 0);
+      s.stop.check_every = sc->integer("check_every", 100);
+      if (s.stop.check_every <= 0) sc->bad("check_every", "must be > 0");
+      sc->finish();
+    }
+    if (s.stop.steps == 0 && s.stop.time == 0)
+      fail(ctx, st.region(), st.key("stop"), "needs steps or time (a limit that always ends the stage)");
+    for (Tab& et : st.tables("effects")) s.effects.push_back(read_effect(et));
+    for (Tab& mt : st.tables("materials")) {
+      const std::string mname = mt.str("name");
+      const int id = w.materials.find(mname);
+      if (id < 0) mt.bad("name", "no material named '" + mname + "'");
+      s.material_overrides.push_back(read_material(mt, w.materials.materials[id]));
+    }
+    st.finish();
+    sim.stages.push_back(std::move(s));
+  }
+  if (sim.stages.empty()) fail(ctx, root.source(), "stages", "missing (at least one [[stages]] is required)");
+
+  // Outputs.
+  if (auto o = top.table("output")) {
+    scene.output.dir = o->str("dir", "");
+    scene.output.csv_every = o->integer("csv_every", 100);
+    scene.output.vtk_every = o->integer("vtk_every", 0);
+    scene.output.checkpoint_every = o->integer("checkpoint_every", 0);
+    for (const char* k : {"csv_every", "vtk_every", "checkpoint_every"})
+      if (o->integer(k, 0) < 0) o->bad(k, "must be >= 0");
+    scene.output.vtk_contacts = o->boolean("vtk_contacts", true);
+    scene.output.surface_resolution = static_cast<int>(o->integer("surface_resolution", 0));
+    scene.output.progress = o->boolean("progress", true);
+    o->finish();
+  }
+  top.finish();
+
+  // Build.
+  w.opt.dt = user_dt.value_or(1.0);  // provisional: the critical step needs masses
+  try {
+    w.initialise();
+  } catch (const std::exception& e) {
+    throw SceneError(name + ": " + e.what());
+  }
+  scene.critical_dt = w.critical_dt();
+  if (auto_dt) {
+    if (!std::isfinite(scene.critical_dt)) throw SceneError(name + ": time.dt = \"auto\" but no critical step could be estimated");
+    w.opt.dt = safety * scene.critical_dt;
+  } else if (*user_dt > warn_fraction * scene.critical_dt) {
+    std::ostringstream o;
+    o << name << ": warning: time.dt = " << *user_dt << " exceeds " << warn_fraction << " x the critical step "
+      << scene.critical_dt << " (sqrt(m_min/k_max)); the run may be unstable";
+    scene.warnings.push_back(o.str());
+  }
+  for (Stage& s : sim.stages)
+    if (s.dt && *s.dt > warn_fraction * scene.critical_dt) {
+      std::ostringstream o;
+      o << name << ": warning: stage '" << s.name << "' dt = " << *s.dt << " exceeds " << warn_fraction
+        << " x the critical step " << scene.critical_dt;
+      scene.warnings.push_back(o.str());
+    }
+  // Check effect references (wall names) now, not mid-run.
+  for (std::size_t k = 0; k < sim.stages.size(); ++k) {
+    try {
+      for (Effect* e : sim.effects_of(static_cast<int>(k))) {
+        if (auto* s = dynamic_cast<ServoWalls*>(e)) s->attach(w);
+        if (auto* v = dynamic_cast<WallVelocity*>(e)) v->attach(w);
+      }
+    } catch (const std::exception& e) {
+      throw SceneError(name + ": stages[" + std::to_string(k) + "]: " + e.what());
+    }
+  }
+  return scene;
+}
+
+Scene load_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open the scene file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return load_scene_text(ss.str(), path, std::filesystem::path(path).parent_path().string());
+}
+
+}  // namespace grains::dem

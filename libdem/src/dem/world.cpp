@@ -1,0 +1,293 @@
+// World::step and the integrator. The broad phase lives in broad_phase.cpp, the contact
+// kernels in contacts.cpp, measurements in measure.cpp.
+#include "grains/dem/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace grains::dem {
+
+const char* phase_name(unsigned k) {
+  static const char* names[] = {"before_step", "force", "damping", "after_step"};
+  return k < kPhaseCount ? names[k] : "?";
+}
+
+const char* Profile::slot_name(int k) {
+  static const char* names[] = {"before_step effects", "half kick 1", "drift", "broad phase",
+                                "contacts (narrow + law)", "reduction + walls", "force effects",
+                                "damping effects", "half kick 2", "after_step effects"};
+  return k >= 0 && k < kSlots ? names[k] : "?";
+}
+
+void PhaseLists::build(const std::vector<Effect*>& effects) {
+  for (auto& l : list) l.clear();
+  for (Effect* e : effects)
+    for (unsigned k = 0; k < kPhaseCount; ++k)
+      if (e->phases() & (1u << k)) list[k].push_back(e);
+}
+
+void PairStore::resize(std::size_t n, bool with_spring) {
+  i.resize(n); j.resize(n);
+  normal.resize(n, Vec3::Zero());
+  if (with_spring) spring.resize(n, Vec3::Zero()); else spring.clear();
+  touching.resize(n, 0);
+  force.resize(n, Vec3::Zero());
+  torque_i.resize(n, Vec3::Zero());
+  torque_j.resize(n, Vec3::Zero());
+  point.resize(n, Vec3::Zero());
+  depth.resize(n, 0);
+  fn.resize(n, 0);
+}
+
+bool WorldOptions::is_valid(std::string* why) const {
+  std::ostringstream o;
+  if (!(dt > 0) || !std::isfinite(dt)) o << "dt = " << dt << " must be > 0";
+  else if (!(skin >= 0) || !std::isfinite(skin)) o << "skin = " << skin << " must be >= 0";
+  else if (sort_every < 0) o << "sort_every = " << sort_every << " must be >= 0";
+  else if (!detector.is_valid(why)) return false;
+  else return true;
+  if (why) *why = o.str();
+  return false;
+}
+
+PosedShape World::posed(std::size_t k) const {
+  const ShapeEntry& e = shapes[p.shape[k]];
+  PosedShape s;
+  s.shape = &e.shape;
+  s.mass_centre = e.mass_centre();
+  s.position = p.x[k];
+  s.rotation = p.rot[k];
+  return s;
+}
+
+void World::refresh_mass() {
+  const std::size_t n = p.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const ShapeEntry& e = shapes[p.shape[k]];
+    const double rho = materials.materials[p.material[k]].density;
+    p.mass[k] = rho * e.volume();
+    p.inv_mass[k] = p.fixed[k] ? 0.0 : 1.0 / p.mass[k];
+    p.inertia[k] = rho * e.moments_per_density();
+    p.radius[k] = e.bounding_radius();
+  }
+}
+
+void World::refresh_rotation_cache() {
+  if (all_spheres_) return;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const ShapeEntry& e = shapes[p.shape[k]];
+    if (!e.sphere) p.rot[k] = p.q[k].toRotationMatrix() * e.principal_to_shape.transpose();
+  }
+}
+
+void World::initialise() {
+  if (materials.materials.empty()) throw std::invalid_argument("world has no material");
+  for (const Material& m : materials.materials) {
+    std::string why;
+    if (!m.is_valid(&why)) throw std::invalid_argument(why);
+  }
+  {
+    std::string why;
+    if (!opt.is_valid(&why)) throw std::invalid_argument(why);
+  }
+  materials.build();
+  all_spheres_ = shapes.all_spheres();
+  refresh_mass();
+  refresh_rotation_cache();
+  double rsum = 0;
+  for (double r : p.radius) rsum += r;
+  skin_ = opt.skin > 0 ? opt.skin : (p.size() ? 0.2 * rsum / p.size() : 0.0);
+  const std::size_t nplane = walls.size() * p.size();
+  plane_contacts.force.assign(nplane, Vec3::Zero());
+  plane_contacts.point.assign(nplane, Vec3::Zero());
+  plane_contacts.fn.assign(nplane, 0);
+  plane_contacts.kn.assign(nplane, 0);
+  plane_contacts.touching.assign(nplane, 0);
+  bool wall_friction = false;
+  for (const Wall& w : walls)
+    for (std::size_t m = 0; m < materials.materials.size(); ++m) {
+      const PairParams& pp = materials.pair(w.material, m);
+      wall_friction |= pp.friction > 0 && (pp.kt > 0 || pp.g_star > 0);
+    }
+  if (wall_friction) plane_contacts.spring.assign(nplane, Vec3::Zero());
+  else plane_contacts.spring.clear();
+  pairs = PairStore{};
+  rebuild_neighbours();
+}
+
+void World::kick(double h) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    if (p.inv_mass[k] == 0) continue;
+    p.v[k] += (h * p.inv_mass[k]) * p.f[k];
+    const Vec3& I = p.inertia[k];
+    if (I.x() == I.y() && I.y() == I.z()) {
+      p.w[k] += (h / I.x()) * p.t[k];
+    } else {
+      // dL = T h in the body frame, with the full (principal) inertia.
+      const Mat3 R = p.q[k].toRotationMatrix();
+      p.w[k] += R * (h * (R.transpose() * p.t[k]).cwiseQuotient(I));
+    }
+  }
+}
+
+namespace {
+// Free rotation about principal axis a by angle h * pi_a / I_a: the orientation turns with
+// the body, and the body-frame angular momentum turns the other way (world L is constant).
+inline void rotate_about(int a, double h, const Vec3& I, Vec3& pi, Quat& q) {
+  const double th = h * pi[a] / I[a];
+  const double c = std::cos(th), s = std::sin(th);
+  const int b = (a + 1) % 3, d = (a + 2) % 3;
+  const double pb = pi[b], pd = pi[d];
+  pi[b] = c * pb + s * pd;
+  pi[d] = -s * pb + c * pd;
+  const double ch = std::cos(0.5 * th), sh = std::sin(0.5 * th);
+  Quat r(ch, 0, 0, 0);
+  r.vec()[a] = sh;
+  q = q * r;
+}
+}  // namespace
+
+void World::drift(double h) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    if (p.fixed[k]) continue;
+    p.x[k] += h * p.v[k];
+    const Vec3& I = p.inertia[k];
+    if (I.x() == I.y() && I.y() == I.z()) {
+      const double wn = p.w[k].norm();
+      if (wn > 0) {
+        p.q[k] = Quat(Eigen::AngleAxisd(wn * h, p.w[k] / wn)) * p.q[k];
+        p.q[k].normalize();
+      }
+    } else {
+      // Symmetric splitting of the free rotor (NO_SQUISH-like): each sub-step an exact
+      // rotation about one principal axis; symplectic, time-reversible, |L| conserved.
+      Quat q = p.q[k];
+      Vec3 pi = I.cwiseProduct(q.toRotationMatrix().transpose() * p.w[k]);
+      rotate_about(0, 0.5 * h, I, pi, q);
+      rotate_about(1, 0.5 * h, I, pi, q);
+      rotate_about(2, h, I, pi, q);
+      rotate_about(1, 0.5 * h, I, pi, q);
+      rotate_about(0, 0.5 * h, I, pi, q);
+      q.normalize();
+      p.q[k] = q;
+      p.w[k] = q.toRotationMatrix() * pi.cwiseQuotient(I);
+    }
+  }
+  for (Wall& w : walls) w.point += h * w.velocity;
+  refresh_rotation_cache();
+}
+
+namespace {
+struct Timer {
+  Profile& prof;
+  int slot;
+  std::chrono::steady_clock::time_point t0;
+  Timer(Profile& p, int s) : prof(p), slot(s) {
+    if (prof.enabled) t0 = std::chrono::steady_clock::now();
+  }
+  ~Timer() {
+    if (prof.enabled)
+      prof.seconds[slot] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+};
+
+void run_effects(World& w, const std::vector<Effect*>& list, void (Effect::*fn)(World&)) {
+  if (!w.profile.enabled) {
+    for (Effect* e : list) (e->*fn)(w);
+    return;
+  }
+  for (Effect* e : list) {
+    const auto t0 = std::chrono::steady_clock::now();
+    (e->*fn)(w);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    auto it = std::find_if(w.profile.effect_seconds.begin(), w.profile.effect_seconds.end(),
+                           [&](const auto& kv) { return kv.first == e->name(); });
+    if (it == w.profile.effect_seconds.end()) w.profile.effect_seconds.emplace_back(e->name(), s);
+    else it->second += s;
+  }
+}
+}  // namespace
+
+void World::compute_forces(const PhaseLists& fx) {
+  {
+    Timer t(profile, Profile::Contacts);
+    contact_phase();
+  }
+  {
+    Timer t(profile, Profile::Reduce);
+    reduce();
+    plane_phase();
+  }
+  {
+    Timer t(profile, Profile::ForceFx);
+    run_effects(*this, fx.list[1], &Effect::force);
+  }
+  {
+    Timer t(profile, Profile::DampingFx);
+    run_effects(*this, fx.list[2], &Effect::damping);
+  }
+}
+
+void World::step(const PhaseLists& fx) {
+  const double h = opt.dt;
+  {
+    Timer t(profile, Profile::BeforeStepFx);
+    run_effects(*this, fx.list[0], &Effect::before_step);
+  }
+  {
+    Timer t(profile, Profile::Kick1);
+    kick(0.5 * h);
+  }
+  {
+    Timer t(profile, Profile::Drift);
+    drift(h);
+  }
+  time += h;
+  {
+    Timer t(profile, Profile::Broad);
+    if (need_rebuild()) rebuild_neighbours();
+  }
+  compute_forces(fx);
+  {
+    Timer t(profile, Profile::Kick2);
+    kick(0.5 * h);
+  }
+  ++step_count;
+  ++stats.steps;
+  stats.total_narrow_calls += stats.narrow_calls;
+  stats.total_support_calls += stats.support_calls;
+  stats.total_touching += stats.touching_pairs;
+  {
+    Timer t(profile, Profile::AfterStepFx);
+    run_effects(*this, fx.list[3], &Effect::after_step);
+  }
+}
+
+double World::critical_dt() const {
+  double kmax = 0;
+  for (const PairParams& pp : materials.pairs) kmax = std::max(kmax, pp.kn);
+  double best = INFINITY;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (law.normal == NormalModel::Hertz) {
+      // Rayleigh time of the particle's material (the usual Hertz estimate).
+      const Material& m = materials.materials[p.material[k]];
+      if (m.youngs <= 0) continue;
+      const double g = m.youngs / (2 * (1 + m.poisson));
+      const double r = shapes[p.shape[k]].equivalent_radius();
+      best = std::min(best, M_PI * r * std::sqrt(m.density / g) / (0.1631 * m.poisson + 0.8766));
+    } else if (kmax > 0) {
+      best = std::min(best, std::sqrt(p.mass[k] / kmax));
+    }
+  }
+  return best;
+}
+
+}  // namespace grains::dem
