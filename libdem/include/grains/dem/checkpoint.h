@@ -1,0 +1,29 @@
+// Checkpoints: a versioned binary snapshot of everything the step reads (particles, shapes
+// with their scales, materials, walls, neighbour list with contact history, effect states,
+// stage position). Resuming from one continues bit-identically for the same thread count
+// (in fact for any thread count: the reduction order does not depend on it).
+// Written to a temporary file beside the target and renamed over it, so a run killed while
+// writing leaves the previous checkpoint intact.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "grains/dem/stage.h"
+
+namespace grains::dem {
+
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// scene_hash: fnv1a of the scene text (load refuses a checkpoint of another scene unless 0).
+void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t scene_hash);
+// `sim` must come from the same scene (same stages and effects); its world is replaced.
+void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash);
+
+}  // namespace grains::dem

@@ -1,0 +1,228 @@
+#include "grains/dem/checkpoint.h"
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+
+namespace grains::dem {
+
+namespace {
+constexpr char kMagic[8] = {'G', 'R', 'N', 'S', 'C', 'K', 'P', 'T'};
+
+struct Out {
+  std::ostream& os;
+  template <class T>
+  void pod(const T& v) {
+    // Eigen fixed-size types are plain arrays of doubles (not formally trivially copyable).
+    os.write(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod(static_cast<std::uint64_t>(v.size()));
+    if (!v.empty()) os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+  }
+  void str(const std::string& s) {
+    pod(static_cast<std::uint64_t>(s.size()));
+    os.write(s.data(), static_cast<std::streamsize>(s.size()));
+  }
+};
+
+struct In {
+  std::istream& is;
+  std::string path;
+  void check() {
+    if (!is) throw CheckpointError(path + ": truncated or unreadable checkpoint");
+  }
+  template <class T>
+  void pod(T& v) {
+    is.read(reinterpret_cast<char*>(&v), sizeof v);
+    check();
+  }
+  template <class T>
+  void vec(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    pod(n);
+    if (n > (1ull << 34)) throw CheckpointError(path + ": corrupt checkpoint (array of " + std::to_string(n) + ")");
+    v.resize(n);
+    if (n) is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+    check();
+  }
+  void str(std::string& s) {
+    std::uint64_t n = 0;
+    pod(n);
+    if (n > (1ull << 30)) throw CheckpointError(path + ": corrupt checkpoint (string)");
+    s.resize(n);
+    is.read(s.data(), static_cast<std::streamsize>(n));
+    check();
+  }
+};
+}  // namespace
+
+struct CheckpointIO {
+  static void write(Out& o, const Simulation& sim, std::uint64_t hash) {
+    const World& w = sim.world;
+    o.os.write(kMagic, 8);
+    o.pod(kCheckpointVersion);
+    o.pod(hash);
+    o.pod(w.time);
+    o.pod(w.step_count);
+    o.pod(w.opt.dt);
+    o.pod(sim.stage_index);
+    o.pod(sim.stage_step);
+    o.pod(sim.stage_start_time);
+    o.pod(static_cast<std::uint8_t>(sim.forces_ready));
+    // Shapes: base parameters and scale (mass properties are recomputed, deterministically).
+    o.pod(static_cast<std::uint64_t>(w.shapes.size()));
+    for (const ShapeEntry& e : w.shapes.entries) {
+      o.pod(e.base.params());
+      o.pod(e.scale);
+    }
+    // Materials (stages may have overridden them).
+    o.pod(static_cast<std::uint64_t>(w.materials.materials.size()));
+    for (const Material& m : w.materials.materials) {
+      o.str(m.name);
+      const double v[9] = {m.density, m.kn, m.kt, m.friction, m.rolling_friction, m.restitution, m.youngs, m.poisson, 0};
+      for (double x : v) o.pod(x);
+    }
+    const Particles& p = w.p;
+    o.vec(p.x); o.vec(p.v); o.vec(p.w); o.vec(p.f); o.vec(p.t); o.vec(p.q); o.vec(p.rot);
+    o.vec(p.mass); o.vec(p.inv_mass); o.vec(p.inertia); o.vec(p.radius);
+    o.vec(p.shape); o.vec(p.material); o.vec(p.id); o.vec(p.fixed);
+    o.pod(static_cast<std::uint64_t>(w.walls.size()));
+    for (const Wall& W : w.walls) {
+      o.pod(W.point); o.pod(W.normal); o.pod(W.velocity); o.pod(W.force); o.pod(W.stiffness_sum); o.pod(W.contacts);
+    }
+    const PairStore& s = w.pairs;
+    o.vec(s.i); o.vec(s.j); o.vec(s.normal); o.vec(s.spring); o.vec(s.touching); o.vec(s.force);
+    o.vec(s.torque_i); o.vec(s.torque_j); o.vec(s.point); o.vec(s.depth); o.vec(s.fn);
+    const PlaneContacts& c = w.plane_contacts;
+    o.vec(c.force); o.vec(c.point); o.vec(c.fn); o.vec(c.kn); o.vec(c.spring); o.vec(c.touching);
+    o.vec(w.x_at_build_); o.vec(w.wall_at_build_); o.vec(w.radius_at_build_); o.vec(w.off_); o.vec(w.ref_);
+    o.pod(w.rebuilds_since_sort_);
+    o.pod(w.skin_);
+    o.pod(w.stats);
+    // Effects of the current stage, by position and name.
+    const auto fx = sim.effects_of(sim.stage_index);
+    o.pod(static_cast<std::uint64_t>(fx.size()));
+    for (const Effect* e : fx) {
+      std::ostringstream blob;
+      e->save(blob);
+      o.str(e->name());
+      o.str(blob.str());
+    }
+    o.os.write(kMagic, 8);
+  }
+
+  static void read(In& in, Simulation& sim, std::uint64_t want_hash) {
+    World& w = sim.world;
+    char magic[8];
+    in.is.read(magic, 8);
+    in.check();
+    if (std::memcmp(magic, kMagic, 8) != 0) throw CheckpointError(in.path + ": not a grains checkpoint");
+    std::uint32_t version = 0;
+    in.pod(version);
+    if (version != kCheckpointVersion)
+      throw CheckpointError(in.path + ": checkpoint version " + std::to_string(version) + ", this build reads " +
+                            std::to_string(kCheckpointVersion));
+    std::uint64_t hash = 0;
+    in.pod(hash);
+    if (want_hash && hash != want_hash) throw CheckpointError(in.path + ": checkpoint of a different scene (the scene file changed)");
+    in.pod(w.time);
+    in.pod(w.step_count);
+    double dt = 0;
+    in.pod(dt);
+    in.pod(sim.stage_index);
+    in.pod(sim.stage_step);
+    in.pod(sim.stage_start_time);
+    std::uint8_t ready = 0;
+    in.pod(ready);
+    sim.forces_ready = ready != 0;
+    std::uint64_t ns = 0;
+    in.pod(ns);
+    w.shapes.entries.clear();
+    for (std::uint64_t k = 0; k < ns; ++k) {
+      std::array<double, 8> prm{};
+      double scale = 1;
+      in.pod(prm);
+      in.pod(scale);
+      w.shapes.entries.emplace_back(PolySuperellipsoid::from_params(prm));
+      w.shapes.entries.back().set_scale(scale);
+    }
+    std::uint64_t nm = 0;
+    in.pod(nm);
+    if (nm != w.materials.materials.size()) throw CheckpointError(in.path + ": material count differs from the scene");
+    for (Material& m : w.materials.materials) {
+      in.str(m.name);
+      double v[9];
+      for (double& x : v) in.pod(x);
+      m.density = v[0]; m.kn = v[1]; m.kt = v[2]; m.friction = v[3]; m.rolling_friction = v[4];
+      m.restitution = v[5]; m.youngs = v[6]; m.poisson = v[7];
+    }
+    w.materials.build();
+    Particles& p = w.p;
+    in.vec(p.x); in.vec(p.v); in.vec(p.w); in.vec(p.f); in.vec(p.t); in.vec(p.q); in.vec(p.rot);
+    in.vec(p.mass); in.vec(p.inv_mass); in.vec(p.inertia); in.vec(p.radius);
+    in.vec(p.shape); in.vec(p.material); in.vec(p.id); in.vec(p.fixed);
+    std::uint64_t nw = 0;
+    in.pod(nw);
+    if (nw != w.walls.size()) throw CheckpointError(in.path + ": wall count differs from the scene");
+    for (Wall& W : w.walls) {
+      in.pod(W.point); in.pod(W.normal); in.pod(W.velocity); in.pod(W.force); in.pod(W.stiffness_sum); in.pod(W.contacts);
+    }
+    PairStore& s = w.pairs;
+    in.vec(s.i); in.vec(s.j); in.vec(s.normal); in.vec(s.spring); in.vec(s.touching); in.vec(s.force);
+    in.vec(s.torque_i); in.vec(s.torque_j); in.vec(s.point); in.vec(s.depth); in.vec(s.fn);
+    PlaneContacts& c = w.plane_contacts;
+    in.vec(c.force); in.vec(c.point); in.vec(c.fn); in.vec(c.kn); in.vec(c.spring); in.vec(c.touching);
+    in.vec(w.x_at_build_); in.vec(w.wall_at_build_); in.vec(w.radius_at_build_); in.vec(w.off_); in.vec(w.ref_);
+    in.pod(w.rebuilds_since_sort_);
+    in.pod(w.skin_);
+    in.pod(w.stats);
+    w.all_spheres_ = w.shapes.all_spheres();
+    // The stage's effects attach, then read their own state back.
+    sim.begin_stage(sim.stage_index);
+    w.opt.dt = dt;
+    std::uint64_t nf = 0;
+    in.pod(nf);
+    const auto fx = sim.effects_of(sim.stage_index);
+    if (nf != fx.size()) throw CheckpointError(in.path + ": the stage's effects differ from the scene");
+    for (Effect* e : fx) {
+      std::string name, blob;
+      in.str(name);
+      in.str(blob);
+      if (name != e->name()) throw CheckpointError(in.path + ": effect '" + name + "' where the scene has '" + e->name() + "'");
+      std::istringstream bs(blob);
+      e->load(bs);
+    }
+    in.is.read(magic, 8);
+    in.check();
+    if (std::memcmp(magic, kMagic, 8) != 0) throw CheckpointError(in.path + ": corrupt checkpoint (bad trailer)");
+  }
+};
+
+void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t scene_hash) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    if (!os) throw CheckpointError(tmp + ": cannot write");
+    Out o{os};
+    CheckpointIO::write(o, sim, scene_hash);
+    os.flush();
+    if (!os) throw CheckpointError(tmp + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw CheckpointError(path + ": cannot rename the checkpoint into place: " + ec.message());
+}
+
+void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash) {
+  std::ifstream is(path, std::ios::binary);
+  if (!is) throw CheckpointError(path + ": cannot open");
+  In in{is, path};
+  CheckpointIO::read(in, sim, scene_hash);
+}
+
+}  // namespace grains::dem

@@ -1,0 +1,190 @@
+#include "grains/dem/run_output.h"
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "grains/dem/checkpoint.h"
+#include "grains/dem/effects.h"
+#include "grains/dem/progress.h"
+#include "grains/dem/vtk_output.h"
+
+namespace grains::dem {
+
+namespace fs = std::filesystem;
+
+RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool progress)
+    : scene_(scene), dir_(std::move(dir)), progress_(progress) {
+  fs::create_directories(dir_);
+  const std::string csv = dir_ + "/series.csv";
+  const bool append = resumed && fs::exists(csv);
+  csv_.open(csv, append ? std::ios::app : std::ios::trunc);
+  if (!csv_) throw std::runtime_error(csv + ": cannot write");
+  csv_ << std::setprecision(10);
+  if (!append) csv_ << csv_header(scene.sim.world) << "\n";
+  log_.open(dir_ + "/log.txt", resumed ? std::ios::app : std::ios::trunc);
+  for (const auto& w : scene.warnings) log_ << w << "\n";
+  if (scene.output.vtk_every > 0) {
+    VtkSeriesOptions o;
+    o.surface_resolution = scene.output.surface_resolution;
+    o.append = resumed;
+    vtk_ = std::make_unique<VtkSeries>(dir_ + "/vtk", "", o);
+  }
+}
+
+RunOutput::~RunOutput() = default;
+
+std::string RunOutput::csv_header(const World& w) {
+  std::ostringstream o;
+  o << "time,step,stage,kinetic_translational,kinetic_rotational,kinetic_total,potential,elastic_energy,total_energy,"
+       "coordination,void_ratio,contacts,wall_contacts,contact_pressure,contact_deviatoric";
+  for (const Wall& W : w.walls) o << ",wall_" << W.name << "_position,wall_" << W.name << "_stress";
+  return o.str();
+}
+
+std::string RunOutput::csv_row(const World& w, int stage, const std::vector<Effect*>& fx) {
+  const double kt = w.kinetic_translational(), kr = w.kinetic_rotational();
+  double pot = 0;
+  for (const Effect* e : fx) pot += e->potential_energy(w);
+  const double el = w.elastic_energy();
+  double vol;
+  if (w.box) vol = w.box->volume(w.walls);
+  else {
+    const Vec3 d = w.domain_hi - w.domain_lo;
+    vol = d.x() * d.y() * d.z();
+  }
+  const Mat3 s = w.contact_stress(vol);
+  const Mat3 sym = 0.5 * (s + s.transpose());
+  const double pr = sym.trace() / 3;
+  const Mat3 dev = sym - pr * Mat3::Identity();
+  const double q = std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
+  std::ostringstream o;
+  o << std::setprecision(10) << w.time << "," << w.step_count << "," << stage << "," << kt << "," << kr << "," << kt + kr
+    << "," << pot << "," << el << "," << kt + kr + pot << "," << w.mean_coordination() << "," << w.void_ratio() << ","
+    << w.stats.touching_pairs << "," << w.stats.wall_contacts << "," << pr << "," << q;
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const Wall& W = w.walls[k];
+    o << "," << W.point.dot(W.normal.cwiseAbs()) << "," << ServoWalls::wall_stress(w, static_cast<int>(k));
+  }
+  return o.str();
+}
+
+void RunOutput::stage_started(const World& w, const Stage& s, int index) {
+  fx_ = scene_.sim.effects_of(index);
+  log_ << "stage " << index << " '" << s.name << "' starts at step " << w.step_count << ", t = " << w.time << "\n";
+  log_.flush();
+  if (progress_) {
+    ProgressBar::Options o;
+    o.label = s.name;
+    const std::int64_t total = s.stop.steps > 0 ? s.stop.steps
+                               : s.stop.time > 0 ? static_cast<std::int64_t>(std::ceil(s.stop.time / w.opt.dt)) : 0;
+    bar_ = std::make_unique<ProgressBar>(static_cast<std::uint64_t>(total), o);
+  }
+  if (scene_.sim.stage_step == 0) {
+    csv_ << csv_row(w, index, fx_) << "\n";
+    if (vtk_) write_vtk(w);
+  }
+}
+
+void RunOutput::stepped(const World& w, const Stage&, int index, std::int64_t stage_step) {
+  const OutputOptions& o = scene_.output;
+  if (o.csv_every > 0 && w.step_count % o.csv_every == 0) csv_ << csv_row(w, index, fx_) << "\n";
+  if (vtk_ && w.step_count % o.vtk_every == 0) write_vtk(w);
+  if (o.checkpoint_every > 0 && w.step_count % o.checkpoint_every == 0) {
+    csv_.flush();
+    checkpoint(scene_.sim);
+  }
+  if (bar_) bar_->update(static_cast<std::uint64_t>(stage_step));
+}
+
+void RunOutput::stage_ended(const World& w, const Stage& s, int index, const std::string& why) {
+  if (bar_) {
+    bar_->finish();
+    bar_.reset();
+  }
+  csv_ << csv_row(w, index, fx_) << "\n";
+  csv_.flush();
+  if (vtk_) write_vtk(w);
+  log_ << "stage " << index << " '" << s.name << "' ends at step " << w.step_count << ", t = " << w.time
+       << " (stop: " << why << "), coordination " << w.mean_coordination() << ", void ratio " << w.void_ratio();
+  for (const Effect* e : fx_)
+    if (auto st = e->status(w); !st.empty()) log_ << ", " << st;
+  log_ << "\n";
+  log_.flush();
+  // Coordination histogram (paper Fig. 21D), appended per stage.
+  const auto z = w.coordination();
+  std::map<int, int> hist;
+  for (int c : z) ++hist[c];
+  const std::string path = dir_ + "/coordination.csv";
+  const bool fresh = !fs::exists(path);
+  std::ofstream h(path, std::ios::app);
+  if (fresh) h << "coordination,stage,count,fraction\n";
+  for (const auto& [c, n] : hist) h << c << "," << index << "," << n << "," << double(n) / double(z.size()) << "\n";
+  checkpoint(scene_.sim);
+}
+
+void RunOutput::checkpoint(const Simulation& sim) const { save_checkpoint(checkpoint_path(), sim, scene_.hash); }
+
+void RunOutput::write_vtk(const World& w) {
+  ParticleFrame pf;
+  const std::size_t n = w.p.size();
+  const auto z = w.coordination();
+  for (std::size_t k = 0; k < n; ++k) {
+    const ShapeEntry& e = w.shape_of(k);
+    // The frame wants the shape-frame origin and world <- shape orientation.
+    const Mat3 R = w.p.rot[k];
+    const Vec3 origin = w.p.x[k] - R * e.mass_centre();
+    const Quat q(R);
+    pf.id.push_back(w.p.id[k]);
+    pf.position.push_back({origin.x(), origin.y(), origin.z()});
+    pf.quaternion.push_back({q.w(), q.x(), q.y(), q.z()});
+    pf.shape.push_back(e.shape.params());
+    pf.velocity.push_back({w.p.v[k].x(), w.p.v[k].y(), w.p.v[k].z()});
+    pf.angular_velocity.push_back({w.p.w[k].x(), w.p.w[k].y(), w.p.w[k].z()});
+    pf.force.push_back({w.p.f[k].x(), w.p.f[k].y(), w.p.f[k].z()});
+    pf.coordination.push_back(z[k]);
+  }
+  ContactFrame cf;
+  if (scene_.output.vtk_contacts)
+    for (std::size_t k = 0; k < w.pairs.size(); ++k) {
+      if (!w.pairs.touching[k]) continue;
+      const std::uint32_t i = w.pairs.i[k], j = w.pairs.j[k];
+      const Vec3 a = w.p.x[i], b = w.p.x[j], c = w.pairs.point[k], f = -w.pairs.force[k];
+      const Vec3 nrm = (b - a).normalized();
+      cf.ids.push_back({w.p.id[i], w.p.id[j]});
+      cf.end_a.push_back({a.x(), a.y(), a.z()});
+      cf.end_b.push_back({b.x(), b.y(), b.z()});
+      cf.contact_point.push_back({c.x(), c.y(), c.z()});
+      cf.normal.push_back({nrm.x(), nrm.y(), nrm.z()});
+      cf.force.push_back({f.x(), f.y(), f.z()});
+      cf.normal_force.push_back(w.pairs.fn[k]);
+      cf.overlap.push_back(w.pairs.depth[k]);
+    }
+  WallFrame wf;
+  const Vec3 lo = w.box ? w.box->lo(w.walls) : w.domain_lo, hi = w.box ? w.box->hi(w.walls) : w.domain_hi;
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const Wall& W = w.walls[k];
+    if (W.kind != Wall::Kind::Plane) continue;
+    PlaneWall pw;
+    pw.id = static_cast<std::int64_t>(k);
+    // Draw the plane over the box (or domain) extents in its own two in-plane axes.
+    const Vec3 mid = 0.5 * (lo + hi);
+    const Vec3 centre = mid - (mid - W.point).dot(W.normal) * W.normal;
+    Vec3 u = W.normal.unitOrthogonal(), v = W.normal.cross(u);
+    const Vec3 half = 0.5 * (hi - lo);
+    const double su = half.cwiseProduct(u.cwiseAbs()).norm(), sv = half.cwiseProduct(v.cwiseAbs()).norm();
+    u *= su > 0 ? su : 1;
+    v *= sv > 0 ? sv : 1;
+    pw.centre = {centre.x(), centre.y(), centre.z()};
+    pw.normal = {W.normal.x(), W.normal.y(), W.normal.z()};
+    pw.half_u = {u.x(), u.y(), u.z()};
+    pw.half_v = {v.x(), v.y(), v.z()};
+    pw.force = {W.force.x(), W.force.y(), W.force.z()};
+    wf.planes.push_back(pw);
+  }
+  vtk_->write(w.time, pf, cf, wf);
+}
+
+}  // namespace grains::dem

@@ -1,0 +1,112 @@
+// Scene files: errors name the file, line and key before anything runs; the shipped scenes
+// parse; `stop` conditions and stage material overrides work.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "grains/dem/scene.h"
+
+using namespace grains::dem;
+
+namespace {
+const char* kBase = R"([domain]
+min = [0, 0, 0]
+max = [1, 1, 1]
+[time]
+dt = 1e-5
+[[materials]]
+name = "g"
+kn = 1e5
+[[particles]]
+count = 10
+shape = { kind = "sphere", radius = 0.05 }
+[[stages]]
+stop = { steps = 10 }
+)";
+
+std::string error_of(const std::string& text) {
+  try {
+    load_scene_text(text, "scene.toml");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(DemScene, MinimalSceneLoadsAndRuns) {
+  Scene s = load_scene_text(kBase, "scene.toml");
+  EXPECT_EQ(s.sim.world.p.size(), 10u);
+  s.sim.run();
+  EXPECT_EQ(s.sim.world.step_count, 10);
+}
+
+TEST(DemScene, UnknownKeyNamesFileLineAndKey) {
+  const std::string e = error_of(std::string(kBase) + "[output]\ncsv_evry = 3\n");
+  EXPECT_NE(e.find("scene.toml:17"), std::string::npos) << e;
+  EXPECT_NE(e.find("output.csv_evry"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(DemScene, WrongTypeNamesTheKey) {
+  std::string t = kBase;
+  t.replace(t.find("kn = 1e5"), 8, "kn = \"stiff\"");
+  const std::string e = error_of(t);
+  EXPECT_NE(e.find("scene.toml:8"), std::string::npos) << e;
+  EXPECT_NE(e.find("materials[0].kn"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number"), std::string::npos) << e;
+}
+
+TEST(DemScene, ImpossibleValuesAreRefused) {
+  std::string t = kBase;
+  t.replace(t.find("kn = 1e5"), 8, "kn = -4");
+  EXPECT_NE(error_of(t).find("must be > 0"), std::string::npos);
+  t = kBase;
+  t.replace(t.find("radius = 0.05"), 13, "radius = [0.1, 0.05]");
+  EXPECT_NE(error_of(t).find("min > max"), std::string::npos) << error_of(t);
+  // Too many particles for the region without overlap.
+  t = kBase;
+  t.replace(t.find("count = 10"), 10, "count = 100000");
+  EXPECT_NE(error_of(t).find("could not place"), std::string::npos);
+}
+
+TEST(DemScene, MissingFilesAndSectionsAreNamed) {
+  std::string t = kBase;
+  t.replace(t.find("shape = { kind = \"sphere\", radius = 0.05 }"), 41, "library = \"no/such.json\"");
+  const std::string e = error_of(t);
+  EXPECT_NE(e.find("particles[0].library"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
+  EXPECT_NE(error_of("[time]\ndt = 1\n").find("domain"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kBase) + "[[effects]]\ntype = \"gravty\"\n").find("\"gravty\" is not one of"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kBase) + "[[effects]]\ntype = \"servo_walls\"\nwalls = \"box\"\nstress = 1e4\n").find("no wall named"),
+            std::string::npos);
+  EXPECT_NE(error_of("[domain\n").find("scene.toml:1"), std::string::npos) << error_of("[domain\n");
+}
+
+TEST(DemScene, TooLargeTimeStepWarns) {
+  std::string t = kBase;
+  t.replace(t.find("dt = 1e-5"), 9, "dt = 1e-2");
+  Scene s = load_scene_text(t, "scene.toml");
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("critical"), std::string::npos);
+  t.replace(t.find("dt = 1e-2"), 9, "dt = \"auto\"");
+  Scene a = load_scene_text(t, "scene.toml");
+  EXPECT_TRUE(a.warnings.empty());
+  EXPECT_NEAR(a.sim.world.opt.dt, 0.2 * a.critical_dt, 1e-15);
+}
+
+TEST(DemScene, ShippedScenesParse) {
+  const std::filesystem::path dir = std::filesystem::path(GRAINS_SOURCE_DIR) / "data" / "scenes";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".toml") continue;
+    // Only parse (the full scenes are bench runs): load builds the world, no steps.
+    EXPECT_NO_THROW({
+      Scene s = load_scene(e.path().string());
+      EXPECT_GT(s.sim.world.p.size(), 0u) << e.path();
+    }) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 3);
+}

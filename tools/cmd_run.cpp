@@ -1,0 +1,125 @@
+// grains run SCENE.toml [--profile] [--threads N] [-o RUN_DIR] [--resume CHECKPOINT]:
+// simulate a scene (docs/scene.md), writing series.csv, coordination.csv, checkpoints,
+// VTK frames and a log into the run folder.
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+
+#include "commands.h"
+#include "grains/dem/checkpoint.h"
+#include "grains/dem/run_output.h"
+#include "grains/dem/scene.h"
+
+namespace grains::cli {
+namespace {
+
+std::atomic<bool>* g_stop = nullptr;
+extern "C" void on_signal(int) {
+  if (g_stop) g_stop->store(true);
+}
+
+struct RunArgs {
+  std::string scene, out, resume;
+  bool profile = false, no_progress = false;
+  int threads = 0;
+};
+
+void run(const RunArgs& a) {
+  if (a.threads < 0) throw Exit(BadInput, "--threads " + std::to_string(a.threads) + ": must be >= 1");
+  if (a.threads > 0) omp_set_num_threads(a.threads);
+  dem::Scene scene;
+  try {
+    scene = dem::load_scene(a.scene);
+  } catch (const dem::SceneError& e) {
+    throw Exit(BadInput, e.what());
+  }
+  for (const auto& w : scene.warnings) std::cerr << w << "\n";
+  std::string dir = a.out.empty() ? scene.output.dir : a.out;
+  if (dir.empty()) dir = (std::filesystem::path("runs") / std::filesystem::path(a.scene).stem()).string();
+  else if (a.out.empty() && std::filesystem::path(dir).is_relative())
+    dir = (std::filesystem::path(a.scene).parent_path() / dir).string();
+  dem::Simulation& sim = scene.sim;
+  if (!a.resume.empty()) {
+    try {
+      dem::load_checkpoint(a.resume, sim, scene.hash);
+    } catch (const dem::CheckpointError& e) {
+      throw Exit(BadInput, e.what());
+    }
+  }
+  sim.world.profile.enabled = a.profile;
+  dem::RunOutput out(scene, dir, !a.resume.empty(), scene.output.progress && !a.no_progress);
+  std::atomic<bool> stop{false};
+  g_stop = &stop;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  struct Stopper : dem::Observer {
+    dem::RunOutput& o;
+    std::atomic<bool>& stop;
+    dem::Simulation& sim;
+    Stopper(dem::RunOutput& r, std::atomic<bool>& s, dem::Simulation& m) : o(r), stop(s), sim(m) {}
+    void stage_started(const dem::World& w, const dem::Stage& s, int i) override { o.stage_started(w, s, i); }
+    void stepped(const dem::World& w, const dem::Stage& s, int i, std::int64_t k) override {
+      o.stepped(w, s, i, k);
+      if (stop.load()) sim.stop_requested = true;
+    }
+    void stage_ended(const dem::World& w, const dem::Stage& s, int i, const std::string& why) override {
+      o.stage_ended(w, s, i, why);
+    }
+  } obs(out, stop, sim);
+  const std::int64_t step0 = sim.world.step_count;
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run(&obs);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  g_stop = nullptr;
+  const dem::World& w = sim.world;
+  const std::int64_t steps = w.step_count - step0;
+  std::cout << "grains run: " << steps << " steps of " << w.p.size() << " particles in " << std::fixed
+            << std::setprecision(2) << secs << " s (" << std::scientific << std::setprecision(3)
+            << (secs > 0 ? double(steps) * double(w.p.size()) / secs : 0.0) << " particle-steps/s, "
+            << omp_get_max_threads() << " thread(s)), dt " << w.opt.dt << "\n";
+  std::cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()
+            << ", void ratio " << w.void_ratio() << "\n";
+  if (w.stats.total_touching > 0 && w.stats.total_narrow_calls > 0)
+    std::cout << "  support calls per narrow-phase call " << double(w.stats.total_support_calls) / double(w.stats.total_narrow_calls)
+              << ", per touching contact per step " << double(w.stats.total_support_calls) / double(w.stats.total_touching)
+              << "; neighbour-list rebuilds " << w.stats.rebuilds << ", spatial sorts " << w.stats.sorts << "\n";
+  if (a.profile) {
+    double total = 0;
+    for (double s : w.profile.seconds) total += s;
+    std::cout << "profile (" << total << " s in the step):\n";
+    for (int k = 0; k < dem::Profile::kSlots; ++k)
+      std::cout << "  " << std::left << std::setw(26) << dem::Profile::slot_name(k) << std::right << std::fixed
+                << std::setprecision(4) << std::setw(10) << w.profile.seconds[k] << " s  " << std::setprecision(1)
+                << std::setw(5) << (total > 0 ? 100 * w.profile.seconds[k] / total : 0) << " %\n";
+    for (const auto& [name, s] : w.profile.effect_seconds)
+      std::cout << "  effect " << std::left << std::setw(19) << name << std::right << std::fixed << std::setprecision(4)
+                << std::setw(10) << s << " s\n";
+    std::cout << std::defaultfloat;
+  }
+  std::cout << "outputs in " << std::filesystem::absolute(dir).lexically_normal().string()
+            << " (series.csv, coordination.csv, log.txt, checkpoint.bin" << (scene.output.vtk_every > 0 ? ", vtk/" : "")
+            << ")\n";
+  if (sim.stop_requested) throw Exit(PartialFailure, "interrupted; resume with --resume " + out.checkpoint_path());
+}
+
+void setup(CLI::App& app) {
+  auto a = std::make_shared<RunArgs>();
+  app.add_option("scene", a->scene, "scene file (TOML, see docs/scene.md)")->required();
+  app.add_flag("--profile", a->profile, "print the time per phase and per effect");
+  app.add_option("--threads", a->threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
+  app.add_option("-o,--out", a->out, "run folder (default: the scene's output.dir, else runs/SCENE)");
+  app.add_option("--resume", a->resume, "continue from a checkpoint written by an earlier run of this scene");
+  app.add_flag("--no-progress", a->no_progress, "no progress bar");
+  app.callback([a] { run(*a); });
+}
+
+const Registrar reg("run", "simulate a DEM scene (TOML): stages of effects, CSV/VTK/checkpoint outputs", &setup);
+
+}  // namespace
+}  // namespace grains::cli
