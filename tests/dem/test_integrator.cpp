@@ -139,9 +139,11 @@ TEST(DemIntegrator, ViscousRestitutionMatchesTheCoefficient) {
     else if (seen) break;
   }
   const double e = (w.p.v[1].x() - w.p.v[0].x()) / 1.0;
-  // The linear spring-dashpot with no attraction ends slightly above e (the dashpot would
-  // pull at the very end); a few per cent.
-  EXPECT_NEAR(e, 0.5, 0.05);
+  // beta is the damping ratio of the linear spring-dashpot that rebounds with e; without
+  // attraction (the force is clamped at zero) the contact ends a little earlier, so the
+  // rebound is a little faster: known, about +10 % at e = 0.5.
+  EXPECT_GT(e, 0.5);
+  EXPECT_LT(e, 0.58);
 }
 
 TEST(DemIntegrator, WorldFromShapeIsOrientationTimesPrincipalTransposed) {

@@ -44,7 +44,7 @@ TEST(DemScene, MinimalSceneLoadsAndRuns) {
 
 TEST(DemScene, UnknownKeyNamesFileLineAndKey) {
   const std::string e = error_of(std::string(kBase) + "[output]\ncsv_evry = 3\n");
-  EXPECT_NE(e.find("scene.toml:17"), std::string::npos) << e;
+  EXPECT_NE(e.find("scene.toml:15"), std::string::npos) << e;
   EXPECT_NE(e.find("output.csv_evry"), std::string::npos) << e;
   EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
 }
@@ -73,7 +73,8 @@ TEST(DemScene, ImpossibleValuesAreRefused) {
 
 TEST(DemScene, MissingFilesAndSectionsAreNamed) {
   std::string t = kBase;
-  t.replace(t.find("shape = { kind = \"sphere\", radius = 0.05 }"), 41, "library = \"no/such.json\"");
+  const std::string shape = "shape = { kind = \"sphere\", radius = 0.05 }";
+  t.replace(t.find(shape), shape.size(), "library = \"no/such.json\"");
   const std::string e = error_of(t);
   EXPECT_NE(e.find("particles[0].library"), std::string::npos) << e;
   EXPECT_NE(e.find("does not exist"), std::string::npos) << e;

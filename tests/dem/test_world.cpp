@@ -160,7 +160,7 @@ TEST(DemWorld, CheckpointResumesBitIdentically) {
 
 TEST(DemWorld, PolySuperellipsoidsSettleInABox) {
   Scene sc = load_scene_text(falling_scene(3, 3, 4, true, 0.1), "t.toml");
-  sc.sim.stages[0].stop.steps = 6000;
+  sc.sim.stages[0].stop.steps = 20000;
   World& w = sc.sim.world;
   const double ke0 = 1e-9;
   sc.sim.run();

@@ -75,7 +75,7 @@ void World::contact_phase() {
   const bool rolling = materials.any_rolling;
   const double dt = opt.dt;
   long long calls = 0, supp = 0, touching = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching)
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching) if (np > kParallelMinPairs)
   for (std::ptrdiff_t k = 0; k < np; ++k) {
     const std::uint32_t i = pairs.i[k], j = pairs.j[k];
     const Vec3 d = p.x[j] - p.x[i];
@@ -150,7 +150,7 @@ void World::contact_phase() {
 
 void World::reduce() {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (std::uint32_t e = off_[k]; e < off_[k + 1]; ++e) {
@@ -178,7 +178,7 @@ void World::plane_phase() {
   const bool tdamp = law.tangential_damping;
   const double dt = opt.dt;
   long long touching = 0;
-#pragma omp parallel for schedule(static) reduction(+ : touching)
+#pragma omp parallel for schedule(static) reduction(+ : touching) if (static_cast<std::ptrdiff_t>(n) > kParallelMin)
   for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
     const std::size_t k = static_cast<std::size_t>(kk);
     for (std::size_t w = 0; w < nw; ++w) {

@@ -408,8 +408,29 @@ struct PlacementGrid {
   void add(const Vec3& x, double r) { cells[key(x)].emplace_back(x, r); }
 };
 
-void read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double>& initial_scale, PlacementGrid* shared_grid,
-                    const Vec3& default_lo, const Vec3& default_hi) {
+// A [[particles]] block read and its shapes generated; placed once the walls are known.
+struct Pending {
+  const Ctx* ctx = nullptr;
+  toml::source_region region_src;
+  std::string key;
+  int mat = 0;
+  std::vector<PolySuperellipsoid> shapes;
+  double volume = 0;  // at full scale
+  std::optional<std::pair<Vec3, Vec3>> region;
+  std::optional<double> volume_fraction;
+  std::string placement, orient;
+  Vec3 vel = Vec3::Zero();
+  bool allow_overlap = false;
+  std::int64_t attempts = 2000;
+  std::array<long, 3> dims{0, 0, 0};
+  double s0 = 1;
+};
+
+Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double>& initial_scale) {
+  Pending pb;
+  pb.ctx = &t.ctx();
+  pb.region_src = t.region();
+  pb.key = t.key("");
   ShapeGen g;
   const int mat = [&] {
     const std::string name = t.str("material", w.materials.materials.size() == 1 ? std::optional<std::string>(w.materials.materials[0].name) : std::nullopt);
@@ -493,12 +514,11 @@ void read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double
     t.bad("initial_scale", "every [[particles]] block must use the same initial_scale (shapes scale together)");
   initial_scale = s0;
 
-  Vec3 lo = default_lo, hi = default_hi;
   if (auto r = t.table("region")) {
-    lo = r->vec3("min");
-    hi = r->vec3("max");
+    const Vec3 lo = r->vec3("min"), hi = r->vec3("max");
     if (!((hi - lo).minCoeff() > 0)) r->bad("max", "region max must exceed min on every axis");
     r->finish();
+    pb.region = std::pair{lo, hi};
   }
   const std::string placement = t.choice("placement", {"lattice", "random"}, "random");
   const std::string orient = t.choice("orientation", {"random", "identity"}, "random");
@@ -523,7 +543,9 @@ void read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double
       const double e = t.positive("void_ratio");
       vf = 1 / (1 + e);
     }
-    const Vec3 d = hi - lo;
+    pb.volume_fraction = vf;
+    if (!pb.region) t.bad(t.has("volume_fraction") ? "volume_fraction" : "void_ratio", "needs a region (the box is not known yet)");
+    const Vec3 d = pb.region->second - pb.region->first;
     target_volume = vf * d.x() * d.y() * d.z();
   }
   std::array<long, 3> dims{0, 0, 0};
@@ -552,6 +574,28 @@ void read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double
     vol += mass_properties(s).volume;
     shapes.push_back(s);
   }
+  pb.mat = mat;
+  pb.shapes = std::move(shapes);
+  pb.volume = vol;
+  pb.placement = placement;
+  pb.orient = orient;
+  pb.vel = vel;
+  pb.allow_overlap = allow_overlap;
+  pb.attempts = attempts;
+  pb.dims = dims;
+  pb.s0 = s0;
+  return pb;
+}
+
+void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, PlacementGrid& grid, const Vec3& default_lo,
+                     const Vec3& default_hi) {
+  const Ctx& ctx = *pb.ctx;
+  const auto& shapes = pb.shapes;
+  const Vec3 lo = pb.region ? pb.region->first : default_lo, hi = pb.region ? pb.region->second : default_hi;
+  const std::string& placement = pb.placement;
+  const std::string& orient = pb.orient;
+  const auto& dims = pb.dims;
+  const double s0 = pb.s0;
   // Largest first for random placement: the hardest to fit go in while there is room.
   std::vector<std::size_t> order(shapes.size());
   std::iota(order.begin(), order.end(), 0);
@@ -566,9 +610,10 @@ void read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rad[a] > rad[b]; });
   double rmax = 0;
   for (double r : rad) rmax = std::max(rmax, r);
-  PlacementGrid local{std::max(2 * rmax, 1e-9), lo, {}};
-  PlacementGrid& grid = shared_grid ? *shared_grid : local;
-  if (grid.cells.empty()) grid.cell = std::max(grid.cell, 2 * rmax), grid.lo = lo;
+  if (grid.cells.empty()) {
+    grid.cell = std::max(2 * rmax, 1e-9);
+    grid.lo = lo;
+  }
   for (std::size_t n = 0; n < order.size(); ++n) {
     const std::size_t k = order[n];
     const double r = rad[k];
@@ -580,20 +625,20 @@ void read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double
       pos = lo + Vec3((i + 0.5) * d.x(), (j + 0.5) * d.y(), (l + 0.5) * d.z());
     } else {
       if (!((hi - lo).minCoeff() > 2 * r))
-        fail(t.ctx(), t.region(), t.key("region"), "a particle of bounding radius " + Tab::fmt(r) + " does not fit in the region");
+        fail(ctx, pb.region_src, pb.key + "region", "a particle of bounding radius " + Tab::fmt(r) + " does not fit in the region");
       bool placed = false;
-      for (std::int64_t a = 0; a < attempts; ++a) {
+      for (std::int64_t a = 0; a < pb.attempts; ++a) {
         for (int c = 0; c < 3; ++c)
           pos[c] = std::uniform_real_distribution<double>(lo[c] + r, hi[c] - r)(rng);
-        if (allow_overlap || grid.free(pos, r)) {
+        if (pb.allow_overlap || grid.free(pos, r)) {
           placed = true;
           break;
         }
       }
       if (!placed)
-        fail(t.ctx(), t.region(), t.key("placement"),
+        fail(ctx, pb.region_src, pb.key + "placement",
              "could not place particle " + std::to_string(n + 1) + " of " + std::to_string(order.size()) + " without overlap in " +
-                 std::to_string(attempts) + " attempts (lower the volume fraction or initial_scale, or raise max_attempts)");
+                 std::to_string(pb.attempts) + " attempts (lower the volume fraction or initial_scale, or raise max_attempts)");
       grid.add(pos, r);
     }
     const Quat q = orient == "random" ? random_rotation(rng) : Quat::Identity();
@@ -601,12 +646,12 @@ void read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double
     // so undo the principal frame.
     const ShapeEntry& e = w.shapes[ids[k]];
     const Quat qp = orient == "random" ? q : Quat(e.principal_to_shape);
-    const std::size_t idx = w.p.add(ids[k], static_cast<std::uint32_t>(mat), pos, qp);
-    w.p.v[idx] = vel;
+    const std::size_t idx = w.p.add(ids[k], static_cast<std::uint32_t>(pb.mat), pos, qp);
+    w.p.v[idx] = pb.vel;
   }
 }
 
-void read_walls(Tab& t, World& w) {
+void read_walls(Tab& t, World& w, double solid_volume) {
   const std::string type = t.choice("type", {"plane", "box"});
   auto material = [&] {
     const std::string name = t.str("material", w.materials.materials.size() == 1 ? std::optional<std::string>(w.materials.materials[0].name) : std::nullopt);
@@ -616,7 +661,18 @@ void read_walls(Tab& t, World& w) {
   };
   if (type == "box") {
     if (w.box) t.bad("type", "only one box per scene");
-    const Vec3 lo = t.vec3("min"), hi = t.vec3("max");
+    Vec3 lo, hi;
+    if (t.has("void_ratio")) {
+      // A cube at the domain's lower corner holding the particles at this void ratio.
+      const double e = t.positive("void_ratio");
+      if (t.has("min") || t.has("max")) t.bad("void_ratio", "give min/max or void_ratio, not both");
+      if (!(solid_volume > 0)) t.bad("void_ratio", "needs particles");
+      lo = w.domain_lo;
+      hi = lo + Vec3::Constant(std::cbrt((1 + e) * solid_volume));
+    } else {
+      lo = t.vec3("min");
+      hi = t.vec3("max");
+    }
     if (!((hi - lo).minCoeff() > 0)) t.bad("max", "box max must exceed min on every axis");
     const std::uint32_t m = material();
     Box b;
@@ -720,20 +776,25 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
     auto_dt = true;
   }
 
-  // Walls.
-  for (Tab& wt : top.tables("walls")) read_walls(wt, w);
+  // Particles' shapes, then the walls (a box may be sized from the particles' volume), then
+  // placement (in the box unless a block names its region).
+  std::mt19937_64 rng(12345);
+  std::optional<double> initial_scale;
+  std::vector<Pending> blocks;
+  double solid = 0;
+  for (Tab& pt : top.tables("particles")) {
+    blocks.push_back(read_particles(pt, w, rng, initial_scale));
+    solid += blocks.back().volume;
+  }
+  if (blocks.empty()) fail(ctx, root.source(), "particles", "missing (at least one [[particles]] block is required)");
+  for (Tab& wt : top.tables("walls")) read_walls(wt, w, solid);
   Vec3 region_lo = w.domain_lo, region_hi = w.domain_hi;
   if (w.box) {
     region_lo = w.box->lo(w.walls);
     region_hi = w.box->hi(w.walls);
   }
-
-  // Particles.
-  std::mt19937_64 rng(12345);
-  std::optional<double> initial_scale;
   PlacementGrid shared{1, region_lo, {}};
-  for (Tab& pt : top.tables("particles")) read_particles(pt, w, rng, initial_scale, &shared, region_lo, region_hi);
-  if (w.p.size() == 0) fail(ctx, root.source(), "particles", "missing (at least one [[particles]] block is required)");
+  for (const Pending& pb : blocks) place_particles(pb, w, rng, shared, region_lo, region_hi);
 
   // Effects of every stage.
   for (Tab& et : top.tables("effects")) sim.global_effects.push_back(read_effect(et));

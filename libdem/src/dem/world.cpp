@@ -77,7 +77,7 @@ void World::refresh_mass() {
 void World::refresh_rotation_cache() {
   if (all_spheres_) return;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const ShapeEntry& e = shapes[p.shape[k]];
     if (!e.sphere) p.rot[k] = p.q[k].toRotationMatrix() * e.principal_to_shape.transpose();
@@ -121,7 +121,7 @@ void World::initialise() {
 
 void World::kick(double h) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     if (p.inv_mass[k] == 0) continue;
     p.v[k] += (h * p.inv_mass[k]) * p.f[k];
@@ -155,7 +155,7 @@ inline void rotate_about(int a, double h, const Vec3& I, Vec3& pi, Quat& q) {
 
 void World::drift(double h) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     if (p.fixed[k]) continue;
     p.x[k] += h * p.v[k];

@@ -32,6 +32,11 @@
 
 namespace grains::dem {
 
+// Below these sizes a loop runs on one thread: a parallel region costs more than it saves
+// (and much more on an oversubscribed machine).
+inline constexpr std::ptrdiff_t kParallelMin = 2000;
+inline constexpr std::ptrdiff_t kParallelMinPairs = 256;
+
 // Particle-particle candidate pairs (the neighbour list) with their persistent contact
 // state. Sorted by (i, j), i < j. `spring` exists only when some pair has friction.
 struct PairStore {
