@@ -449,6 +449,10 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
     }
     if (g.library.empty()) t.bad("library", "the library has no particles");
     g.library_random = t.choice("pick", {"random", "cycle"}, "random") == "random";
+    if (t.has("diameter")) {
+      g.diameter = t.range("diameter");
+      if (!(g.diameter->first > 0)) t.bad("diameter", "must be > 0");
+    }
     if (t.has("shape")) t.bad("shape", "give either library or shape, not both");
   } else {
     auto st = t.table("shape");
