@@ -1,0 +1,287 @@
+// The fit's driver: validate and normalise the points, PCA starts, screening, final solve,
+// and the report. The solvers themselves are in ceres_solver.cpp and ipopt_solver.cpp.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "grains/fit/fit.h"
+#include "grains/io/scan.h"
+#include "grains/shape/mass_properties.h"
+#include "residual.h"
+
+namespace grains::fit {
+
+const char* to_string(Solver s) { return s == Solver::Ceres ? "ceres" : "ipopt"; }
+const char* to_string(Objective o) { return o == Objective::Radial ? "radial" : "inside-outside"; }
+const char* to_string(Loss l) {
+  switch (l) {
+    case Loss::None: return "none";
+    case Loss::Huber: return "huber";
+    case Loss::Cauchy: return "cauchy";
+  }
+  return "none";
+}
+Solver parse_solver(const std::string& s) {
+  if (s == "ceres") return Solver::Ceres;
+  if (s == "ipopt") return Solver::Ipopt;
+  throw FitError("unknown solver \"" + s + "\" (expected ceres or ipopt)");
+}
+Objective parse_objective(const std::string& s) {
+  if (s == "radial") return Objective::Radial;
+  if (s == "inside-outside") return Objective::InsideOutside;
+  throw FitError("unknown objective \"" + s + "\" (expected radial or inside-outside)");
+}
+Loss parse_loss(const std::string& s) {
+  if (s == "none") return Loss::None;
+  if (s == "huber") return Loss::Huber;
+  if (s == "cauchy") return Loss::Cauchy;
+  throw FitError("unknown loss \"" + s + "\" (expected none, huber or cauchy)");
+}
+
+void FitOptions::validate() const {
+  auto bad = [](const std::string& what) { throw FitError("fit option " + what); };
+  if (!(e_min > 0 && e_min < 2)) bad("e_min = " + std::to_string(e_min) + " must lie in (0, 2)");
+  if (!(e_max > 0 && e_max < 2)) bad("e_max = " + std::to_string(e_max) + " must lie in (0, 2)");
+  if (!(e_min < e_max)) bad("e_min must be < e_max");
+  if (!(radius_floor > 0 && radius_floor < 1)) bad("radius_floor = " + std::to_string(radius_floor) + " must lie in (0, 1)");
+  if (!(loss_scale > 0)) bad("loss_scale must be > 0");
+  if (max_iterations < 1) bad("max_iterations must be >= 1");
+  if (!(tolerance > 0 && tolerance < 1)) bad("tolerance must lie in (0, 1)");
+  if (starts < 1 || starts > 3) bad("starts = " + std::to_string(starts) + " must be 1, 2 or 3");
+  if (threads < 1) bad("threads must be >= 1");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kRadiusUpper = 100.0;  // normalised units: 100x the grain's RMS size
+// A rotation by 1 rad about an axis that changes the distances by less than this fraction
+// of the equivalent radius (RMS) leaves the orientation about that axis undetermined.
+constexpr double kIllPosedSensitivity = 0.01;
+
+std::vector<Vec3> stride_subsample(std::span<const Vec3> pts, std::size_t max_n) {
+  if (max_n == 0 || pts.size() <= max_n) return {pts.begin(), pts.end()};
+  std::vector<Vec3> out;
+  out.reserve(max_n);
+  const double step = static_cast<double>(pts.size()) / static_cast<double>(max_n);
+  for (std::size_t i = 0; i < max_n; ++i) out.push_back(pts[static_cast<std::size_t>(i * step)]);
+  return out;
+}
+
+double quantile(std::vector<double> v, double q) {
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+// Start k puts principal axis (k: smallest, largest, middle variance) on the shape's z.
+// Swapping x and y, or flipping an axis's sign, maps a poly-superellipsoid onto another
+// one (radii relabelled), so these three are the only distinct axis assignments.
+Mat3 start_frame(const Mat3& axes_desc, int k) {
+  static const int order[3][3] = {{0, 1, 2}, {1, 2, 0}, {0, 2, 1}};
+  Mat3 R;
+  for (int i = 0; i < 3; ++i) R.col(i) = axes_desc.col(order[k][i]);
+  if (R.determinant() < 0) R.col(1) = -R.col(1);
+  return R;
+}
+
+std::vector<Vec3> rotate_all(std::span<const Vec3> u, const Mat3& R0) {
+  std::vector<Vec3> v;
+  v.reserve(u.size());
+  const Mat3 Rt = R0.transpose();
+  for (const Vec3& p : u) v.push_back(Rt * p);
+  return v;
+}
+
+detail::Params initial_params(std::span<const Vec3> v, const detail::Problem& pr) {
+  detail::Params x;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> c;
+    c.reserve(v.size());
+    for (const Vec3& p : v) c.push_back(p[k]);
+    // Near-extreme quantiles rather than max/min: one outlier must not set a radius.
+    const double hi = quantile(c, 0.995), lo = quantile(c, 0.005);
+    x.shape[2 * k] = std::clamp(hi, pr.lower[2 * k] * 1.5, pr.upper[2 * k] * 0.5);
+    x.shape[2 * k + 1] = std::clamp(-lo, pr.lower[2 * k + 1] * 1.5, pr.upper[2 * k + 1] * 0.5);
+  }
+  x.shape[6] = std::clamp(1.0, pr.lower[6], pr.upper[6]);
+  x.shape[7] = std::clamp(1.0, pr.lower[7], pr.upper[7]);
+  return x;
+}
+
+detail::SolveOutcome run_solver(Solver s, const detail::Problem& pr, const detail::Params& x0) {
+  return s == Solver::Ceres ? detail::solve_ceres(pr, x0) : detail::solve_ipopt(pr, x0);
+}
+
+}  // namespace
+
+double detail::mean_cost(const Problem& pr, const Params& x) {
+  double sum = 0;
+  for (const Vec3& p : pr.points) {
+    const double r = point_residual(x.shape.data(), x.centre.data(), x.quat.data(), p.data(), pr.objective);
+    sum += pr.loss.rho(r * r);
+  }
+  return sum / static_cast<double>(pr.points.size());
+}
+
+FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
+  const auto t0 = Clock::now();
+  opt.validate();
+  if (points.size() < 10)
+    throw FitError("only " + std::to_string(points.size()) + " points; a fit needs at least 10");
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite()) {
+      std::ostringstream s;
+      s << "point " << i << " is not finite (" << points[i].transpose() << ")";
+      throw FitError(s.str());
+    }
+
+  // Centre and scale: real scans sit hundreds of metres from the origin or come in mm, and
+  // both the solver's tolerances and the power functions want order-one numbers.
+  Vec3 centroid = Vec3::Zero();
+  for (const Vec3& p : points) centroid += p;
+  centroid /= static_cast<double>(points.size());
+  double ms = 0;
+  for (const Vec3& p : points) ms += (p - centroid).squaredNorm();
+  const double scale = std::sqrt(ms / static_cast<double>(points.size()));
+  if (!(scale > 0)) throw FitError("all points coincide");
+  std::vector<Vec3> u;
+  u.reserve(points.size());
+  for (const Vec3& p : points) u.push_back((p - centroid) / scale);
+
+  Mat3 cov = Mat3::Zero();
+  for (const Vec3& p : u) cov += p * p.transpose();
+  cov /= static_cast<double>(u.size());
+  Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
+  const Vec3 ev = eig.eigenvalues();  // ascending
+  if (ev[1] < 1e-10 * ev[2]) throw FitError("points are collinear (they span no volume)");
+  if (ev[0] < 1e-10 * ev[2]) throw FitError("points are coplanar (they span no volume)");
+  Mat3 axes;  // descending variance
+  for (int i = 0; i < 3; ++i) axes.col(i) = eig.eigenvectors().col(2 - i);
+
+  detail::Problem base;
+  base.objective = opt.objective;
+  base.loss.kind = opt.loss;
+  base.loss.a = opt.objective == Objective::Radial ? opt.loss_scale : 2.0 * opt.loss_scale;
+  for (int i = 0; i < 6; ++i) base.lower[i] = opt.radius_floor, base.upper[i] = kRadiusUpper;
+  for (int i = 6; i < 8; ++i) base.lower[i] = opt.e_min, base.upper[i] = opt.e_max;
+  base.threads = opt.threads;
+
+  // Screening: every start on a subsample with a loose budget; keep the lowest cost.
+  const std::vector<Vec3> screen = stride_subsample(u, opt.screening_points);
+  int best_k = -1;
+  detail::SolveOutcome best;
+  for (int k = 0; k < opt.starts; ++k) {
+    const Mat3 R0 = start_frame(axes, k);
+    const std::vector<Vec3> v = rotate_all(screen, R0);
+    detail::Problem pr = base;
+    pr.points = v;
+    pr.max_iterations = std::min(opt.max_iterations, 50);
+    pr.tolerance = std::max(opt.tolerance, 1e-6);
+    const detail::Params x0 = initial_params(v, pr);
+    detail::SolveOutcome o = run_solver(opt.solver, pr, x0);
+    if (!std::isfinite(o.cost)) continue;
+    if (best_k < 0 || o.cost < best.cost) best = o, best_k = k;
+  }
+  if (best_k < 0) throw FitError("the solver failed from every start (non-finite cost)");
+
+  // Final solve from the best start on all points (or the requested subsample).
+  const Mat3 R0 = start_frame(axes, best_k);
+  const std::vector<Vec3> used = rotate_all(stride_subsample(u, opt.max_points), R0);
+  detail::Problem pr = base;
+  pr.points = used;
+  pr.max_iterations = opt.max_iterations;
+  pr.tolerance = opt.tolerance;
+  detail::SolveOutcome fin = run_solver(opt.solver, pr, best.params);
+  if (!std::isfinite(fin.cost)) throw FitError("the final solve ended at a non-finite cost: " + fin.status);
+
+  const auto& xs = fin.params.shape;
+  FitResult res;
+  const PolySuperellipsoid shape_n({xs[0], xs[1], xs[2], xs[3], xs[4], xs[5]}, xs[6], xs[7]);
+  res.shape = PolySuperellipsoid({xs[0] * scale, xs[1] * scale, xs[2] * scale, xs[3] * scale, xs[4] * scale,
+                                  xs[5] * scale},
+                                 xs[6], xs[7]);
+  const Vec3 c_start(fin.params.centre[0], fin.params.centre[1], fin.params.centre[2]);
+  const Quat q_start(fin.params.quat[0], fin.params.quat[1], fin.params.quat[2], fin.params.quat[3]);
+  const Quat q_n = (Quat(R0) * q_start).normalized();
+  const Vec3 c_n = R0 * c_start;
+  res.centre = centroid + scale * c_n;
+  res.orientation = q_n.w() < 0 ? Quat(-q_n.coeffs()) : q_n;
+
+  FitReport& rep = res.report;
+  rep.solver = to_string(opt.solver);
+  rep.objective = to_string(opt.objective);
+  rep.loss = to_string(opt.loss);
+  rep.status = fin.status;
+  rep.converged = fin.converged;
+  rep.iterations = fin.iterations;
+  rep.starts = opt.starts;
+  rep.final_cost = fin.cost;
+  rep.n_points = points.size();
+  const DistanceStats ds = distance_stats(shape_n, c_n, q_n, u);
+  const double volume = mass_properties(res.shape).volume;
+  rep.fitted_volume = volume;
+  rep.equivalent_radius = std::cbrt(3.0 * volume / (4.0 * M_PI));
+  rep.rms_distance = ds.rms * scale;
+  rep.max_distance = ds.max * scale;
+  rep.distance_accuracy = ds.accuracy * scale;
+  rep.rms_relative = rep.rms_distance / rep.equivalent_radius;
+  rep.max_relative = rep.max_distance / rep.equivalent_radius;
+  rep.euler_zyx_deg = euler_zyx_deg(res.orientation);
+
+  // Orientation sensitivity: rotate the fitted shape by delta about each of its own axes
+  // and see how much the (radial) residuals change. At the optimum the change in mean r^2
+  // is delta^2 * mean(g^2) (no first-order term), so sqrt(change)/delta is the RMS rate at
+  // which distances change per radian.
+  {
+    detail::Problem chk = base;
+    chk.objective = Objective::Radial;
+    chk.loss.kind = Loss::None;
+    chk.points = used;
+    const double c0 = detail::mean_cost(chk, fin.params);
+    const double delta = 0.02;
+    const double r_eq_n = rep.equivalent_radius / scale;
+    const char* names[3] = {"x", "y", "z"};
+    std::string ill;
+    for (int a = 0; a < 3; ++a) {
+      Vec3 axis = Vec3::Zero();
+      axis[a] = 1;
+      const Quat qr = q_start * Quat(Eigen::AngleAxisd(delta, axis));
+      detail::Params xr = fin.params;
+      xr.quat = {qr.w(), qr.x(), qr.y(), qr.z()};
+      const double c1 = detail::mean_cost(chk, xr);
+      const double rate = std::sqrt(std::max(c1 - c0, 0.0)) / delta;
+      if (rate < kIllPosedSensitivity * r_eq_n) ill += ill.empty() ? names[a] : std::string(", ") + names[a];
+    }
+    if (!ill.empty()) {
+      rep.orientation_ill_posed = true;
+      rep.notes.push_back("orientation ill-posed about shape axis " + ill +
+                          " (the grain is nearly symmetric about it; the rotation there is arbitrary)");
+    }
+  }
+  const char* enames[2] = {"e1", "e2"};
+  for (int i = 0; i < 2; ++i) {
+    const double e = xs[6 + i];
+    if (e <= opt.e_min + 1e-6)
+      rep.notes.push_back(std::string(enames[i]) + " at its lower bound " + std::to_string(opt.e_min));
+    if (e >= opt.e_max - 1e-6)
+      rep.notes.push_back(std::string(enames[i]) + " at its upper bound " + std::to_string(opt.e_max));
+  }
+  for (int i = 0; i < 6; ++i)
+    if (xs[i] <= opt.radius_floor * 1.0001) rep.notes.push_back("a radius sits at the floor (points may miss a side)");
+  if (!fin.converged) rep.notes.push_back("solver did not report convergence: " + fin.status);
+  rep.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return res;
+}
+
+FitResult fit_scan(const io::Scan& scan, const FitOptions& options) {
+  FitResult r = fit_points(scan.points, options);
+  r.centre += scan.offset;
+  if (scan.closed && !scan.triangles.empty()) r.report.mesh_volume = std::abs(mesh_volume(scan.points, scan.triangles));
+  return r;
+}
+
+}  // namespace grains::fit
