@@ -19,11 +19,12 @@ using grains::Vec3;
 
 struct Comparison {
   double max_radius_rel = 1e9;  // max over the 6 radii of |r_fit - r_true| / r_true
+  double max_radius_size = 1e9; // max over the 6 radii of |r_fit - r_true| / largest true radius
   double e1_err = 1e9, e2_err = 1e9;
   double centre_err = 1e9;      // |c_fit - c_true| / r_mean
   double angle_deg = 1e9;       // rotation left after the symmetry
   std::string describe() const {
-    return "radii rel err " + std::to_string(max_radius_rel) + ", e1 err " + std::to_string(e1_err) + ", e2 err " +
+    return "radii rel err " + std::to_string(max_radius_rel) + " (" + std::to_string(max_radius_size) + " of size)" + ", e1 err " + std::to_string(e1_err) + ", e2 err " +
            std::to_string(e2_err) + ", centre err " + std::to_string(centre_err) + ", angle " +
            std::to_string(angle_deg) + " deg";
   }
@@ -46,7 +47,7 @@ inline Comparison compare(const PolySuperellipsoid& truth, const Vec3& c_true, c
       if (ang > 45) continue;
       Comparison cmp;
       cmp.angle_deg = ang;
-      double worst = 0;
+      double worst = 0, worst_size = 0;
       for (int j = 0; j < 3; ++j) {
         const int i = pm[j];
         const bool flip = signs >> j & 1;
@@ -56,8 +57,10 @@ inline Comparison compare(const PolySuperellipsoid& truth, const Vec3& c_true, c
         const double tm = truth.radius(static_cast<grains::Radius>(2 * i + 1));
         const double a = flip ? fm : fp, b = flip ? fp : fm;
         worst = std::max({worst, std::abs(a - tp) / tp, std::abs(b - tm) / tm});
+        worst_size = std::max({worst_size, std::abs(a - tp) / truth.max_radius(), std::abs(b - tm) / truth.max_radius()});
       }
       cmp.max_radius_rel = worst;
+      cmp.max_radius_size = worst_size;
       cmp.e1_err = std::abs(fit.shape.e1() - truth.e1());
       cmp.e2_err = std::abs(fit.shape.e2() - truth.e2());
       cmp.centre_err = (fit.centre - c_true).norm() / truth.mean_radius();

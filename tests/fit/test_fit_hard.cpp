@@ -179,7 +179,9 @@ TEST(FitReport, TrueDistanceMatchesOffsetsAlongNormals) {
       EXPECT_NEAR(surface_distance(s, x + d * n, &acc), d, 1e-7) << i;
       // The bracket is tight on smooth shapes; at the near-edges of e = 0.2 / 1.8 the normal
       // turns so fast that it is loose even when the distance is right.
-      if (k == 0) EXPECT_LT(acc, 1e-6);
+      if (k == 0) {
+        EXPECT_LT(acc, 1e-6);
+      }
       // Slightly inside: -di where di is below the local radius of curvature (the smooth
       // shape); on the sharp one the rims curve tighter than di, so the surface point x is
       // only an upper bound, and a dense sampling of the surface is the reference.

@@ -198,6 +198,7 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
   detail::SolveOutcome fin = run_solver(opt.solver, pr, best.params);
   if (!std::isfinite(fin.cost)) throw FitError("the final solve ended at a non-finite cost: " + fin.status);
 
+  const auto t_solved = Clock::now();
   const auto& xs = fin.params.shape;
   FitResult res;
   const PolySuperellipsoid shape_n({xs[0], xs[1], xs[2], xs[3], xs[4], xs[5]}, xs[6], xs[7]);
@@ -232,10 +233,11 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
   rep.max_relative = rep.max_distance / rep.equivalent_radius;
   rep.euler_zyx_deg = euler_zyx_deg(res.orientation);
 
-  // Orientation sensitivity: rotate the fitted shape by delta about each of its own axes
-  // and see how much the (radial) residuals change. At the optimum the change in mean r^2
-  // is delta^2 * mean(g^2) (no first-order term), so sqrt(change)/delta is the RMS rate at
-  // which distances change per radian.
+  // Orientation sensitivity: rotate the fitted shape by +-delta about each of its own axes
+  // and see how much the radial residuals change. The mean of the two changes in mean r^2
+  // is delta^2 * mean(g^2) to second order (the first-order terms cancel, also away from the
+  // radial optimum, e.g. after an inside-outside fit), so sqrt(change)/delta is the RMS rate
+  // at which the distances change per radian of rotation.
   {
     detail::Problem chk = base;
     chk.objective = Objective::Radial;
@@ -249,11 +251,14 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
     for (int a = 0; a < 3; ++a) {
       Vec3 axis = Vec3::Zero();
       axis[a] = 1;
-      const Quat qr = q_start * Quat(Eigen::AngleAxisd(delta, axis));
-      detail::Params xr = fin.params;
-      xr.quat = {qr.w(), qr.x(), qr.y(), qr.z()};
-      const double c1 = detail::mean_cost(chk, xr);
-      const double rate = std::sqrt(std::max(c1 - c0, 0.0)) / delta;
+      double change = 0;
+      for (double sign : {-1.0, 1.0}) {
+        const Quat qr = q_start * Quat(Eigen::AngleAxisd(sign * delta, axis));
+        detail::Params xr = fin.params;
+        xr.quat = {qr.w(), qr.x(), qr.y(), qr.z()};
+        change += 0.5 * (detail::mean_cost(chk, xr) - c0);
+      }
+      const double rate = std::sqrt(std::max(change, 0.0)) / delta;
       if (rate < kIllPosedSensitivity * r_eq_n) ill += ill.empty() ? names[a] : std::string(", ") + names[a];
     }
     if (!ill.empty()) {
@@ -274,6 +279,7 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
     if (xs[i] <= opt.radius_floor * 1.0001) rep.notes.push_back("a radius sits at the floor (points may miss a side)");
   if (!fin.converged) rep.notes.push_back("solver did not report convergence: " + fin.status);
   rep.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep.solve_time_s = std::chrono::duration<double>(t_solved - t0).count();
   return res;
 }
 

@@ -177,6 +177,7 @@ json to_json(const fit::FitReport& r) {
   j["iterations"] = r.iterations;
   j["starts"] = r.starts;
   j["time_s"] = r.time_s;
+  j["solve_time_s"] = r.solve_time_s;
   j["final_cost"] = r.final_cost;
   j["n_points"] = r.n_points;
   j["rms_distance"] = r.rms_distance;
@@ -230,6 +231,7 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   r.starts = static_cast<int>(st);
   r.n_points = static_cast<std::size_t>(np);
   num("time_s", r.time_s);
+  num("solve_time_s", r.solve_time_s);
   num("final_cost", r.final_cost);
   num("rms_relative", r.rms_relative);
   num("max_relative", r.max_relative);

@@ -76,6 +76,7 @@ struct FitReport {
   int iterations = 0;      // of the final solve
   int starts = 0;          // starts screened
   double time_s = 0;       // wall time of the whole fit (screening + final + report)
+  double solve_time_s = 0; // of which in the solvers (screening + final solve)
   double final_cost = 0;   // objective value at the optimum (normalised units)
   std::size_t n_points = 0;
   // True point-to-surface distances over every point (scan units), and relative to the

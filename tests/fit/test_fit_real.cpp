@@ -1,0 +1,120 @@
+// The fit on the real scans in ../shared/data/scans (CI has them beside the checkout).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "fit/fit_compare.h"
+#include "grains/fit/fit.h"
+#include "grains/io/scan.h"
+
+using namespace grains;
+using namespace grains::fit;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kScans = std::string(GRAINS_SHARED_DIR) + "/data/scans";
+
+std::string scan_path(const std::string& rel) { return kScans + "/" + rel; }
+
+#define NEED_SCANS()                                                                   \
+  if (!fs::exists(kScans)) GTEST_SKIP() << kScans << " missing (real scans not available)"
+
+FitOptions quick() {
+  FitOptions o;
+  o.max_points = 3000;  // the solve sees 3000 points; the report uses all of them
+  return o;
+}
+
+// Shapes compared without poses: the radii of the best signed axis relabelling.
+fit_test::Comparison compare_shapes(const FitResult& a, const FitResult& b) {
+  FitResult b0 = b;
+  b0.centre = a.centre;
+  return fit_test::compare(a.shape, a.centre, a.orientation, b0, std::abs(a.shape.e1() - a.shape.e2()) < 0.15);
+}
+
+}  // namespace
+
+TEST(FitReal, EveryScanReadsAndFits) {
+  NEED_SCANS();
+  int n = 0;
+  for (const auto& dir : fs::directory_iterator(kScans)) {
+    for (const auto& f : fs::directory_iterator(dir.path())) {
+      if (io::format_of(f.path().string()) == io::ScanFormat::Unknown) continue;
+      if (f.path().filename().string().rfind("LICENSE", 0) == 0) continue;
+      SCOPED_TRACE(f.path().string());
+      const io::Scan scan = io::read_scan(f.path().string());
+      const FitResult r = fit_scan(scan, quick());
+      ++n;
+      EXPECT_TRUE(r.report.converged) << r.report.status;
+      // Real stones are no poly-superellipsoids: a fit within ~15 % (RMS) of the size.
+      EXPECT_LT(r.report.rms_relative, 0.15);
+      EXPECT_GT(r.report.rms_relative, 0.0);
+      // The fit's centre lies in the file's frame, inside the grain's extent.
+      Vec3 lo = scan.points[0], hi = lo;
+      for (const Vec3& p : scan.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      const Vec3 c = r.centre - scan.offset;
+      EXPECT_TRUE((c.array() > lo.array()).all() && (c.array() < hi.array()).all());
+      if (scan.closed) {
+        ASSERT_TRUE(r.report.mesh_volume.has_value());
+        // Same grain: the fitted volume within 25 % of the mesh's.
+        EXPECT_NEAR(r.report.fitted_volume / *r.report.mesh_volume, 1.0, 0.25);
+      }
+    }
+  }
+  EXPECT_GE(n, 9);
+}
+
+TEST(FitReal, SameStoneAtTwoResolutions) {
+  NEED_SCANS();
+  const auto aaa = fit_scan(io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_AAA_lowres_mesh.ply")));
+  const auto e22 = fit_scan(io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_E22_lowres_mesh.ply")));
+  const auto cmp = compare_shapes(aaa, e22);
+  // Radii compared to the grain's size (largest radius): this stone's thinnest radius is a
+  // tenth of its longest, and there the two fits differ by ~20 % of that small radius.
+  EXPECT_LT(cmp.max_radius_size, 0.05) << cmp.describe();
+  EXPECT_LT(cmp.e1_err, 0.1) << cmp.describe();
+  EXPECT_LT(cmp.e2_err, 0.1) << cmp.describe();
+  EXPECT_NEAR(aaa.report.fitted_volume / e22.report.fitted_volume, 1.0, 0.03);
+}
+
+TEST(FitReal, StoneFifteenCloudAgreesWithMesh) {
+  NEED_SCANS();
+  const auto mesh = fit_scan(io::read_scan(scan_path("eesd_stones_GPL3/eesd_stone15_scan_closed_mesh.stl")), quick());
+  const auto cloud = fit_scan(io::read_scan(scan_path("eesd_stones_GPL3/eesd_stone15_scan_pointcloud_normals.ply")), quick());
+  const auto cmp = compare_shapes(mesh, cloud);
+  EXPECT_LT(cmp.max_radius_size, 0.05) << cmp.describe();
+  EXPECT_LT(cmp.e1_err, 0.1) << cmp.describe();
+  EXPECT_LT(cmp.e2_err, 0.1) << cmp.describe();
+  EXPECT_NEAR(mesh.report.fitted_volume / cloud.report.fitted_volume, 1.0, 0.05);
+  EXPECT_LT((mesh.centre - cloud.centre).norm(), 0.05 * mesh.report.equivalent_radius);
+}
+
+TEST(FitReal, StoredAndRecentredGiveTheSameFit) {
+  NEED_SCANS();
+  const io::Scan scan = io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_E22_lowres_mesh.ply"));
+  ASSERT_GT(scan.offset.norm(), 100.0);  // the file sits hundreds of metres out
+  std::vector<Vec3> stored;
+  for (const Vec3& p : scan.points) stored.push_back(p + scan.offset);
+  const auto far = fit_points(stored, quick());
+  const auto near = fit_points(scan.points, quick());
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(far.shape.radii()[i] / near.shape.radii()[i], 1.0, 1e-6) << i;
+  EXPECT_NEAR(far.shape.e1(), near.shape.e1(), 1e-6);
+  EXPECT_NEAR(far.shape.e2(), near.shape.e2(), 1e-6);
+  EXPECT_LT((far.centre - (near.centre + scan.offset)).norm(), 1e-6 * near.report.equivalent_radius);
+  EXPECT_LT(far.orientation.angularDistance(near.orientation), 1e-6);
+  EXPECT_NEAR(far.report.rms_distance, near.report.rms_distance, 1e-6 * near.report.rms_distance);
+}
+
+TEST(FitReal, CeresAndIpoptAgreeOnARealStone) {
+  NEED_SCANS();
+  const io::Scan scan = io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_AAA_lowres_mesh.ply"));
+  FitOptions a = quick(), b = quick();
+  b.solver = Solver::Ipopt;
+  const auto fa = fit_scan(scan, a), fb = fit_scan(scan, b);
+  EXPECT_NEAR(fa.report.final_cost, fb.report.final_cost, 1e-5 * fa.report.final_cost);
+  const auto cmp = compare_shapes(fa, fb);
+  EXPECT_LT(cmp.max_radius_rel, 1e-3) << cmp.describe();
+  EXPECT_LT(cmp.e1_err, 1e-3) << cmp.describe();
+  EXPECT_LT(cmp.e2_err, 1e-3) << cmp.describe();
+}
