@@ -1,0 +1,185 @@
+// Random libraries: reproducible, and matching the requested shape and size distributions.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "grains/library/generate.h"
+
+using namespace grains;
+using namespace grains::library;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kOttawa = std::string(GRAINS_SOURCE_DIR) + "/data/gsd/ottawa_20_30.csv";
+
+// Recover l and the eccentricity of axis a from the radii (eq. 37 inverted).
+void axis_of(const PolySuperellipsoid& s, int a, double& l, double& e) {
+  const double rp = s.radii()[2 * a], rm = s.radii()[2 * a + 1];
+  l = rp + rm;
+  e = rp / l;
+}
+
+}  // namespace
+
+TEST(LibraryGenerate, SameSeedSameLibraryOtherSeedOther) {
+  GenerateOptions o;
+  o.count = 50;
+  o.seed = 7;
+  o.shapes = shape_preset("table2-poly");
+  const Library a = generate_library(o), b = generate_library(o);
+  EXPECT_EQ(to_json(a).dump(), to_json(b).dump());
+  o.seed = 8;
+  const Library c = generate_library(o);
+  EXPECT_NE(to_json(a).dump(), to_json(c).dump());
+  EXPECT_EQ(a.particles[0].id, "g00001");
+  EXPECT_EQ(a.particles[0].source, "generated");
+}
+
+TEST(LibraryGenerate, Table2PolyMatchesItsIntervals) {
+  GenerateOptions o;
+  o.count = 2000;
+  o.shapes = shape_preset("table2-poly");
+  o.diameter = 1e-3;
+  const Library lib = generate_library(o);
+  ASSERT_EQ(lib.particles.size(), 2000u);
+  double mean_e1 = 0, mean_ecc = 0, min_ry = 9, max_ry = 0;
+  for (const auto& p : lib.particles) {
+    const auto& s = p.shape;
+    EXPECT_GE(s.e1(), 0.5);
+    EXPECT_LE(s.e1(), 1.4);
+    EXPECT_GE(s.e2(), 0.5);
+    EXPECT_LE(s.e2(), 1.4);
+    double l[3], e[3];
+    for (int a = 0; a < 3; ++a) {
+      axis_of(s, a, l[a], e[a]);
+      EXPECT_GE(e[a], 0.25 - 1e-12);
+      EXPECT_LE(e[a], 0.75 + 1e-12);
+      mean_ecc += e[a] / 3;
+    }
+    const double ry = l[1] / l[0], rz = l[2] / l[0];
+    EXPECT_GE(ry, 1.0 - 1e-12);
+    EXPECT_LE(ry, 1.5 + 1e-12);
+    EXPECT_GE(rz, 1.0 - 1e-12);
+    EXPECT_LE(rz, 1.5 + 1e-12);
+    min_ry = std::min(min_ry, ry), max_ry = std::max(max_ry, ry);
+    mean_e1 += s.e1();
+    EXPECT_NEAR(equivalent_diameter(p.properties.volume), 1e-3, 1e-12);
+  }
+  const double n = static_cast<double>(lib.particles.size());
+  // Uniform draws: means at the interval centres (3 sigma of the mean ~ 0.02 and 0.006).
+  EXPECT_NEAR(mean_e1 / n, 0.95, 0.02);
+  EXPECT_NEAR(mean_ecc / n, 0.5, 0.01);
+  EXPECT_LT(min_ry, 1.01);
+  EXPECT_GT(max_ry, 1.49);
+}
+
+TEST(LibraryGenerate, PresetsAreThePapersTables) {
+  const auto t1 = shape_preset("table1-poly");
+  EXPECT_FALSE(t1.use_ratios);
+  EXPECT_EQ(t1.length.lo, 0.5);
+  EXPECT_EQ(t1.length.hi, 2.0);
+  EXPECT_EQ(t1.eccentricity.lo, 0.2);
+  EXPECT_EQ(t1.e1.hi, 1.6);
+  GenerateOptions o;
+  o.count = 20;
+  o.shapes = shape_preset("table2-sphere");
+  for (const auto& p : generate_library(o).particles) EXPECT_EQ(p.shape.kind(), ShapeKind::Sphere);
+  o.shapes = shape_preset("table2-ellipsoid");
+  for (const auto& p : generate_library(o).particles) {
+    EXPECT_EQ(p.shape.e1(), 1.0);
+    EXPECT_NEAR(p.shape.radii()[0], p.shape.radii()[1], 1e-15);
+  }
+  EXPECT_THROW(shape_preset("table3"), LibraryError);
+}
+
+TEST(LibraryGenerate, SizesFollowTheOttawaSieveCurve) {
+  const SieveCurve c = read_sieve_curve(kOttawa);
+  EXPECT_NEAR(c.diameter.front(), 0.6e-3, 1e-12);
+  EXPECT_NEAR(c.diameter.back(), 0.85e-3, 1e-12);
+  GenerateOptions o;
+  o.count = 4000;
+  o.seed = 3;
+  o.sizes = c;
+  const Library lib = generate_library(o);
+  std::vector<double> d, m;
+  double total = 0;
+  for (const auto& p : lib.particles) {
+    d.push_back(equivalent_diameter(p.properties.volume));
+    m.push_back(p.properties.volume);
+    total += p.properties.volume;
+    EXPECT_GE(d.back(), 0.6e-3 * (1 - 1e-9));
+    EXPECT_LE(d.back(), 0.85e-3 * (1 + 1e-9));
+  }
+  // Mass passing each sieve of the curve, measured on the sample, against the curve.
+  for (std::size_t k = 1; k + 1 < c.diameter.size(); ++k) {
+    double below = 0;
+    for (std::size_t i = 0; i < d.size(); ++i)
+      if (d[i] < c.diameter[k]) below += m[i];
+    EXPECT_NEAR(100.0 * below / total, c.passing[k], 3.0) << "sieve " << c.diameter[k];
+  }
+  // The number CDF is consistent with the mass CDF (finer grains are more numerous).
+  EXPECT_GT(c.number_cdf(0.7e-3), c.mass_cdf(0.7e-3));
+}
+
+TEST(LibraryGenerate, ResamplesShapesFromALibraryToTheTargetSizes) {
+  Library src;
+  for (int i = 0; i < 3; ++i) {
+    Particle p;
+    p.id = "stone" + std::to_string(i);
+    p.shape = PolySuperellipsoid({0.1 + 0.02 * i, 0.08, 0.05, 0.06, 0.03, 0.04}, 0.6 + 0.2 * i, 1.1);
+    p.properties = properties_of(p.shape);
+    src.particles.push_back(p);
+  }
+  GenerateOptions o;
+  o.count = 300;
+  o.resample_from = &src;
+  o.sizes = read_sieve_curve(kOttawa);
+  const Library lib = generate_library(o);
+  int used[3] = {0, 0, 0};
+  for (const auto& p : lib.particles) {
+    ASSERT_EQ(p.source.rfind("resampled:stone", 0), 0u);
+    const int k = p.source.back() - '0';
+    ++used[k];
+    // Same shape up to scale: radii ratios and exponents kept.
+    const auto& a = p.shape.radii();
+    const auto& b = src.particles[k].shape.radii();
+    for (int i = 1; i < 6; ++i) EXPECT_NEAR(a[i] / a[0], b[i] / b[0], 1e-12);
+    EXPECT_EQ(p.shape.e1(), src.particles[k].shape.e1());
+    const double d = equivalent_diameter(p.properties.volume);
+    EXPECT_GE(d, 0.6e-3 * (1 - 1e-9));
+    EXPECT_LE(d, 0.85e-3 * (1 + 1e-9));
+  }
+  for (int k : used) EXPECT_GT(k, 50);
+}
+
+TEST(LibraryGenerate, BadOptionsAndCurvesAreNamed) {
+  GenerateOptions o;
+  o.shapes.e1 = {0.5, 2.5};
+  try {
+    generate_library(o);
+    FAIL();
+  } catch (const LibraryError& e) {
+    EXPECT_NE(std::string(e.what()).find("e1"), std::string::npos) << e.what();
+  }
+  const fs::path dir = fs::temp_directory_path() / ("grains_gsd_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto err = [&](const std::string& text) {
+    std::ofstream(dir / "c.csv") << text;
+    try {
+      read_sieve_curve((dir / "c.csv").string());
+    } catch (const LibraryError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("size,pass\n1,0\n2,100\n").find("c.csv:1"), std::string::npos);
+  EXPECT_NE(err("diameter_mm,percent_passing\n1,0\n0.5,100\n").find("c.csv:3: diameters must increase"), std::string::npos);
+  EXPECT_NE(err("diameter_mm,percent_passing\n1,0\n2,x\n").find("not a number"), std::string::npos);
+  EXPECT_NE(err("diameter_mm,percent_passing\n1,10\n2,100\n").find("start at 0"), std::string::npos);
+  EXPECT_NE(err("diameter_mm,percent_passing\n1,0\n2,50\n3,40\n").find("must not decrease"), std::string::npos);
+}

@@ -1,0 +1,97 @@
+// grains sample: a synthetic scan of a known shape (noisy, partial surface points, outliers)
+// as ASCII PLY or XYZ, for tests, demos and data/scans.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+#include "commands.h"
+#include "grains/fit/sample.h"
+
+namespace grains::cli {
+namespace {
+
+struct SampleArgs {
+  std::string shape, output, centre = "0,0,0";
+  std::size_t n = 2000;
+  double noise = 0, missing = 0, outliers = 0;
+  std::uint64_t seed = 1;
+  bool random_rotation = false;
+};
+
+Vec3 parse_vec3(const std::string& text, const char* option) {
+  std::string t = text;
+  for (char& c : t)
+    if (c == ',') c = ' ';
+  std::istringstream in(t);
+  Vec3 v;
+  if (!(in >> v.x() >> v.y() >> v.z())) throw Exit(BadInput, std::string(option) + " \"" + text + "\": expected X,Y,Z");
+  return v;
+}
+
+void run(const SampleArgs& a) {
+  const PolySuperellipsoid shape = PolySuperellipsoid::parse(a.shape);
+  if (a.n < 1) throw Exit(BadInput, "-n must be >= 1");
+  if (!(a.noise >= 0)) throw Exit(BadInput, "--noise must be >= 0");
+  if (!(a.missing >= 0 && a.missing < 1)) throw Exit(BadInput, "--missing must lie in [0, 1)");
+  if (!(a.outliers >= 0 && a.outliers < 1)) throw Exit(BadInput, "--outliers must lie in [0, 1)");
+  fit::SampleOptions o;
+  o.n = a.n;
+  o.noise = a.noise;
+  o.missing = a.missing;
+  o.outliers = a.outliers;
+  o.seed = a.seed;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  if (a.random_rotation) {
+    std::mt19937_64 g(a.seed ^ 0x9e3779b97f4a7c15ULL);
+    auto u = [&] { return static_cast<double>(g() >> 11) * 0x1.0p-53; };
+    // Shoemake's uniform random rotation from three uniforms.
+    const double u1 = u(), u2 = 2 * M_PI * u(), u3 = 2 * M_PI * u();
+    q = Eigen::Quaterniond(std::sqrt(u1) * std::cos(u3), std::sqrt(1 - u1) * std::sin(u2),
+                           std::sqrt(1 - u1) * std::cos(u2), std::sqrt(u1) * std::sin(u3));
+  }
+  const Vec3 c = parse_vec3(a.centre, "--centre");
+  const auto pts = fit::sample_surface(shape, c, q, o);
+  const std::string ext = std::filesystem::path(a.output).extension().string();
+  if (ext != ".ply" && ext != ".xyz") throw Exit(BadInput, a.output + ": output must end in .ply or .xyz");
+  const std::string tmp = a.output + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Exit(Failure, a.output + ": cannot write");
+    out << std::setprecision(9);
+    const std::string truth = a.shape + " centre " + a.centre + " quaternion " + std::to_string(q.w()) + "," +
+                              std::to_string(q.x()) + "," + std::to_string(q.y()) + "," + std::to_string(q.z());
+    if (ext == ".ply") {
+      out << "ply\nformat ascii 1.0\ncomment grains sample: " << truth << "\nelement vertex " << pts.size()
+          << "\nproperty double x\nproperty double y\nproperty double z\nend_header\n";
+    } else {
+      out << "# grains sample: " << truth << "\n";
+    }
+    for (const Vec3& p : pts) out << p.x() << " " << p.y() << " " << p.z() << "\n";
+    if (!out) throw Exit(Failure, a.output + ": write failed");
+  }
+  std::filesystem::rename(tmp, a.output);
+  std::cout << "wrote " << a.output << ": " << pts.size() << " points\n";
+}
+
+void setup(CLI::App& sub) {
+  auto a = std::make_shared<SampleArgs>();
+  sub.add_option("--shape", a->shape, "rx+,rx-,ry+,ry-,rz+,rz-,e1,e2")->required();
+  sub.add_option("-o,--output", a->output, "FILE.ply or FILE.xyz (ASCII)")->required();
+  sub.add_option("-n,--points", a->n, "points (default 2000)");
+  sub.add_option("--noise", a->noise, "Gaussian noise per coordinate, fraction of the equivalent radius");
+  sub.add_option("--missing", a->missing, "fraction of the extent along -z (world) left unscanned");
+  sub.add_option("--outliers", a->outliers, "fraction of points replaced by uniform outliers");
+  sub.add_option("--centre", a->centre, "X,Y,Z of the shape's centre (default 0,0,0)");
+  sub.add_flag("--random-rotation", a->random_rotation, "pose the shape with a random rotation (from the seed)");
+  sub.add_option("--seed", a->seed, "random seed (default 1)");
+  sub.callback([a] { run(*a); });
+}
+
+const Registrar reg("sample", "write a synthetic scan (surface points) of a known shape", setup);
+
+}  // namespace
+}  // namespace grains::cli
