@@ -10,9 +10,10 @@
 #   REPEAT=3         timed repetitions (the best is reported: a shared machine only slows down)
 #   CORE=0           the core everything is pinned to (taskset)
 #   NO_INSTALL=1     never apt-get; skip a code that is missing
+#   SKIP="liggghts yade grains"   codes not to run (any of them)
 #   YADE_LS=0        skip YADE's level-set superellipsoids (slow: several minutes)
 #   SQ_N=250 SQ_STEPS=1000 SQ_SETTLE=15000   the YADE superellipsoid run
-#   GRAINS=build/bin/grains
+#   GRAINS=build/bin/grains      GRAINS_SQ_STEPS=$STEPS   timed superellipsoid steps
 #   GRAINS_SCENE=data/scenes/bench_spheres_1000.toml
 #   GRAINS_SQ_SCENE=data/scenes/bench_superellipsoids_1000.toml
 #   GRAINS_CMD / GRAINS_SQ_CMD   a shell command to time instead of "$GRAINS run SCENE"; it
@@ -47,6 +48,7 @@ command -v taskset > /dev/null && pin=(taskset -c "$CORE")
 export OMP_NUM_THREADS=1 OMPI_MCA_hwloc_base_binding_policy=none
 
 note() { echo "run.sh: $*" >&2; }
+skip() { case " ${SKIP:-} " in *" $1 "*) return 0 ;; esac; return 1; }
 
 ensure() {  # ensure PROGRAM PACKAGE
   command -v "$1" > /dev/null && return 0
@@ -77,7 +79,7 @@ rate() { awk -v n="$1" -v s="$2" -v t="$3" 'BEGIN { if (t > 0) printf "%.4g", n 
 packing="$out/settled_spheres_1000.csv"
 
 # ---------------------------------------------------------------- LIGGGHTS, spheres
-if ensure liggghts liggghts; then
+if ! skip liggghts && ensure liggghts liggghts; then
   note "LIGGGHTS: settling 1000 spheres ($SETTLE steps)"
   log="$out/liggghts_settle.log"
   "${pin[@]}" liggghts -in "$here/liggghts_spheres.in" -var settle "$SETTLE" -var out "$out" -log none > "$log" 2>&1 \
@@ -116,7 +118,7 @@ if ensure liggghts liggghts; then
 fi
 
 # ---------------------------------------------------------------- YADE
-if ensure yade yade; then
+if ! skip yade && ensure yade yade; then
   if [ -f "$packing" ]; then
     rates=(); cpurates=(); walls=()
     for r in $(seq "$REPEAT"); do
@@ -150,34 +152,50 @@ fi
 # grains_steps_seconds LOG -> "STEPS SECONDS" from "grains run: N steps of P particles in X s"
 grains_steps_seconds() { sed -n 's/^grains run: \([0-9]*\) steps of [0-9]* particles in \([0-9.]*\) s.*/\1 \2/p' "$1" | tail -1; }
 
-grains_case() {  # grains_case NAME CMD SCENE_FILE TEMPLATE
+grains_case() {  # grains_case NAME CMD SCENE_FILE TEMPLATE [STEPS]
   local name="$1" cmd="$2" scene="$3" template="$4" reported
+  local STEPS="${5:-$STEPS}"
   log="$out/grains_$name.log"
   if [ -n "$cmd" ]; then
     PACKING="$packing" STEPS="$STEPS" OUT="$out/grains_$name" run_timed "${pin[@]}" bash -c "$cmd"
   elif [ -f "$scene" ] && [ -x "$GRAINS" ]; then
     PACKING="$packing" STEPS="$STEPS" run_timed "${pin[@]}" "$GRAINS" run "$scene" --threads 1 --no-progress -o "$out/grains_$name"
   elif [ -f "$template" ] && [ -x "$GRAINS" ]; then
-    # The scene of this folder, settled and timed in grains itself: two runs that differ only
-    # in the timed stage (1 step and STEPS steps); the difference of their step-loop times
-    # is the cost of STEPS - 1 steps on the settled packing.
-    local s1 s2 best_s="" best_c="" r a b
-    sed -e "s/@SETTLE@/$SETTLE/" -e "s/@STEPS@/1/" "$template" > "$out/grains_${name}_short.toml"
-    sed -e "s/@SETTLE@/$SETTLE/" -e "s/@STEPS@/$STEPS/" "$template" > "$out/grains_${name}_long.toml"
-    for r in $(seq "$REPEAT"); do
-      log="$out/grains_${name}_short_$r.log"
-      run_timed "${pin[@]}" "$GRAINS" run "$out/grains_${name}_short.toml" --threads 1 --no-progress -o "$out/grains_${name}_short"
-      s1=$(grains_steps_seconds "$log"); a=$cpu
-      log="$out/grains_${name}_long_$r.log"
-      run_timed "${pin[@]}" "$GRAINS" run "$out/grains_${name}_long.toml" --threads 1 --no-progress -o "$out/grains_${name}_long"
-      s2=$(grains_steps_seconds "$log"); b=$cpu
-      if [ -z "$s1" ] || [ -z "$s2" ]; then note "grains $name failed, see $log"; break; fi
-      local d dc
-      d=$(echo "$s1 $s2" | awk '{ print $4 - $2 }'); dc=$(echo "$a $b" | awk '{ print $2 - $1 }')
-      note "grains $name run $r: $((STEPS - 1)) timed steps in $d s (cpu $dc s)"
-      best_s=$(printf '%s\n' $best_s "$d" | sort -g | head -1); best_c=$(printf '%s\n' $best_c "$dc" | sort -g | head -1)
+    # The scene of this folder, settled in grains itself. The run is stopped (SIGTERM: grains
+    # writes a checkpoint and exits 3) as soon as the "timed" stage starts; each repetition
+    # then resumes that checkpoint, and grains reports the steps and seconds of the resumed
+    # part only: the timed stage on the settled packing, bit-identical every time.
+    local dir="$out/grains_$name" scene_file="$out/grains_$name.toml" pid i line best_r="" best_c=""
+    sed -e "s/@SETTLE@/$SETTLE/" -e "s/@STEPS@/$STEPS/" "$template" > "$scene_file"
+    rm -rf "$dir"; mkdir -p "$dir"
+    note "grains $name: settling ($SETTLE steps)"
+    "${pin[@]}" "$GRAINS" run "$scene_file" --threads 1 --no-progress -o "$dir" > "$out/grains_${name}_settle.log" 2>&1 &
+    pid=$!
+    for i in $(seq 36000); do  # up to 2 h
+      grep -q "'timed' starts" "$dir/log.txt" 2> /dev/null && break
+      kill -0 "$pid" 2> /dev/null || break
+      sleep 0.2
     done
-    [ -n "$best_s" ] && echo "grains,$name,$GRAINS_PARTICLES,$STEPS,$best_s,$(rate "$GRAINS_PARTICLES" $((STEPS - 1)) "$best_s"),$(rate "$GRAINS_PARTICLES" $((STEPS - 1)) "$best_c"),own settling (same scene); timed stage by difference" >> "$results.tmp"
+    kill -TERM "$pid" 2> /dev/null; wait "$pid"
+    if [ ! -f "$dir/checkpoint.bin" ] || ! grep -q "'timed' starts" "$dir/log.txt" 2> /dev/null; then
+      note "grains $name: settling failed, see $out/grains_${name}_settle.log"
+      echo "grains,$name,,,,,,settling failed" >> "$results.tmp"
+      return
+    fi
+    cp "$dir/checkpoint.bin" "$out/grains_${name}_settled.bin"
+    for r in $(seq "$REPEAT"); do
+      log="$out/grains_${name}_$r.log"
+      run_timed "${pin[@]}" "$GRAINS" run "$scene_file" --threads 1 --no-progress --resume "$out/grains_${name}_settled.bin" -o "$dir"
+      line=$(grep -m1 "^grains run: [0-9]* steps of" "$log")
+      [ -n "$line" ] || { note "grains $name resume failed, see $log"; break; }
+      local n p secs
+      n=$(echo "$line" | awk '{print $3}'); p=$(echo "$line" | awk '{print $6}'); secs=$(echo "$line" | awk '{print $9}')
+      GRAINS_PARTICLES="$p"
+      best_r=$(printf '%s\n' $best_r "$(rate "$p" "$n" "$secs")" | sort -g | tail -1)
+      best_c=$(printf '%s\n' $best_c "$(rate "$p" "$n" "$cpu")" | sort -g | tail -1)
+      note "grains $name run $r: $n steps of $p particles in $secs s ($(rate "$p" "$n" "$secs") particle-steps/s, cpu $cpu s)"
+    done
+    [ -n "$best_r" ] && echo "grains,$name,$GRAINS_PARTICLES,$STEPS,,$best_r,$best_c,own settling of the same scene; resumed timed stage; cpu rate includes start-up" >> "$results.tmp"
     return
   else
     note "grains $name: no scene ($scene or $template) or $GRAINS not built, and no GRAINS_CMD: skipped"
@@ -193,9 +211,9 @@ grains_case() {  # grains_case NAME CMD SCENE_FILE TEMPLATE
     echo "grains,$name,$GRAINS_PARTICLES,$STEPS,$wall,$(rate "$GRAINS_PARTICLES" "$STEPS" "$wall"),,whole command timed (includes setup)" >> "$results.tmp"
   fi
 }
-if [ "${GRAINS_SKIP:-0}" != 1 ]; then
+if ! skip grains; then
   grains_case spheres "${GRAINS_CMD:-}" "$GRAINS_SCENE" "$here/grains_spheres.toml.in"
-  grains_case superellipsoids "${GRAINS_SQ_CMD:-}" "$GRAINS_SQ_SCENE" "$here/grains_superellipsoids.toml.in"
+  grains_case superellipsoids "${GRAINS_SQ_CMD:-}" "$GRAINS_SQ_SCENE" "$here/grains_superellipsoids.toml.in" "${GRAINS_SQ_STEPS:-$STEPS}"
 fi
 
 mv "$results.tmp" "$results"
