@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -23,13 +24,15 @@ std::string scene_text(int n, bool poly, bool hertz, const char* broad) {
   // A cube sized for a loose random placement; gravity and local damping settle it.
   std::ostringstream s;
   const double side = poly ? 0.62 * std::cbrt(n / 1000.0) : 0.55 * std::cbrt(n / 1000.0);
-  s << "[domain]\nmin = [0, 0, 0]\nmax = [" << side << ", " << side << ", " << 3 * side << "]\n"
+  const double tall = poly ? 4.5 : 3.0, fill = poly ? 3.5 : 2.2;
+  s << "[domain]\nmin = [0, 0, 0]\nmax = [" << side << ", " << side << ", " << tall * side << "]\n"
     << "[time]\ndt = " << (hertz ? "\"auto\"" : "2e-5") << "\n"
     << "[contact]\nmodel = \"" << (hertz ? "hertz" : "linear") << "\"\nbroad_phase = \"" << broad << "\"\n"
     << "[[materials]]\nname = \"g\"\ndensity = 2650\nkn = 1e5\nkt = 7e4\nfriction = 0.3\nyoungs = 5e7\npoisson = 0.3\n"
     << "restitution = 0.5\n"
-    << "[[walls]]\ntype = \"box\"\nmin = [0, 0, 0]\nmax = [" << side << ", " << side << ", " << 3 * side << "]\n"
-    << "[[particles]]\ncount = " << n << "\nplacement = \"random\"\nseed = 5\n";
+    << "[[walls]]\ntype = \"box\"\nmin = [0, 0, 0]\nmax = [" << side << ", " << side << ", " << tall * side << "]\n"
+    << "[[particles]]\ncount = " << n << "\nplacement = \"random\"\nseed = 5\n"
+    << "region = { min = [0, 0, 0], max = [" << side << ", " << side << ", " << fill * side << "] }\n";
   if (poly)
     // LIGGGHTS' superquadric bench: blockiness 4 (e = 0.5), axes 1 : 1.5 : 2; here with
     // eccentricities too (poly-superellipsoids), the same size as the spheres.
@@ -58,9 +61,18 @@ Result measure(Scene& sc, int threads, std::int64_t steps) {
   w.profile = Profile{};
   w.profile.enabled = true;
   const StepStats s0 = w.stats;
+  // Process CPU time, not wall time: this machine is shared (load ~15 on 2 cores), and the
+  // CPU time of a one-thread run is what one core costs. Two-thread runs report wall time.
+  auto cpu = [] {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  };
+  const double c0 = cpu();
   const auto t0 = std::chrono::steady_clock::now();
   sim.run();
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double secs = threads == 1 ? cpu() - c0 : wall;
   Result r;
   r.seconds = secs;
   r.rate = double(steps) * double(w.p.size()) / secs;
@@ -87,9 +99,10 @@ int main(int argc, char** argv) {
     for (const bool hertz : {false, true})
       for (const char* broad : {"grid", "sap"}) {
         if (hertz && std::string(broad) == "sap") continue;
+        if (poly && (hertz || std::string(broad) == "sap")) continue;  // the sphere runs answer those
         Scene sc = load_scene_text(scene_text(n, poly, hertz, broad), "bench.toml");
         // Settle: gravity + damping until the packing is at rest.
-        omp_set_num_threads(2);
+        omp_set_num_threads(1);
         sc.sim.stages[0].stop.steps = settle;
         sc.sim.run();
         for (const int threads : {1, 2}) {

@@ -1,12 +1,12 @@
 // The built-in effects, one class per scene keyword (`type = "..."` in [[effects]]), each
 // with a plain options struct validated once (Options::is_valid style). Scene key <-> file:
-//   gravity          effects/gravity.cpp          Gravity
-//   local_damping    effects/local_damping.cpp    LocalDamping
-//   viscous_damping  effects/viscous_damping.cpp  ViscousDamping
-//   servo_walls      effects/servo_walls.cpp      ServoWalls
-//   radius_expansion effects/radius_expansion.cpp RadiusExpansion
-//   velocity_reset   effects/velocity_reset.cpp   VelocityReset
-//   wall_velocity    effects/wall_velocity.cpp    WallVelocity
+//   gravity          effects/gravity.cpp           Gravity
+//   local_damping    effects/local_damping.cpp     LocalDamping
+//   viscous_damping  effects/local_damping.cpp     ViscousDamping
+//   servo_walls      effects/servo_walls.cpp       ServoWalls
+//   radius_expansion effects/radius_expansion.cpp  RadiusExpansion
+//   velocity_reset   effects/radius_expansion.cpp  VelocityReset   (used with the expansion)
+//   wall_velocity    effects/radius_expansion.cpp  WallVelocity
 #pragma once
 
 #include <string>
