@@ -117,3 +117,16 @@ TEST(ContactFacet, RandomFaceEdgeVertexContactsMatchOracle) {
   EXPECT_GT(features[int(Feature::Edge)], 0);
   EXPECT_GT(features[int(Feature::Vertex)], 0);
 }
+
+TEST(ContactFacet, DegenerateTrianglesAndCentreInPlaneStayFinite) {
+  const PolySuperellipsoid s({0.5, 0.4, 0.5, 0.6, 0.5, 0.3}, 0.7, 1.3);
+  const PosedShape a(s, mass_properties(s).mass_centre, Vec3(0.1, 0.2, 0.3), Quat(0.9, 0.1, 0.3, -0.2));
+  const Vec3 p(0.1, 0.2, 0.0), q(1.0, 0.2, 0.0), r(-1.0, 0.2, 0.0);
+  for (const auto& tri : {std::array<Vec3, 3>{p, q, r}, std::array<Vec3, 3>{p, p, q}, std::array<Vec3, 3>{p, p, p},
+                          std::array<Vec3, 3>{Vec3(0.1, 0.2, 0.3), Vec3(2, 0.2, 0.3), Vec3(0.1, 2, 0.3)}}) {
+    const Result res = collide_triangle(a, tri[0], tri[1], tri[2]);
+    EXPECT_TRUE(std::isfinite(res.depth) && res.normal.allFinite() && res.point_a.allFinite() && res.point_b.allFinite());
+    EXPECT_TRUE(res.touching);  // every one of them passes through the particle
+    EXPECT_NEAR(res.normal.norm(), 1, 1e-9);
+  }
+}

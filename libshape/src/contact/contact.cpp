@@ -156,9 +156,11 @@ Result sphere_sphere(const PosedShape& a, const PosedShape& b) {
 
 }  // namespace
 
-Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal) {
+Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal,
+               const double* bounding_radii) {
   const Vec3 rel = b.position - a.position;
-  const double ra = bounding_radius(a), rb = bounding_radius(b);
+  const double ra = bounding_radii ? bounding_radii[0] : bounding_radius(a);
+  const double rb = bounding_radii ? bounding_radii[1] : bounding_radius(b);
   const double dist = rel.norm();
   const double scale = ra + rb;
   if (dist > scale) {

@@ -43,13 +43,13 @@ std::string triangle_json(const PosedShape& a, const Vec3* rel) {
 }  // namespace
 
 Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, const Vec3& v2, const Options& opt,
-                        Vec3* warm_normal) {
+                        Vec3* warm_normal, double bounding_radius_a) {
   const Vec3& o = a.position;
   TriangleMap map{LocalSupport(a, o), {v0 - o, v1 - o, v2 - o}};
   const Vec3* V = map.V;
   Result r;
   r.method = Method::Facet;
-  const double R = bounding_radius(a);
+  const double R = bounding_radius_a > 0 ? bounding_radius_a : bounding_radius(a);
 
   // Prefilter: the triangle's closest point to the mass centre beyond the bounding ball.
   int keep = 0;

@@ -71,7 +71,11 @@ struct Result {
 // Particle-particle. warm_normal: in, the cached contact normal of this pair (or zero /
 // nullptr for a cold start from the centre-joining direction); out, the normal to cache
 // for the next step (also written for separated pairs: the separating axis found).
-Result collide(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr);
+// bounding_radii: optional {r_a, r_b}, radii about the mass centres of balls holding the
+// shapes (e.g. the exact ones of grains/shape/bounds.h, cached per shape by the caller);
+// without them the prefilter uses the cheap conservative bounding_radius() below.
+Result collide(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr,
+               const double* bounding_radii = nullptr);
 
 // Particle against an infinite plane through `point` with outward unit normal `n` (the side
 // particles live on). One support call; analytic for spheres.
@@ -79,11 +83,15 @@ Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n);
 
 // Particle against the triangle (v0, v1, v2), two-sided: the side is the one holding the
 // particle's mass centre. Face, edge and vertex contacts. warm_normal as in collide().
+// bounding_radius_a: as in collide() (0: computed).
 Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, const Vec3& v2,
-                        const Options& opt = {}, Vec3* warm_normal = nullptr);
+                        const Options& opt = {}, Vec3* warm_normal = nullptr, double bounding_radius_a = 0);
 
-// Radius about the mass centre of a ball that contains the shape: the prefilter's radius.
-// Never smaller than the true bounding radius (conservative: the octant-box corner).
+// Radius about the mass centre of a ball that contains the shape: the prefilter's default
+// radius, O(1). Never smaller than the true bounding radius: the largest radius plus
+// |mass centre| when e1, e2 >= 1 (the shape lies inside its octant ellipsoids), else the
+// octant box's farthest corner. The exact radius (and the exact world AABB for a broad
+// phase) is in grains/shape/bounds.h.
 double bounding_radius(const PosedShape& a);
 
 // Rare events, counted process-wide (relaxed atomics: cheap, never on the common path).
