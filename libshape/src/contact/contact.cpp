@@ -94,13 +94,17 @@ std::string pair_json(const PosedShape& a, const PosedShape& b) {
 void set_log_nonconvergence(bool on) { g_log_on = on; }
 
 namespace detail {
-void note_not_converged(const char* what, const std::string& replay) {
+// Counts a non-convergence; true for the one call per process that should log it (the
+// replay line is built only then: the common path allocates nothing).
+bool count_not_converged() {
   counters().not_converged.fetch_add(1, std::memory_order_relaxed);
-  if (g_log_on.load(std::memory_order_relaxed) && !g_logged.exchange(true))
-    std::fprintf(stderr,
-                 "grains contact: %s did not converge (logged once; all are counted in "
-                 "contact::counters()); replay with `grains contact --pairs`:\n%s\n",
-                 what, replay.c_str());
+  return g_log_on.load(std::memory_order_relaxed) && !g_logged.exchange(true);
+}
+void log_not_converged(const char* what, const std::string& replay) {
+  std::fprintf(stderr,
+               "grains contact: %s did not converge (logged once; all are counted in "
+               "contact::counters()); replay with `grains contact --pairs`:\n%s\n",
+               what, replay.c_str());
 }
 }  // namespace detail
 
@@ -221,6 +225,16 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec
         if (g.status != Status::NotConverged || g.h < s.h) s = g, method = Method::GJK;
         s.iterations += it;
         if (s.status != Status::Converged) break;
+        // GJK's normal is good to its distance gap (about sqrt(eps_c) in angle); from there
+        // LM usually converges in a few steps and sharpens the contact point, which on a
+        // flattish face moves a lot with the normal. Kept only if not deeper.
+        const Solution p = detail::lm_solve(map, s.c, opt, opt.max_iterations, scale);
+        s.iterations += p.iterations;
+        if (p.status == Status::Converged && p.h <= s.h + 1e-12 * scale) {
+          const int it2 = s.iterations;
+          s = p;
+          s.iterations = it2;
+        }
       }
       // The shallowest common normal. LM finds a local minimum of the depth; near a sharp
       // ridge of C (sharp shapes: e -> 2), in deep overlaps and with coincident centres others
@@ -249,7 +263,8 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec
     }
   }
   if (grown) counters().erosion_grown.fetch_add(grown, std::memory_order_relaxed);
-  if (s.status == Status::NotConverged) detail::note_not_converged("particle-particle contact", pair_json(a, b));
+  if (s.status == Status::NotConverged && detail::count_not_converged())
+    detail::log_not_converged("particle-particle contact", pair_json(a, b));
   if (warm_normal) *warm_normal = s.c;
   return from_solution(s, a.position, method, map.calls);
 }

@@ -6,7 +6,8 @@
 
 namespace grains::contact {
 namespace detail {
-void note_not_converged(const char* what, const std::string& replay);
+bool count_not_converged();
+void log_not_converged(const char* what, const std::string& replay);
 }
 
 namespace {
@@ -246,7 +247,9 @@ Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, con
   s = best;
   if (have_face && face.h <= s.h) return finish(face, Feature::Face);
   if (s.h < 0) s.status = Status::Separated;
-  if (s.status == Status::NotConverged) detail::note_not_converged("particle-triangle contact", triangle_json(a, V));
+  if (s.status == Status::NotConverged && detail::count_not_converged())
+    detail::log_not_converged("particle-triangle contact (replay line has \"triangle\" instead of \"b\")",
+                              triangle_json(a, V));
   return finish(s, s.status == Status::Separated ? Feature::None : f);
 }
 
