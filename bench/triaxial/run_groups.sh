@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The paper's four shape groups (seed section 6.2, Table 2) through generation,
+# consolidation at 100 kPa and drained shearing, then their curves side by side with
+# `grains plot` (Fig. 25: q/p and eps_v; Fig. 26: mean normal force and coordination).
+#   bash bench/triaxial/run_groups.sh [reduced|full] [GRAINS] [OUT]
+# reduced (default): data/scenes/triaxial_<group>_reduced.toml, 500 grains to 5 %.
+# full: the paper's 5000 grains to 40 % at dt = 1e-5 s -- hours per group (a bench run).
+# Each run's wall time goes to OUT/times.csv; bench/triaxial.md has the numbers.
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+ROOT=$(cd "$HERE/../.." && pwd)
+VARIANT=${1:-reduced}
+GRAINS=$(realpath "${2:-$ROOT/build/bin/grains}")
+OUT=$(realpath -m "${3:-$ROOT/bench/results/triaxial/$VARIANT}")
+GROUPS_=${GROUPS_:-"spheres ellipsoids superellipsoids poly"}
+THREADS=${THREADS:-1}
+mkdir -p "$OUT"
+suffix=""; [ "$VARIANT" = reduced ] && suffix=_reduced
+[ -f "$OUT/times.csv" ] || echo "group,particles,seconds,steps,log" > "$OUT/times.csv"
+runs=()
+for g in $GROUPS_; do
+  scene="$ROOT/data/scenes/triaxial_${g}${suffix}.toml"
+  run="$OUT/$g"
+  t0=$(date +%s.%N)
+  OMP_NUM_THREADS=$THREADS "$GRAINS" run "$scene" -o "$run" --threads "$THREADS" --no-progress > "$run.stdout" 2>&1 \
+    || { echo "$g: grains run failed (see $run.stdout)"; tail -5 "$run.stdout"; exit 1; }
+  t1=$(date +%s.%N)
+  n=$(grep -m1 '^count' "$scene" | tr -dc 0-9)
+  steps=$(tail -1 "$run/triaxial.csv" | cut -d, -f2)
+  printf '%s,%s,%.1f,%s,%s\n' "$g" "$n" "$(echo "$t1 - $t0" | bc)" "$steps" "$run/log.txt" >> "$OUT/times.csv"
+  echo "$g: $(echo "$t1 - $t0" | bc) s"; cat "$run/log.txt"
+  runs+=("$run")
+done
+"$GRAINS" plot "${runs[@]}" -o "$OUT/plots"
+echo "figures in $OUT/plots, times in $OUT/times.csv"

@@ -1,0 +1,128 @@
+// The triaxial effect: servo-controlled lateral walls, strain-controlled axial walls.
+// See grains/dem/triaxial.h for the control law and docs/triaxial.md for the protocol.
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "grains/dem/triaxial.h"
+#include "grains/dem/world.h"
+
+namespace grains::dem {
+
+std::array<int, 6> triaxial_box_walls(const World& w) {
+  if (!w.box) throw std::invalid_argument("triaxial needs a box ([[walls]] type = \"box\")");
+  for (int k : w.box->wall)
+    if (k < 0 || k >= static_cast<int>(w.walls.size()) || w.walls[k].kind != Wall::Kind::Plane)
+      throw std::invalid_argument("triaxial: the box walls are not all planes");
+  return w.box->wall;
+}
+
+double triaxial_wall_stress(const World& w, int k) {
+  const Wall& W = w.walls[k];
+  double area = 1;
+  for (int b = 0; b < 6; ++b)
+    if (w.box && w.box->wall[b] == k) area = w.box->area(w.walls, b);
+  return -W.force.dot(W.normal) / area;
+}
+
+bool TriaxialLoading::Options::is_valid(std::string* why) const {
+  std::ostringstream o;
+  if (!(confining > 0) || !std::isfinite(confining)) o << "confining = " << confining << " must be > 0";
+  else if (mode != Mode::Isotropic && (!(strain_rate > 0) || !std::isfinite(strain_rate)))
+    o << "strain_rate = " << strain_rate << " must be > 0";
+  else if (!(target_strain >= 0) || !std::isfinite(target_strain)) o << "target_strain = " << target_strain << " must be >= 0";
+  else if (!(gain > 0 && gain <= 1)) o << "gain = " << gain << " must be in (0, 1]";
+  else if (!(max_velocity >= 0) || !std::isfinite(max_velocity)) o << "max_velocity = " << max_velocity << " must be >= 0";
+  else if (!(tolerance > 0 && tolerance < 1)) o << "tolerance = " << tolerance << " must be in (0, 1)";
+  else return true;
+  if (why) *why = o.str();
+  return false;
+}
+
+void TriaxialLoading::attach(World& w) {
+  idx_ = triaxial_box_walls(w);
+  double r = 0;
+  for (double x : w.p.radius) r += x;
+  r = w.p.size() ? r / static_cast<double>(w.p.size()) : 1;
+  vmax_ = o_.max_velocity > 0 ? o_.max_velocity : 1e-3 * r / w.opt.dt;
+  // The reference state of the stage; a resumed run overwrites it in load().
+  h0_ = w.walls[idx_[5]].point.z() - w.walls[idx_[4]].point.z();
+  v0_ = w.box->volume(w.walls);
+}
+
+double TriaxialLoading::axial_strain(const World& w) const {
+  const double h = w.walls[idx_[5]].point.z() - w.walls[idx_[4]].point.z();
+  return h > 0 && h0_ > 0 ? std::log(h0_ / h) : 0;
+}
+
+double TriaxialLoading::servo_velocity(const World& w, int b, double target) const {
+  const int k = idx_[b];
+  const Wall& W = w.walls[k];
+  const double area = w.box->area(w.walls, b);
+  const double sigma = -W.force.dot(W.normal) / area;
+  double v;  // along the inward normal
+  // Only touching contacts enter stiffness_sum (World::plane_phase); none: approach at the cap.
+  if (W.stiffness_sum > 0) v = o_.gain * (target - sigma) * area / (W.stiffness_sum * w.opt.dt);
+  else v = vmax_;
+  return std::clamp(v, -vmax_, vmax_);
+}
+
+void TriaxialLoading::before_step(World& w) {
+  const double dt = w.opt.dt;
+  const Vec3 lo = w.box->lo(w.walls), hi = w.box->hi(w.walls);
+  const Vec3 len = hi - lo;
+  for (int b = 0; b < 4; ++b) {
+    Wall& W = w.walls[idx_[b]];
+    if (o_.mode == Mode::Undrained) {
+      // Constant volume: each lateral length grows by exp(rate dt / 2) per step while the
+      // height shrinks by exp(-rate dt); each wall moves half of its axis' change outwards.
+      const double L = len[b / 2];
+      const double v_out = L * std::expm1(0.5 * o_.strain_rate * dt) / (2 * dt);
+      W.velocity = -v_out * W.normal;
+    } else {
+      W.velocity = servo_velocity(w, b, o_.confining) * W.normal;
+    }
+  }
+  for (int b = 4; b < 6; ++b) {
+    Wall& W = w.walls[idx_[b]];
+    if (o_.mode == Mode::Isotropic) {
+      W.velocity = servo_velocity(w, b, o_.confining) * W.normal;
+    } else {
+      // Constant TRUE strain rate: H(t + dt) = H(t) exp(-rate dt) exactly, half per wall.
+      const double v_in = -len.z() * std::expm1(-o_.strain_rate * dt) / (2 * dt);
+      W.velocity = v_in * W.normal;
+    }
+  }
+}
+
+bool TriaxialLoading::converged(const World& w) const {
+  if (o_.mode == Mode::Isotropic) {
+    for (int b = 0; b < 6; ++b)
+      if (std::abs(triaxial_wall_stress(w, idx_[b]) / o_.confining - 1) >= o_.tolerance) return false;
+    return true;
+  }
+  return o_.target_strain <= 0 || axial_strain(w) >= o_.target_strain;
+}
+
+std::string TriaxialLoading::status(const World& w) const {
+  std::ostringstream o;
+  o << "triaxial eps_a=" << axial_strain(w);
+  static const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  for (int b = 0; b < 6; ++b) o << " " << names[b] << "=" << triaxial_wall_stress(w, idx_[b]);
+  return o.str();
+}
+
+void TriaxialLoading::save(std::ostream& os) const {
+  os.write(reinterpret_cast<const char*>(&h0_), sizeof h0_);
+  os.write(reinterpret_cast<const char*>(&v0_), sizeof v0_);
+}
+
+void TriaxialLoading::load(std::istream& is) {
+  is.read(reinterpret_cast<char*>(&h0_), sizeof h0_);
+  is.read(reinterpret_cast<char*>(&v0_), sizeof v0_);
+}
+
+}  // namespace grains::dem

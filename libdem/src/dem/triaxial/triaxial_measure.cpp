@@ -1,0 +1,160 @@
+// Triaxial measurements (seed section 6.2): strains from the walls, stresses from the walls
+// and from the contact forces, micro quantities. Formulas: docs/triaxial.md.
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <istream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "grains/dem/triaxial.h"
+#include "grains/dem/world.h"
+
+namespace grains::dem {
+
+namespace {
+// p and q of a symmetric stress tensor: p = tr/3, q = sqrt(3/2 s:s), s the deviator.
+void invariants(const Mat3& s, double& p, double& q) {
+  p = s.trace() / 3;
+  const Mat3 dev = s - p * Mat3::Identity();
+  q = std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
+}
+}  // namespace
+
+TriaxialSample measure_triaxial(const World& w, double h0, double v0, double strain_rate, double mean_diameter,
+                                double density) {
+  const std::array<int, 6> b = triaxial_box_walls(w);
+  TriaxialSample s;
+  s.time = w.time;
+  s.step = w.step_count;
+  const double h = w.walls[b[5]].point.z() - w.walls[b[4]].point.z();
+  const double v = w.box->volume(w.walls);
+  s.axial_strain = h > 0 && h0 > 0 ? std::log(h0 / h) : 0;
+  s.volumetric_strain = v > 0 && v0 > 0 ? std::log(v0 / v) : 0;
+  s.void_ratio = w.void_ratio();
+  for (int a = 0; a < 3; ++a)
+    s.wall_stress[a] = 0.5 * (triaxial_wall_stress(w, b[2 * a]) + triaxial_wall_stress(w, b[2 * a + 1]));
+  invariants(Mat3(s.wall_stress.asDiagonal()), s.p_wall, s.q_wall);
+  // Love-Weber over the box volume: particle pairs with their branch vectors, wall
+  // contacts with the vector from the contact point to the particle's centre.
+  const Mat3 c = w.contact_stress(v);
+  s.contact_stress = 0.5 * (c + c.transpose());
+  invariants(s.contact_stress, s.p, s.q);
+  double fsum = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < w.pairs.size(); ++k)
+    if (w.pairs.touching[k]) {
+      fsum += w.pairs.fn[k];
+      ++n;
+    }
+  s.contacts = n;
+  s.mean_normal_force = n ? fsum / n : 0;
+  s.coordination_number = w.mean_coordination();
+  const double pref = s.p > 0 ? s.p : s.p_wall;
+  s.inertial_number = pref > 0 ? std::abs(strain_rate) * mean_diameter * std::sqrt(density / pref) : 0;
+  s.kinetic_energy = w.kinetic_translational() + w.kinetic_rotational();
+  return s;
+}
+
+bool TriaxialMeasure::Options::is_valid(std::string* why) const {
+  if (every > 0) return true;
+  if (why) *why = "every = " + std::to_string(every) + " must be > 0";
+  return false;
+}
+
+TriaxialMeasure::~TriaxialMeasure() = default;
+
+void TriaxialMeasure::attach(World& w) {
+  const std::array<int, 6> b = triaxial_box_walls(w);
+  h0_ = w.walls[b[5]].point.z() - w.walls[b[4]].point.z();
+  v0_ = w.box->volume(w.walls);
+  last_h_ = h0_;
+  last_t_ = w.time;
+  rate_ = 0;
+  start_step_ = w.step_count;
+  // Grain size and density for the inertial number: mean equivalent diameter, mass / volume.
+  double d = 0, m = 0, vol = 0;
+  for (std::size_t k = 0; k < w.p.size(); ++k) {
+    const ShapeEntry& e = w.shape_of(k);
+    d += 2 * e.equivalent_radius();
+    m += w.p.mass[k];
+    vol += e.volume();
+  }
+  d_ = w.p.size() ? d / static_cast<double>(w.p.size()) : 0;
+  rho_ = vol > 0 ? m / vol : 0;
+  samples_.clear();
+  started_ = false;
+  out_.reset();
+}
+
+std::string TriaxialMeasure::csv_header() {
+  return "time,step,axial_strain,volumetric_strain,void_ratio,sigma_xx_wall,sigma_yy_wall,sigma_zz_wall,p_wall,q_wall,"
+         "q_over_p_wall,sigma_xx,sigma_yy,sigma_zz,sigma_xy,sigma_yz,sigma_xz,p,q,q_over_p,mean_normal_force,"
+         "coordination_number,contacts,inertial_number,kinetic_energy";
+}
+
+std::string TriaxialMeasure::csv_row(const TriaxialSample& s) {
+  std::ostringstream o;
+  o << std::setprecision(10) << s.time << "," << s.step << "," << s.axial_strain << "," << s.volumetric_strain << ","
+    << s.void_ratio << "," << s.wall_stress.x() << "," << s.wall_stress.y() << "," << s.wall_stress.z() << ","
+    << s.p_wall << "," << s.q_wall << "," << s.q_over_p_wall() << "," << s.contact_stress(0, 0) << ","
+    << s.contact_stress(1, 1) << "," << s.contact_stress(2, 2) << "," << s.contact_stress(0, 1) << ","
+    << s.contact_stress(1, 2) << "," << s.contact_stress(0, 2) << "," << s.p << "," << s.q << "," << s.q_over_p() << ","
+    << s.mean_normal_force << "," << s.coordination_number << "," << s.contacts << "," << s.inertial_number << ","
+    << s.kinetic_energy;
+  return o.str();
+}
+
+void TriaxialMeasure::record(const World& w) {
+  const std::array<int, 6> b = triaxial_box_walls(w);
+  const double h = w.walls[b[5]].point.z() - w.walls[b[4]].point.z();
+  // The axial strain rate actually applied since the previous row (true strain).
+  if (w.time > last_t_ && h > 0 && last_h_ > 0) rate_ = std::log(last_h_ / h) / (w.time - last_t_);
+  last_h_ = h;
+  last_t_ = w.time;
+  const TriaxialSample s = measure_triaxial(w, h0_, v0_, rate_, d_, rho_);
+  if (o_.keep) samples_.push_back(s);
+  if (o_.file.empty()) return;
+  if (!out_) {
+    std::filesystem::path path(o_.file);
+    if (path.is_relative() && !dir_.empty()) path = std::filesystem::path(dir_) / path;
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    const bool append = resumed_ && std::filesystem::exists(path);
+    out_ = std::make_unique<std::ofstream>(path, append ? std::ios::app : std::ios::trunc);
+    if (!*out_) throw std::runtime_error(path.string() + ": cannot write");
+    if (!append) *out_ << csv_header() << "\n";
+  }
+  // Flushed per row: a killed run keeps every row written so far (rows are whole lines).
+  *out_ << csv_row(s) << "\n";
+  out_->flush();
+}
+
+void TriaxialMeasure::after_step(World& w) {
+  if (!started_) {
+    started_ = true;
+    if (!resumed_) {
+      // The reference row (eps = 0) describes the state the stage started from; the first
+      // step has already moved the walls by one step, negligible but recorded as such.
+      record(w);
+      return;
+    }
+  }
+  if ((w.step_count - start_step_) % o_.every == 0) record(w);
+}
+
+void TriaxialMeasure::save(std::ostream& os) const {
+  for (double x : {h0_, v0_, d_, rho_, last_h_, last_t_, rate_})
+    os.write(reinterpret_cast<const char*>(&x), sizeof x);
+  os.write(reinterpret_cast<const char*>(&start_step_), sizeof start_step_);
+}
+
+void TriaxialMeasure::load(std::istream& is) {
+  for (double* x : {&h0_, &v0_, &d_, &rho_, &last_h_, &last_t_, &rate_})
+    is.read(reinterpret_cast<char*>(x), sizeof *x);
+  is.read(reinterpret_cast<char*>(&start_step_), sizeof start_step_);
+  resumed_ = true;
+  started_ = false;
+}
+
+}  // namespace grains::dem

@@ -1,0 +1,290 @@
+// Triaxial compression: the servo holds the confining stress, wall and contact stresses
+// agree in quasi-static shearing, a reduced drained test peaks, the undrained option keeps
+// the volume, and the scene keys are checked. One reduced specimen (generation,
+// consolidation, shear) is built once and shared by the tests that read its history.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
+
+#include "grains/dem/scene.h"
+#include "grains/dem/triaxial.h"
+#include "grains/dem/world.h"
+
+namespace grains::dem {
+namespace {
+
+// 300 frictionless-consolidated spheres (Ottawa 20-30 sizes, the paper's stiffness and
+// scaled density), sheared drained with friction 0.3 to 4 % axial strain. dt = 1e-4 s is
+// still 1/30 of the critical step; the strain rate is the paper's 0.01/s.
+std::string scene_text(const std::string& mode, double target, double time, double friction = 0.3) {
+  std::ostringstream o;
+  o << R"(
+[domain]
+min = [0, 0, 0]
+max = [0.05, 0.05, 0.05]
+[time]
+dt = 1e-4
+[[materials]]
+name = "grain"
+density = 2.65e9
+kn = 3.625e4
+kt = 3.625e4
+friction = 0
+[[materials]]
+name = "wall"
+density = 2.65e9
+kn = 3.625e4
+kt = 3.625e4
+friction = 0
+[[particles]]
+material = "grain"
+count = 300
+placement = "random"
+initial_scale = 0.6
+seed = 7
+shape = { kind = "sphere", radius = 1e-3, diameter = [6.0e-4, 8.5e-4] }
+[[walls]]
+type = "box"
+void_ratio = 1.0
+material = "wall"
+[[effects]]
+type = "local_damping"
+alpha = 0.3
+[[stages]]
+name = "generate"
+stop = { steps = 20000, converged = true, check_every = 100 }
+[[stages.effects]]
+type = "radius_expansion"
+target_scale = 1.0
+duration = 0.3
+[[stages.effects]]
+type = "velocity_reset"
+every = 100
+[[stages]]
+name = "consolidate"
+stop = { steps = 100000, converged = true, kinetic_energy_below = 1e-7, min_steps = 2000, check_every = 250 }
+[[stages.effects]]
+type = "triaxial"
+mode = "isotropic"
+confining = 1e5
+[[stages]]
+name = "shear"
+stop = { time = )" << time << R"(, converged = true, check_every = 50 }
+[[stages.effects]]
+type = "triaxial"
+mode = ")" << mode << R"("
+confining = 1e5
+strain_rate = 0.01
+target_strain = )" << target << R"(
+[[stages.effects]]
+type = "triaxial_measure"
+every = 100
+file = ""
+[[stages.materials]]
+name = "grain"
+friction = )" << friction << R"(
+[output]
+progress = false
+)";
+  return o.str();
+}
+
+template <class T>
+T* find_effect(Simulation& sim, int stage) {
+  for (auto& e : sim.stages[stage].effects)
+    if (auto* t = dynamic_cast<T*>(e.get())) return t;
+  return nullptr;
+}
+
+// Records the consolidated state (end of stage 1) before shearing starts.
+struct ConsolidationProbe : Observer {
+  std::array<double, 6> stress{};
+  double void_ratio = 0, kinetic = 0;
+  std::int64_t steps = 0;
+  std::string why;
+  void stage_ended(const World& w, const Stage&, int index, const std::string& reason) override {
+    if (index != 1) return;
+    const auto b = triaxial_box_walls(w);
+    for (int k = 0; k < 6; ++k) stress[k] = triaxial_wall_stress(w, b[k]);
+    void_ratio = w.void_ratio();
+    kinetic = w.kinetic_translational() + w.kinetic_rotational();
+    steps = w.step_count;
+    why = reason;
+  }
+};
+
+struct Drained {
+  Scene scene;
+  ConsolidationProbe probe;
+  std::vector<TriaxialSample> samples;
+  std::vector<std::array<double, 6>> walls;  // per-wall stresses at every sample
+  double seconds = 0;
+};
+
+struct WallRecorder : Observer {
+  ConsolidationProbe* probe;
+  std::vector<std::array<double, 6>>* walls;
+  void stage_ended(const World& w, const Stage& s, int i, const std::string& why) override {
+    probe->stage_ended(w, s, i, why);
+  }
+  void stepped(const World& w, const Stage&, int index, std::int64_t stage_step) override {
+    if (index != 2 || stage_step % 100 != 0) return;
+    const auto b = triaxial_box_walls(w);
+    std::array<double, 6> s{};
+    for (int k = 0; k < 6; ++k) s[k] = triaxial_wall_stress(w, b[k]);
+    walls->push_back(s);
+  }
+};
+
+const Drained& drained() {
+  static Drained* d = [] {
+    auto* r = new Drained{load_scene_text(scene_text("drained", 0.04, 5.0), "drained.toml"), {}, {}, {}, 0};
+    WallRecorder rec;
+    rec.probe = &r->probe;
+    rec.walls = &r->walls;
+    const auto t0 = std::chrono::steady_clock::now();
+    r->scene.sim.run(&rec);
+    r->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r->samples = find_effect<TriaxialMeasure>(r->scene.sim, 2)->samples();
+    std::printf("[triaxial] 300 spheres: consolidated in %lld steps (%s), e = %.4f; shear %zu samples; %.1f s total\n",
+                static_cast<long long>(r->probe.steps), r->probe.why.c_str(), r->probe.void_ratio, r->samples.size(),
+                r->seconds);
+    return r;
+  }();
+  return *d;
+}
+
+TEST(Triaxial, ConsolidationReachesConfiningStress) {
+  const Drained& d = drained();
+  EXPECT_EQ(d.probe.why, "until");  // converged, not the step limit
+  for (double s : d.probe.stress) EXPECT_NEAR(s / 1e5, 1.0, 0.01);
+  // Frictionless spheres consolidate dense: the paper's 5000-sphere specimen has e = 0.633.
+  EXPECT_GT(d.probe.void_ratio, 0.5);
+  EXPECT_LT(d.probe.void_ratio, 0.75);
+}
+
+TEST(Triaxial, ServoHoldsConfiningStressWithinOnePercent) {
+  const Drained& d = drained();
+  ASSERT_GT(d.walls.size(), 20u);
+  double worst = 0, sum = 0;
+  int n = 0;
+  for (const auto& s : d.walls)
+    for (int k = 0; k < 4; ++k) {
+      worst = std::max(worst, std::abs(s[k] / 1e5 - 1));
+      sum += std::abs(s[k] / 1e5 - 1);
+      ++n;
+    }
+  std::printf("[triaxial] lateral wall stress error: max %.3g %%, mean %.3g %%\n", 100 * worst, 100 * sum / n);
+  EXPECT_LT(worst, 0.01);
+}
+
+TEST(Triaxial, WallAndContactStressesAgree) {
+  const Drained& d = drained();
+  double worst_p = 0, worst_q = 0;
+  for (const TriaxialSample& s : d.samples) {
+    if (s.axial_strain < 0.002) continue;
+    worst_p = std::max(worst_p, std::abs(s.p / s.p_wall - 1));
+    worst_q = std::max(worst_q, std::abs(s.q - s.q_wall) / s.p_wall);
+  }
+  std::printf("[triaxial] contact vs wall stress: max |p/p_wall - 1| %.3g %%, max |q - q_wall|/p_wall %.3g %%\n",
+              100 * worst_p, 100 * worst_q);
+  EXPECT_LT(worst_p, 0.03);
+  EXPECT_LT(worst_q, 0.03);
+}
+
+TEST(Triaxial, ReducedDrainedTestPeaksAndIsFinite) {
+  const Drained& d = drained();
+  const auto& s = d.samples;
+  ASSERT_GT(s.size(), 30u);
+  for (const TriaxialSample& x : s) {
+    for (double v : {x.time, x.axial_strain, x.volumetric_strain, x.void_ratio, x.p, x.q, x.p_wall, x.q_wall,
+                     x.mean_normal_force, x.coordination_number, x.inertial_number, x.kinetic_energy})
+      ASSERT_TRUE(std::isfinite(v)) << "step " << x.step;
+  }
+  EXPECT_LT(s.front().q_over_p(), 0.05);  // isotropic start
+  EXPECT_NEAR(s.back().axial_strain, 0.04, 0.002);
+  std::size_t peak = 0;
+  for (std::size_t k = 0; k < s.size(); ++k)
+    if (s[k].q_over_p() > s[peak].q_over_p()) peak = k;
+  std::printf("[triaxial] peak q/p %.3f at eps_a %.4f; final q/p %.3f; final eps_v %.4f; I at end %.2g\n",
+              s[peak].q_over_p(), s[peak].axial_strain, s.back().q_over_p(), s.back().volumetric_strain,
+              s.back().inertial_number);
+  EXPECT_GT(s[peak].q_over_p(), 0.3);
+  // It peaks: the peak lies inside the run and the end is below it.
+  EXPECT_LT(s[peak].axial_strain, 0.035);
+  EXPECT_LT(s.back().q_over_p(), s[peak].q_over_p() - 0.01);
+  // Dense: contraction first, then dilation.
+  double vmax = -1;
+  for (const auto& x : s) vmax = std::max(vmax, x.volumetric_strain);
+  EXPECT_GT(vmax, 0);
+  EXPECT_LT(s.back().volumetric_strain, vmax);
+  // The true strain rate is the one asked for, and the shear is quasi-static.
+  EXPECT_NEAR(s.back().axial_strain / (s.back().time - s.front().time + 1e-4), 0.01, 2e-4);
+  EXPECT_LT(s.back().inertial_number, 1e-2);
+  EXPECT_GT(s.back().coordination_number, 3.0);
+  EXPECT_GT(s.back().mean_normal_force, 0);
+}
+
+TEST(Triaxial, UndrainedKeepsTheVolume) {
+  Scene sc = load_scene_text(scene_text("undrained", 0.005, 1.0), "undrained.toml");
+  sc.sim.run();
+  const auto& s = find_effect<TriaxialMeasure>(sc.sim, 2)->samples();
+  ASSERT_GT(s.size(), 5u);
+  EXPECT_NEAR(s.back().axial_strain, 0.005, 2e-4);
+  for (const auto& x : s) EXPECT_NEAR(x.volumetric_strain, 0, 1e-9);
+  // Constant volume: the lateral stress is no longer held; q grows from zero.
+  EXPECT_GT(s.back().q, 0.05 * s.back().p);
+}
+
+TEST(Triaxial, SceneKeysAreChecked) {
+  auto bad = [](const std::string& from, const std::string& to) {
+    std::string t = scene_text("drained", 0.04, 5.0);
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    t.replace(at, from.size(), to);
+    try {
+      load_scene_text(t, "bad.toml");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(bad("mode = \"drained\"", "mode = \"sideways\"").find("mode"), std::string::npos);
+  EXPECT_NE(bad("strain_rate = 0.01", "strain_rate = -1").find("strain_rate"), std::string::npos);
+  EXPECT_NE(bad("strain_rate = 0.01", "strain_rat = 0.01").find("strain_rat"), std::string::npos);
+  EXPECT_NE(bad("every = 100", "every = 0").find("every"), std::string::npos);
+  EXPECT_NE(bad("type = \"box\"\nvoid_ratio = 1.0",
+                "type = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]")
+                .find("box"),
+            std::string::npos);
+}
+
+TEST(Triaxial, MeasureWritesItsCsvIntoTheRunFolder) {
+  std::string text = scene_text("drained", 0.0005, 0.2);
+  text.replace(text.find("file = \"\""), 9, "file = \"triaxial.csv\"");
+  Scene sc = load_scene_text(text, "csv.toml");
+  const auto dir = std::filesystem::temp_directory_path() / ("grains_triax_" + std::to_string(::getpid()));
+  for (Effect* e : sc.sim.effects_of(2)) e->set_output_dir(dir.string());
+  sc.sim.run();
+  std::ifstream in(dir / "triaxial.csv");
+  ASSERT_TRUE(in.good());
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header, TriaxialMeasure::csv_header());
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, static_cast<int>(find_effect<TriaxialMeasure>(sc.sim, 2)->samples().size()));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace grains::dem
