@@ -25,6 +25,8 @@ RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool pro
   csv_ << std::setprecision(10);
   if (!append) csv_ << csv_header(scene.sim.world) << "\n";
   log_.open(dir_ + "/log.txt", resumed ? std::ios::app : std::ios::trunc);
+  for (int k = 0; k < static_cast<int>(scene.sim.stages.size()); ++k)
+    for (Effect* e : scene.sim.effects_of(k)) e->set_output_dir(dir_);
   for (const auto& w : scene.warnings) log_ << w << "\n";
   if (scene.output.vtk_every > 0) {
     VtkSeriesOptions o;

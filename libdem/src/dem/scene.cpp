@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "grains/dem/effects.h"
+#include "grains/dem/triaxial.h"
 #include "grains/library/library.h"
 
 namespace grains::dem {
@@ -258,7 +259,8 @@ Material read_material(Tab& t, const Material& base) {
 
 std::unique_ptr<Effect> read_effect(Tab& t) {
   const std::string type = t.choice("type", {"gravity", "local_damping", "viscous_damping", "servo_walls",
-                                             "radius_expansion", "velocity_reset", "wall_velocity"});
+                                             "radius_expansion", "velocity_reset", "wall_velocity",
+                                             "triaxial", "triaxial_measure"});
   std::unique_ptr<Effect> e;
   std::string why;
   auto check = [&](bool ok) {
@@ -317,6 +319,26 @@ std::unique_ptr<Effect> read_effect(Tab& t) {
     }
     check(o.is_valid(&why));
     e = std::make_unique<WallVelocity>(o);
+  } else if (type == "triaxial") {
+    TriaxialLoading::Options o;
+    const std::string mode = t.choice("mode", {"isotropic", "drained", "undrained"}, "drained");
+    o.mode = mode == "isotropic"   ? TriaxialLoading::Mode::Isotropic
+             : mode == "undrained" ? TriaxialLoading::Mode::Undrained
+                                   : TriaxialLoading::Mode::Drained;
+    o.confining = t.positive("confining");
+    o.strain_rate = mode == "isotropic" ? t.nonneg("strain_rate", 0.0) : t.positive("strain_rate", 0.01);
+    o.target_strain = t.nonneg("target_strain", 0.0);
+    o.gain = t.num("gain", 0.5);
+    o.max_velocity = t.nonneg("max_velocity", 0.0);
+    o.tolerance = t.positive("tolerance", 0.01);
+    check(o.is_valid(&why));
+    e = std::make_unique<TriaxialLoading>(o);
+  } else if (type == "triaxial_measure") {
+    TriaxialMeasure::Options o;
+    o.every = t.integer("every", 100);
+    if (o.every <= 0) t.bad("every", "= " + std::to_string(o.every) + " must be > 0");
+    o.file = t.str("file", "triaxial.csv");
+    e = std::make_unique<TriaxialMeasure>(o);
   }
   t.finish();
   return e;
@@ -878,6 +900,7 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
       for (Effect* e : sim.effects_of(static_cast<int>(k))) {
         if (auto* s = dynamic_cast<ServoWalls*>(e)) s->attach(w);
         if (auto* v = dynamic_cast<WallVelocity*>(e)) v->attach(w);
+        if (dynamic_cast<TriaxialLoading*>(e) || dynamic_cast<TriaxialMeasure*>(e)) (void)triaxial_box_walls(w);
       }
     } catch (const std::exception& e) {
       throw SceneError(name + ": stages[" + std::to_string(k) + "]: " + e.what());

@@ -51,6 +51,9 @@ class Effect {
   virtual void load(std::istream&) {}
   // Particles were re-ordered (spatial sort): new index k holds old particle perm[k].
   virtual void permute(const std::vector<std::uint32_t>&) {}
+  // The run folder, for effects that write their own files (triaxial_measure); called by
+  // RunOutput before the run starts.
+  virtual void set_output_dir(const std::string&) {}
 };
 
 }  // namespace grains::dem
