@@ -19,10 +19,10 @@ for g in spheres ellipsoids superellipsoids poly; do
   fric=0.0; [ $g = poly ] && fric=0.2
   for variant in full reduced; do
     if [ $variant = full ]; then
-      n=5000; ke=1e-6; strain=0.40; shear_dt=1e-5; every=1000; name=triaxial_$g; stime=42.0
+      n=5000; ke=1e-5; csteps=200000; strain=0.40; shear_dt=1e-5; every=1000; name=triaxial_$g; stime=42.0
       what="the paper's experiment: 5000 grains sheared to 40 % axial strain at dt = 1e-5 s (hours: a bench run)"
     else
-      n=500; ke=1e-7; strain=0.05; shear_dt=1e-4; every=200; name=triaxial_${g}_reduced; stime=6.0
+      n=500; ke=1e-6; csteps=60000; strain=0.05; shear_dt=1e-4; every=200; name=triaxial_${g}_reduced; stime=6.0
       what="reduced: 500 grains to 5 % axial strain, shear dt = 1e-4 s (still 1/30 of the critical step)"
     fi
     cat > data/scenes/$name.toml <<TOML
@@ -86,7 +86,7 @@ every = 100
 
 [[stages]]
 name = "consolidate"
-stop = { steps = 200000, converged = true, kinetic_energy_below = $ke, min_steps = 2000, check_every = 500 }
+stop = { steps = $csteps, converged = true, kinetic_energy_below = $ke, min_steps = 2000, check_every = 500 }
 [[stages.effects]]
 type = "triaxial"
 mode = "isotropic"

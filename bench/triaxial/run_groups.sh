@@ -18,9 +18,10 @@ mkdir -p "$OUT"
 suffix=""; [ "$VARIANT" = reduced ] && suffix=_reduced
 [ -f "$OUT/times.csv" ] || echo "group,particles,seconds,steps,log" > "$OUT/times.csv"
 runs=()
-for g in $GROUPS_; do
+one() {  # one group: run, time, summary line
+  local g=$1
   scene="$ROOT/data/scenes/triaxial_${g}${suffix}.toml"
-  run="$OUT/$g"
+  local run="$OUT/$g" t0 t1 n steps
   t0=$(date +%s.%N)
   OMP_NUM_THREADS=$THREADS "$GRAINS" run "$scene" -o "$run" --threads "$THREADS" --no-progress > "$run.stdout" 2>&1 \
     || { echo "$g: grains run failed (see $run.stdout)"; tail -5 "$run.stdout"; exit 1; }
@@ -29,7 +30,15 @@ for g in $GROUPS_; do
   steps=$(tail -1 "$run/triaxial.csv" | cut -d, -f2)
   printf '%s,%s,%.1f,%s,%s\n' "$g" "$n" "$(echo "$t1 - $t0" | bc)" "$steps" "$run/log.txt" >> "$OUT/times.csv"
   echo "$g: $(echo "$t1 - $t0" | bc) s"; cat "$run/log.txt"
-  runs+=("$run")
+}
+# JOBS groups at a time (one thread each); the wall times are then per run, with JOBS runs
+# sharing the machine.
+JOBS=${JOBS:-1}
+for g in $GROUPS_; do
+  one "$g" &
+  while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || exit 1; done
+  runs+=("$OUT/$g")
 done
+while [ "$(jobs -rp | wc -l)" -gt 0 ]; do wait -n || exit 1; done
 "$GRAINS" plot "${runs[@]}" -o "$OUT/plots"
 echo "figures in $OUT/plots, times in $OUT/times.csv"

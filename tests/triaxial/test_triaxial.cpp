@@ -163,17 +163,17 @@ const Drained& drained() {
   return *d;
 }
 
-TEST(Triaxial, ConsolidationReachesConfiningStress) {
+// One drained run for all its checks: ctest runs every TEST in a process of its own.
+TEST(Triaxial, DrainedConsolidationServoStressesAndPeak) {
   const Drained& d = drained();
   EXPECT_EQ(d.probe.why, "until");  // converged, not the step limit
   for (double s : d.probe.stress) EXPECT_NEAR(s / 1e5, 1.0, 0.01);
   // Frictionless spheres consolidate dense: the paper's 5000-sphere specimen has e = 0.633.
   EXPECT_GT(d.probe.void_ratio, 0.5);
   EXPECT_LT(d.probe.void_ratio, 0.85);
-}
 
-TEST(Triaxial, ServoHoldsConfiningStressWithinOnePercent) {
-  const Drained& d = drained();
+  // --- ServoHoldsConfiningStressWithinOnePercent
+  {
   ASSERT_GT(d.walls.size(), 20u);
   double worst = 0, sum = 0;
   int n = 0;
@@ -185,10 +185,9 @@ TEST(Triaxial, ServoHoldsConfiningStressWithinOnePercent) {
     }
   std::printf("[triaxial] lateral wall stress error: max %.3g %%, mean %.3g %%\n", 100 * worst, 100 * sum / n);
   EXPECT_LT(worst, 0.01);
-}
-
-TEST(Triaxial, WallAndContactStressesAgree) {
-  const Drained& d = drained();
+  }
+  // --- WallAndContactStressesAgree
+  {
   double worst_p = 0, worst_q = 0, worst_ii = 0;
   for (const TriaxialSample& s : d.samples) {
     if (s.axial_strain < 0.002) continue;
@@ -202,10 +201,9 @@ TEST(Triaxial, WallAndContactStressesAgree) {
   EXPECT_LT(worst_ii, 0.03);
   EXPECT_LT(worst_p, 0.03);
   EXPECT_LT(worst_q, 0.03);
-}
-
-TEST(Triaxial, ReducedDrainedTestPeaksAndIsFinite) {
-  const Drained& d = drained();
+  }
+  // --- ReducedDrainedTestPeaksAndIsFinite
+  {
   const auto& s = d.samples;
   ASSERT_GT(s.size(), 30u);
   for (const TriaxialSample& x : s) {
@@ -238,6 +236,7 @@ TEST(Triaxial, ReducedDrainedTestPeaksAndIsFinite) {
   EXPECT_LT(s.back().inertial_number, 1e-2);
   EXPECT_GT(s.back().coordination_number, 3.0);
   EXPECT_GT(s.back().mean_normal_force, 0);
+  }
 }
 
 TEST(Triaxial, UndrainedKeepsTheVolume) {

@@ -1,0 +1,17 @@
+# Made by `grains plot`. Remake the figure with:  gnuplot triaxial_void_ratio.gp
+# (reads the run's CSV files at the paths below; `gnuplot -e "outfile='x.png'" triaxial_void_ratio.gp` writes elsewhere)
+if (!exists("outfile")) outfile = '/work/wt/triax/bench/results/triaxial/reduced/plots/triaxial_void_ratio.png'
+set encoding utf8
+set terminal pngcairo size 1000,650 enhanced font 'sans,11'
+set output outfile
+set datafile separator ','
+set datafile commentschars '#'
+set grid
+set key outside right top noenhanced
+set title 'triaxial: void ratio / porosity' noenhanced
+set xlabel 'time' noenhanced
+set ylabel 'void ratio / porosity' noenhanced
+unset logscale y
+set format y '% h'
+plot '/work/wt/triax/bench/results/triaxial/reduced/spheres/triaxial.csv' skip 1 using 1:($5) with lines lw 2 title 'void_ratio'
+set output
