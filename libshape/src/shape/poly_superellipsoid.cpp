@@ -141,7 +141,13 @@ double PolySuperellipsoid::inside_outside(const Vec3& p) const {
 
 Vec3 PolySuperellipsoid::normal(const Vec3& p) const {
   const Vec3 r = octant_radii(p);
-  const double ax = std::abs(p.x()) / r.x(), ay = std::abs(p.y()) / r.y(), az = std::abs(p.z()) / r.z();
+  double ax = std::abs(p.x()) / r.x(), ay = std::abs(p.y()) / r.y(), az = std::abs(p.z()) / r.z();
+  // F is homogeneous (F(t p) = t^(2/e2) F(p)), so the gradient's direction does not change
+  // along a ray: scale the largest scaled component to 1 first. Points deep inside or far
+  // outside then give the same normal as their radial projection instead of underflowing.
+  const double top = std::max({ax, ay, az});
+  if (!(top > 0) || !std::isfinite(top)) return Vec3(0, 0, 1);
+  ax /= top, ay /= top, az /= top;
   const double m = std::max(ax, ay);
   Vec3 g(0, 0, 0);
   if (m > 0) {
@@ -182,6 +188,15 @@ Vec3 PolySuperellipsoid::surface_point(double theta, double phi) const {
 Vec3 PolySuperellipsoid::support(const Vec3& n_in) const {
   // Remove the direction's scale first: components of 1e-300 or 1e300 then behave like any
   // other, and every ratio formed below lies in [0, 1].
+  if (!n_in.allFinite()) [[unlikely]] {
+    // Outside the contract (n finite), but never answer NaN: NaN gives the +z pole, infinite
+    // components dominate (the direction of the limit).
+    if (n_in.hasNaN()) return Vec3(0, 0, r_[RzPos]);
+    const Vec3 lim(std::isinf(n_in.x()) ? std::copysign(1.0, n_in.x()) : 0.0,
+                   std::isinf(n_in.y()) ? std::copysign(1.0, n_in.y()) : 0.0,
+                   std::isinf(n_in.z()) ? std::copysign(1.0, n_in.z()) : 0.0);
+    return support(lim);
+  }
   const double scale = n_in.cwiseAbs().maxCoeff();
   if (!(scale > 0)) return Vec3(0, 0, r_[RzPos]);
   const Vec3 n = n_in / scale;
@@ -208,33 +223,53 @@ Vec3 PolySuperellipsoid::support(const Vec3& n_in) const {
 // Each factor beta^(e/2) and (1-beta)^(e/2) is formed as (1+s)^(-e/2) and q^(e/(2-e))(1+s)^(-e/2),
 // so tiny components give exact zeros or tiny values (never 0 * inf) and e near 2 cannot
 // overflow the large exponent p. A component that is exactly 0 gives exactly 0.
+//
+// Cost: per level one log, two exp and one log1p instead of the four pow() of the direct
+// form: q^p = q * q^(e/(2-e)) reuses the minor factor's power, and
+// (1+s)^((2-e)/2) = (1+s) (1+s)^(-e/2) reuses the major one. An A/B run of both versions in
+// one process (bench/shape.md) measured the general path ~25-30 % faster, results equal to
+// 1e-15.
+namespace {
+
+struct Split {
+  double major = 1, minor = 0, grow = 1;  // beta^(e/2), (1-beta)^(e/2), (1+s)^((2-e)/2)
+};
+
+// q in [0, 1]: ratio of the smaller to the larger magnitude at one level.
+inline Split split(double q, double e) {
+  Split out;
+  if (q > 0) {
+    const double qe = std::exp(e / (2.0 - e) * std::log(q));
+    const double s = q * qe;  // q^(2/(2-e))
+    out.major = std::exp(-0.5 * e * std::log1p(s));
+    out.minor = qe * out.major;
+    out.grow = (1.0 + s) * out.major;
+  }
+  return out;
+}
+
+}  // namespace
+
 Vec3 PolySuperellipsoid::support_general(const Vec3& n) const {
   const Vec3 r = octant_radii(n);
   const double a = r.x() * std::abs(n.x()), b = r.y() * std::abs(n.y()), c = r.z() * std::abs(n.z());
-  const double p1 = 2.0 / (2.0 - e1_), p2 = 2.0 / (2.0 - e2_);
 
   double fx = 0, fy = 0, big = 0;  // fx = beta1^(e1/2), fy = (1-beta1)^(e1/2)
   if (a > 0 || b > 0) {
     const bool x_major = a >= b;
     big = x_major ? a : b;
-    const double q = (x_major ? b : a) / big;
-    const double s1 = std::pow(q, p1);
-    const double major = std::pow(1.0 + s1, -0.5 * e1_);
-    const double minor = q > 0 ? std::pow(q, e1_ / (2.0 - e1_)) * major : 0.0;
-    fx = x_major ? major : minor;
-    fy = x_major ? minor : major;
-    big *= std::pow(1.0 + s1, 0.5 * (2.0 - e1_));  // A
+    const Split s1 = split((x_major ? b : a) / big, e1_);
+    fx = x_major ? s1.major : s1.minor;
+    fy = x_major ? s1.minor : s1.major;
+    big *= s1.grow;  // A
   }
   double gxy = 0, gz = 0;  // gxy = beta2^(e2/2), gz = (1-beta2)^(e2/2)
   if (big > 0 || c > 0) {
     const bool xy_major = big >= c;
     const double top = xy_major ? big : c;
-    const double q = (xy_major ? c : big) / top;
-    const double s2 = std::pow(q, p2);
-    const double major = std::pow(1.0 + s2, -0.5 * e2_);
-    const double minor = q > 0 ? std::pow(q, e2_ / (2.0 - e2_)) * major : 0.0;
-    gxy = xy_major ? major : minor;
-    gz = xy_major ? minor : major;
+    const Split s2 = split((xy_major ? c : big) / top, e2_);
+    gxy = xy_major ? s2.major : s2.minor;
+    gz = xy_major ? s2.minor : s2.major;
   }
   return {sgn(n.x()) * r.x() * fx * gxy, sgn(n.y()) * r.y() * fy * gxy, sgn(n.z()) * r.z() * gz};
 }

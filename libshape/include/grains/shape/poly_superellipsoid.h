@@ -68,8 +68,10 @@ class PolySuperellipsoid {
   Vec3 surface_point(double theta, double phi) const;
 
   // Support point: the surface point furthest along direction n (any length, components
-  // may be zero or tiny; n must be finite). Shape frame, geometric-centre origin.
-  // A zero direction returns the +z pole. Never NaN, never a wrong octant.
+  // may be zero, tiny (1e-300), huge or -0). Shape frame, geometric-centre origin.
+  // A zero direction returns the +z pole. Never NaN, never a wrong octant: a component that
+  // is exactly 0 gives exactly 0 (octant + for -0). Outside the contract (n finite): NaN
+  // gives the +z pole, infinite components act as the limit direction.
   Vec3 support(const Vec3& n) const;
 
   bool operator==(const PolySuperellipsoid& o) const {
