@@ -28,9 +28,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // CLI11 uses its own codes; bad options are bad input (2), help/version are success.
-    const int rc = app.exit(e);
-    return rc == 0 ? Ok : BadInput;
+    // CLI11 uses its own codes; help/version are success (CLI11 prints them), bad options
+    // are bad input (2) reported as ONE stderr line naming the option and value (CLI11's own
+    // report adds a second "Run with --help" line).
+    if (e.get_exit_code() == 0) return app.exit(e) == 0 ? Ok : BadInput;
+    std::cerr << "grains" << (current.empty() ? "" : " " + current) << ": " << e.what() << "\n";
+    return BadInput;
   } catch (const Exit& e) {
     std::cerr << "grains " << current << ": " << e.what() << "\n";
     return e.code;
