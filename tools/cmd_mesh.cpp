@@ -1,25 +1,49 @@
 // grains mesh --shape "rx+,rx-,ry+,ry-,rz+,rz-,e1,e2" [--resolution N] -o FILE.{stl,ply,obj}
-// A watertight triangulated surface of one shape.
-//
-// The shape comes from resolve_shape(): today only --shape; a shape library source
-// (--library LIB --id ID) plugs in there without touching the rest.
+// grains mesh --library LIBRARY.json --id ID [--resolution N] -o FILE.{stl,ply,obj}
+// A watertight triangulated surface of one shape. A library grain is posed in the scan's
+// frame (pose.centre + pose.quaternion), so the mesh overlays the scan it was fitted to.
 #include <iostream>
 
 #include "commands.h"
+#include "grains/library/library.h"
 #include "grains/shape/mesh.h"
 
 namespace {
 
 struct MeshOptions {
   std::string shape;  // --shape
+  std::string library, id;  // --library, --id
   int resolution = 32;
   std::string output;
 };
 
-// Where the shape comes from. Add other sources (e.g. a library entry) here.
-grains::PolySuperellipsoid resolve_shape(const MeshOptions& o) {
-  if (o.shape.empty()) throw grains::cli::Exit(grains::cli::BadInput, "no shape given: use --shape");
-  return grains::PolySuperellipsoid::parse(o.shape);
+// Where the shape comes from: --shape (shape frame), or a library entry (posed in its scan).
+struct Source {
+  grains::PolySuperellipsoid shape;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // shape frame -> output frame
+};
+
+Source resolve_shape(const MeshOptions& o) {
+  if (!o.shape.empty() && !o.library.empty())
+    throw grains::cli::Exit(grains::cli::BadInput, "give either --shape or --library, not both");
+  if (!o.library.empty()) {
+    if (o.id.empty()) throw grains::cli::Exit(grains::cli::BadInput, "--library needs --id ID");
+    grains::library::Library lib;
+    try {
+      lib = grains::library::read_library(o.library);
+    } catch (const grains::library::LibraryError& e) {
+      throw grains::cli::Exit(grains::cli::BadInput, e.what());
+    }
+    const auto* p = lib.find(o.id);
+    if (!p) throw grains::cli::Exit(grains::cli::BadInput, o.library + ": no particle with id \"" + o.id + "\"");
+    Source s{p->shape};
+    s.pose.linear() = p->pose.orientation.normalized().toRotationMatrix();
+    s.pose.translation() = p->pose.centre;
+    return s;
+  }
+  if (!o.id.empty()) throw grains::cli::Exit(grains::cli::BadInput, "--id needs --library LIBRARY.json");
+  if (o.shape.empty()) throw grains::cli::Exit(grains::cli::BadInput, "no shape given: use --shape or --library");
+  return Source{grains::PolySuperellipsoid::parse(o.shape)};
 }
 
 void run(const MeshOptions& o) {
@@ -32,8 +56,10 @@ void run(const MeshOptions& o) {
   } catch (const grains::MeshFormatError& e) {
     throw grains::cli::Exit(grains::cli::BadInput, e.what());
   }
-  const auto shape = resolve_shape(o);
-  const auto mesh = grains::surface_mesh(shape, o.resolution);
+  const Source src = resolve_shape(o);
+  auto mesh = grains::surface_mesh(src.shape, o.resolution);
+  for (auto& v : mesh.vertices) v = src.pose * v;
+  for (auto& n : mesh.normals) n = src.pose.linear() * n;
   try {
     grains::write_mesh(mesh, o.output, format);
   } catch (const std::runtime_error& e) {
@@ -46,6 +72,8 @@ void run(const MeshOptions& o) {
 void setup(CLI::App& sub) {
   auto o = std::make_shared<MeshOptions>();
   sub.add_option("--shape", o->shape, "rx+,rx-,ry+,ry-,rz+,rz-,e1,e2 (radii > 0, 0 < e < 2)");
+  sub.add_option("--library", o->library, "particle library (JSON): mesh one of its grains, posed in its scan");
+  sub.add_option("--id", o->id, "id of the grain in --library");
   sub.add_option("--resolution", o->resolution,
                  "grid intervals per octant face side N (24 N^2 + 2 vertices, 48 N^2 triangles; default 32)");
   sub.add_option("-o,--output", o->output, "output file: .stl (binary), .ply (ASCII) or .obj")->required();
