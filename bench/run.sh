@@ -14,3 +14,8 @@ for b in "$BUILD"/bin/bench_*; do
   "$b"
 done
 [ "$found" = 1 ] || echo "no bench_* executables in $BUILD/bin (build target 'benchmarks' first)"
+# The side-by-side comparison with LIGGGHTS and YADE is slow and installs packages: opt in.
+if [ "${COMPARE:-0}" = 1 ]; then
+  echo "== bench/compare/run.sh"
+  bash "$(dirname "$0")/compare/run.sh" "$BUILD/bench-compare"
+fi
