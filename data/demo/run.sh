@@ -14,7 +14,9 @@ for stage in "$HERE"/[0-9][0-9]-*.sh; do
   echo
   echo "== stage $name"
   mkdir -p "$OUT/$name"
-  GRAINS="$GRAINS" OUT="$OUT/$name" DEMO_ROOT="$OUT" DATA="$HERE/.." bash "$stage"
+  # Prefix assignments are expanded left to right, so DEMO_ROOT must not follow OUT=...
+  stage_out="$OUT/$name"
+  GRAINS="$GRAINS" DEMO_ROOT="$OUT" OUT="$stage_out" DATA="$HERE/.." bash "$stage"
 done
 echo
 echo "demo finished: every output is under $OUT"
