@@ -8,7 +8,7 @@
 set -euo pipefail
 : "${GRAINS:?}" "${OUT:?}" "${DEMO_ROOT:?}" "${DATA:?}"
 lib=""
-for d in "$DEMO_ROOT"/30-library "$DEMO_ROOT"/20-fit "$DEMO_ROOT"/*-fit*; do
+for d in "$DEMO_ROOT"/20-fit "$DEMO_ROOT"/30-library; do
   for f in "$d"/*.json; do
     [ -f "$f" ] && grep -q '"grains-library"' "$f" && { lib=$f; break 2; }
   done
