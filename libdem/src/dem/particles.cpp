@@ -55,6 +55,7 @@ ShapeEntry::ShapeEntry(const PolySuperellipsoid& s) : base(s), shape(s), unit(ma
     principal_to_shape = unit.principal_axes;
   }
   base_bounding_radius = bounding_radius_about_centre(s, unit.mass_centre);
+  refresh_equivalent_radius();
 }
 
 void ShapeEntry::set_scale(double s) {
@@ -63,6 +64,7 @@ void ShapeEntry::set_scale(double s) {
   auto r = base.radii();
   for (double& v : r) v *= s;
   shape = PolySuperellipsoid(r, base.e1(), base.e2());
+  refresh_equivalent_radius();
 }
 
 std::uint32_t ShapeTable::add(const PolySuperellipsoid& s) {

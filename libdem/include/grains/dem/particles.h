@@ -40,7 +40,13 @@ struct ShapeEntry {
   Vec3 moments_per_density() const { return unit.principal_moments * std::pow(scale, 5); }
   double bounding_radius() const { return base_bounding_radius * scale; }
   // Radius of the sphere of equal volume (Hertz contact radius of non-spherical grains).
-  double equivalent_radius() const { return std::cbrt(3 * volume() / (4 * M_PI)); }
+  // Cached (set by the constructor and set_scale): the contact loop needs it per contact,
+  // and a cube root per contact was a quarter of a settled Hertz sphere step.
+  double equivalent_radius() const { return equivalent_radius_; }
+
+ private:
+  void refresh_equivalent_radius() { equivalent_radius_ = std::cbrt(3 * volume() / (4 * M_PI)); }
+  double equivalent_radius_ = 0;
 };
 
 // Bounding radius about the mass centre: max over directions of the support function
