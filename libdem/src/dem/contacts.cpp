@@ -22,7 +22,7 @@ struct LawOut {
 
 // n: unit A -> B. vrel: velocity of B's contact point minus A's. spring: tangential force
 // on B (updated in place), or null without friction.
-inline LawOut apply_law(const PairParams& pp, bool hertz, bool tdamp, double rstar, double mstar, double depth,
+[[gnu::always_inline]] inline LawOut apply_law(const PairParams& pp, bool hertz, bool tdamp, double rstar, double mstar, double depth,
                         const Vec3& n, const Vec3& vrel, double dt, Vec3* spring) {
   double kn = pp.kn, kt = pp.kt, fn;
   if (hertz) {
@@ -43,18 +43,23 @@ inline LawOut apply_law(const PairParams& pp, bool hertz, bool tdamp, double rst
   Vec3 F = fn * n;
   if (spring && pp.friction > 0) {
     Vec3 s = *spring;
-    // Rotate the previous spring into the new contact plane, keeping its magnitude.
-    const double s0 = s.norm();
-    s -= n * n.dot(s);
-    const double s1 = s.norm();
-    if (s1 > 0) s *= s0 / s1;
+    // Rotate the previous spring into the new contact plane, keeping its magnitude. In
+    // squared norms: one square root instead of two (this law is the settled step's
+    // critical path, a chain of square roots and divisions).
+    const double s0sq = s.squaredNorm();
+    if (s0sq > 0) {
+      s -= n * n.dot(s);
+      const double s1sq = s.squaredNorm();
+      if (s1sq > 0) s *= std::sqrt(s0sq / s1sq);
+    }
     const Vec3 vt = vrel - vn * n;
     s -= (kt * dt) * vt;
-    const double cap = pp.friction * fn, sn = s.norm();
-    if (sn > cap) s *= sn > 0 ? cap / sn : 0.0;
+    const double cap = pp.friction * fn, snsq = s.squaredNorm();
+    const bool sliding = snsq > cap * cap;  // the norm is needed only to cap
+    if (sliding) s *= cap / std::sqrt(snsq);
     *spring = s;
     F += s;
-    if (tdamp && c > 0 && sn <= cap) {
+    if (tdamp && c > 0 && !sliding) {
       Vec3 d = -(c * std::sqrt(kt / kn)) * vt;
       const double room = cap - s.norm(), dn = d.norm();
       if (dn > room) d *= dn > 0 ? room / dn : 0.0;
