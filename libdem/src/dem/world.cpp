@@ -161,10 +161,31 @@ void World::drift(double h) {
     p.x[k] += h * p.v[k];
     const Vec3& I = p.inertia[k];
     if (I.x() == I.y() && I.y() == I.z()) {
-      const double wn = p.w[k].norm();
-      if (wn > 0) {
-        p.q[k] = Quat(Eigen::AngleAxisd(wn * h, p.w[k] / wn)) * p.q[k];
-        p.q[k].normalize();
+      // The exact rotation by |w| h about w: q <- (cos a, sin a w/|w|) q, a = |w| h / 2.
+      // Per step the half angle is tiny (1e-3 rad and less): there cos a and sin a / |w|
+      // come from their Taylor series in a^2, exact to rounding below a = 1e-2 (the first
+      // term left out is < 1e-19), with no square root, division or libm sincos (which
+      // were a tenth of a settled sphere step). The product of unit quaternions stays unit
+      // to rounding: it is renormalised only when |q|^2 drifts by 1e-12.
+      const double w2 = p.w[k].squaredNorm();
+      if (w2 > 0) {
+        const double a2 = 0.25 * h * h * w2;
+        double ca, s_over_w;
+        if (a2 < 1e-4) {
+          // Horner in a^2 with the inverse factorials as constants (no division).
+          constexpr double s3 = 1.0 / 6, s5 = 1.0 / 120, s7 = 1.0 / 5040;
+          constexpr double c2 = 0.5, c4 = 1.0 / 24, c6 = 1.0 / 720;
+          s_over_w = 0.5 * h * (1 - a2 * (s3 - a2 * (s5 - a2 * s7)));
+          ca = 1 - a2 * (c2 - a2 * (c4 - a2 * c6));
+        } else {
+          const double wn = std::sqrt(w2), a = 0.5 * wn * h;
+          s_over_w = std::sin(a) / wn;
+          ca = std::cos(a);
+        }
+        const Vec3 u = s_over_w * p.w[k];
+        Quat q = Quat(ca, u.x(), u.y(), u.z()) * p.q[k];
+        if (std::abs(q.squaredNorm() - 1) > 1e-12) q.normalize();
+        p.q[k] = q;
       }
     } else {
       // Symmetric splitting of the free rotor (NO_SQUISH-like): each sub-step an exact
