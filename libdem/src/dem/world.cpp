@@ -137,16 +137,36 @@ void World::kick(double h) {
 }
 
 namespace {
+// sin x and cos x. DEM steps turn a grain by 1e-3 rad and less: below 1e-2 rad the Taylor
+// series (Horner in x^2, inverse factorials as constants) is exact to rounding (the first
+// term left out is < 1e-19 relative) and costs a few multiplications instead of a libm call.
+inline void small_sin_cos(double x, double* s, double* c) {
+  if (std::abs(x) < 1e-2) {
+    constexpr double s3 = 1.0 / 6, s5 = 1.0 / 120, s7 = 1.0 / 5040;
+    constexpr double c2 = 0.5, c4 = 1.0 / 24, c6 = 1.0 / 720;
+    const double x2 = x * x;
+    *s = x * (1 - x2 * (s3 - x2 * (s5 - x2 * s7)));
+    *c = 1 - x2 * (c2 - x2 * (c4 - x2 * c6));
+  } else {
+    *s = std::sin(x);
+    *c = std::cos(x);
+  }
+}
+
 // Free rotation about principal axis a by angle h * pi_a / I_a: the orientation turns with
 // the body, and the body-frame angular momentum turns the other way (world L is constant).
-inline void rotate_about(int a, double h, const Vec3& I, Vec3& pi, Quat& q) {
-  const double th = h * pi[a] / I[a];
-  const double c = std::cos(th), s = std::sin(th);
+// The full angle's sine and cosine from the half angle's (double-angle formulas): one
+// sin/cos pair per sub-rotation (these were three quarters of a free-falling
+// non-spherical step, 20 libm calls per grain).
+inline void rotate_about(int a, double h, const Vec3& inv_I, Vec3& pi, Quat& q) {
+  const double th = h * pi[a] * inv_I[a];
+  double sh, ch;
+  small_sin_cos(0.5 * th, &sh, &ch);
+  const double s = 2 * sh * ch, c = (ch - sh) * (ch + sh);
   const int b = (a + 1) % 3, d = (a + 2) % 3;
   const double pb = pi[b], pd = pi[d];
   pi[b] = c * pb + s * pd;
   pi[d] = -s * pb + c * pd;
-  const double ch = std::cos(0.5 * th), sh = std::sin(0.5 * th);
   Quat r(ch, 0, 0, 0);
   r.vec()[a] = sh;
   q = q * r;
@@ -191,15 +211,16 @@ void World::drift(double h) {
       // Symmetric splitting of the free rotor (NO_SQUISH-like): each sub-step an exact
       // rotation about one principal axis; symplectic, time-reversible, |L| conserved.
       Quat q = p.q[k];
+      const Vec3 inv_I = I.cwiseInverse();
       Vec3 pi = I.cwiseProduct(q.toRotationMatrix().transpose() * p.w[k]);
-      rotate_about(0, 0.5 * h, I, pi, q);
-      rotate_about(1, 0.5 * h, I, pi, q);
-      rotate_about(2, h, I, pi, q);
-      rotate_about(1, 0.5 * h, I, pi, q);
-      rotate_about(0, 0.5 * h, I, pi, q);
+      rotate_about(0, 0.5 * h, inv_I, pi, q);
+      rotate_about(1, 0.5 * h, inv_I, pi, q);
+      rotate_about(2, h, inv_I, pi, q);
+      rotate_about(1, 0.5 * h, inv_I, pi, q);
+      rotate_about(0, 0.5 * h, inv_I, pi, q);
       q.normalize();
       p.q[k] = q;
-      p.w[k] = q.toRotationMatrix() * pi.cwiseQuotient(I);
+      p.w[k] = q.toRotationMatrix() * pi.cwiseProduct(inv_I);
     }
   }
   for (Wall& w : walls) w.point += h * w.velocity;
