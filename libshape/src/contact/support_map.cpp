@@ -15,42 +15,55 @@ struct General {
   double b1, b1c, b2, b2c;  // beta1, 1 - beta1, beta2, 1 - beta2
 };
 
+// One level of the ratio form: q in [0, 1] (smaller over larger magnitude), s = q^(2/(2-e)).
+// major = (1+s)^(-e/2), minor = q^(e/(2-e)) major, grow = (1+s)^((2-e)/2), hi = 1/(1+s),
+// lo = s/(1+s). As in PolySuperellipsoid::support_general: one log, two exp and one log1p
+// (q^(2/(2-e)) = q q^(e/(2-e)) reuses the minor factor's power) instead of three pow();
+// the support call is the non-spherical contact's inner loop.
+struct Level {
+  double major = 1, minor = 0, grow = 1, hi = 1, lo = 0;
+};
+inline Level level(double q, double e) {
+  Level L;
+  if (q > 0) {
+    const double qe = std::exp(e / (2.0 - e) * std::log(q));
+    const double sq = q * qe;
+    L.major = std::exp(-0.5 * e * std::log1p(sq));
+    L.minor = qe * L.major;
+    L.grow = (1.0 + sq) * L.major;
+    L.hi = 1.0 / (1.0 + sq);
+    L.lo = sq * L.hi;
+  }
+  return L;
+}
+
 General general_support(const PolySuperellipsoid& s, const Vec3& n) {
   const Vec3 r = s.octant_radii(n);
   const double e1 = s.e1(), e2 = s.e2();
   const double a = r.x() * std::abs(n.x()), b = r.y() * std::abs(n.y()), c = r.z() * std::abs(n.z());
-  const double p1 = 2.0 / (2.0 - e1), p2 = 2.0 / (2.0 - e2);
   General g{};
   double fx = 0, fy = 0, big = 0;
   g.b1 = 1, g.b1c = 0;
   if (a > 0 || b > 0) {
     const bool x_major = a >= b;
     big = x_major ? a : b;
-    const double q = (x_major ? b : a) / big;
-    const double s1 = std::pow(q, p1);
-    const double major = std::pow(1.0 + s1, -0.5 * e1);
-    const double minor = q > 0 ? std::pow(q, e1 / (2.0 - e1)) * major : 0.0;
-    fx = x_major ? major : minor;
-    fy = x_major ? minor : major;
-    big *= (1.0 + s1) * major;  // (a^p1 + b^p1)^(1/p1)
-    const double hi = 1.0 / (1.0 + s1), lo = s1 / (1.0 + s1);
-    g.b1 = x_major ? hi : lo;
-    g.b1c = x_major ? lo : hi;
+    const Level L = level((x_major ? b : a) / big, e1);
+    fx = x_major ? L.major : L.minor;
+    fy = x_major ? L.minor : L.major;
+    big *= L.grow;  // (a^p1 + b^p1)^(1/p1)
+    g.b1 = x_major ? L.hi : L.lo;
+    g.b1c = x_major ? L.lo : L.hi;
   }
   double gxy = 0, gz = 0;
   g.b2 = 0, g.b2c = 1;
   if (big > 0 || c > 0) {
     const bool xy_major = big >= c;
     const double top = xy_major ? big : c;
-    const double q = (xy_major ? c : big) / top;
-    const double s2 = std::pow(q, p2);
-    const double major = std::pow(1.0 + s2, -0.5 * e2);
-    const double minor = q > 0 ? std::pow(q, e2 / (2.0 - e2)) * major : 0.0;
-    gxy = xy_major ? major : minor;
-    gz = xy_major ? minor : major;
-    const double hi = 1.0 / (1.0 + s2), lo = s2 / (1.0 + s2);
-    g.b2 = xy_major ? hi : lo;
-    g.b2c = xy_major ? lo : hi;
+    const Level L = level((xy_major ? c : big) / top, e2);
+    gxy = xy_major ? L.major : L.minor;
+    gz = xy_major ? L.minor : L.major;
+    g.b2 = xy_major ? L.hi : L.lo;
+    g.b2c = xy_major ? L.lo : L.hi;
   }
   g.x = {sgn(n.x()) * r.x() * fx * gxy, sgn(n.y()) * r.y() * fy * gxy, sgn(n.z()) * r.z() * gz};
   return g;
