@@ -1,9 +1,12 @@
 // Contact detection bench: the seed's section 5.3.3 protocol at full size (10^4 pairs per
 // group) for each method and a sweep of tolerances, cold and warm-started.
-//   bench_contact [OUT_DIR] [PAIRS_PER_GROUP]
+//   bench_contact [OUT_DIR] [PAIRS_PER_GROUP] [all|prefilter]
 // Writes OUT_DIR/summary.csv (one row per group x config x start), OUT_DIR/cdf_*.csv
 // (error CDFs, Fig. 16), OUT_DIR/iterations.csv and OUT_DIR/calls.csv (Fig. 17),
-// OUT_DIR/separated.csv (exclusion after k iterations, Fig. 15) and prints a Markdown table.
+// OUT_DIR/separated.csv (exclusion after k iterations, Fig. 15), OUT_DIR/prefilter.csv
+// (rejection rates and costs of the bounding prefilter, old against exact) and prints a
+// Markdown table. "prefilter" runs only the separated-pair and prefilter parts (and
+// leaves the other CSVs alone).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +20,7 @@
 
 #include "grains/contact/contact.h"
 #include "grains/contact/validation.h"
+#include "grains/shape/bounds.h"
 
 using namespace grains;
 using namespace grains::contact;
@@ -78,23 +82,130 @@ struct Perturbed {
   PosedShape a, b;
 };
 
+// The former prefilter, for comparison: the O(1) radii and no box (a box that never rejects).
+Bound old_bound(const PosedShape& p) {
+  Bound b;
+  b.radius = cheap_bounding_radius(p);
+  b.box_half = Vec3::Constant(1e300);
+  return b;
+}
+
+// The exact WORLD AABBs from the support function (six support calls per pose): the test a
+// broad phase holding them could add; measured here to show what collide() leaves out.
+bool world_aabbs_disjoint(const PosedShape& a, const PosedShape& b) {
+  const Vec3 rel = b.position - a.position;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 e = Vec3::Unit(i);
+    if (b.support_local(-e)[i] + rel[i] > a.support_local(e)[i]) return true;
+    if (b.support_local(e)[i] + rel[i] < a.support_local(-e)[i]) return true;
+  }
+  return false;
+}
+
+struct PrefilterRow {
+  std::string group, set;
+  int pairs = 0, apart = 0;  // apart: the full detector's verdict (not touching)
+  int old_rej = 0, sphere_rej = 0, new_rej = 0, waabb_rej = 0, new_or_waabb_rej = 0;
+  double ns_old = 0, ns_new = 0;             // prefilter alone, per pair
+  double ns_collide_old = 0, ns_collide_new = 0;  // whole collide() per pair (cached bounds)
+  int missed = 0;  // constructed contacts the new prefilter rejected (must be 0)
+};
+
+// Rejection rates of each prefilter on the pairs (a, b) and the CPU time of collide() with
+// the old and the exact bounds (the same detector otherwise: its length scale does not
+// depend on the bounds). contacts: pairs known to touch (none may be rejected).
+PrefilterRow measure_prefilter(const std::string& group, const std::string& set, const std::vector<PosedShape>& as,
+                               const std::vector<PosedShape>& bs, const std::vector<Bound>& ba,
+                               const std::vector<Bound>& bb, bool contacts) {
+  PrefilterRow row{group, set};
+  const std::size_t n = as.size();
+  row.pairs = int(n);
+  std::vector<Bound> oa(n), ob(n);
+  for (std::size_t i = 0; i < n; ++i) oa[i] = old_bound(as[i]), ob[i] = old_bound(bs[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool old_r = prefilter_rejects(as[i], bs[i], oa[i], ob[i]);
+    const bool sph = (bs[i].position - as[i].position).norm() > ba[i].radius + bb[i].radius;
+    const bool nr = prefilter_rejects(as[i], bs[i], ba[i], bb[i]);
+    const bool wr = world_aabbs_disjoint(as[i], bs[i]);
+    row.old_rej += old_r, row.sphere_rej += sph, row.new_rej += nr, row.waabb_rej += wr, row.new_or_waabb_rej += nr || wr;
+    if (contacts && nr) ++row.missed;
+    row.apart += !collide(as[i], bs[i], Options{}, nullptr, &ba[i], &bb[i]).touching;
+  }
+  auto time_it = [&](auto&& f) {
+    double best = INFINITY;
+    for (int rep = 0; rep < 3; ++rep) {
+      const double t0 = cpu_seconds();
+      f();
+      best = std::min(best, (cpu_seconds() - t0) * 1e9 / double(n));
+    }
+    return best;
+  };
+  volatile int sink = 0;
+  row.ns_old = time_it([&] {
+    int k = 0;
+    for (std::size_t i = 0; i < n; ++i) k += prefilter_rejects(as[i], bs[i], oa[i], ob[i]);
+    sink = sink + k;
+  });
+  row.ns_new = time_it([&] {
+    int k = 0;
+    for (std::size_t i = 0; i < n; ++i) k += prefilter_rejects(as[i], bs[i], ba[i], bb[i]);
+    sink = sink + k;
+  });
+  double dsink = 0;
+  row.ns_collide_old = time_it([&] {
+    for (std::size_t i = 0; i < n; ++i) dsink += collide(as[i], bs[i], Options{}, nullptr, &oa[i], &ob[i]).depth;
+  });
+  row.ns_collide_new = time_it([&] {
+    for (std::size_t i = 0; i < n; ++i) dsink += collide(as[i], bs[i], Options{}, nullptr, &ba[i], &bb[i]).depth;
+  });
+  if (!std::isfinite(dsink)) std::printf("non-finite depth sum\n");
+  return row;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::filesystem::path out = argc > 1 ? argv[1] : "bench/results/contact";
   const int n = argc > 2 ? std::atoi(argv[2]) : 10000;
+  const bool full = !(argc > 3 && std::string(argv[3]) == "prefilter");
   std::filesystem::create_directories(out);
   set_log_nonconvergence(false);
   const Group groups[3] = {Group::PolySuperellipsoid, Group::Superellipsoid, Group::Ellipsoid};
   std::vector<Row> rows;
-  std::ofstream iters(out / "iterations.csv"), calls_csv(out / "calls.csv"), sep(out / "separated.csv");
-  iters << "group,config,iterations,fraction\n";
-  calls_csv << "group,config,support_calls,cdf\n";
+  std::vector<PrefilterRow> prows;
+  std::ofstream iters, calls_csv, sep(out / "separated.csv"), bcost(out / "bounds_cost.csv");
+  if (full) {
+    iters.open(out / "iterations.csv");
+    calls_csv.open(out / "calls.csv");
+    iters << "group,config,iterations,fraction\n";
+    calls_csv << "group,config,support_calls,cdf\n";
+  }
   sep << "group,prefilter_fraction,iterations,fraction_of_remaining,cumulative\n";
+  bcost << "group,shapes,us_per_shape,support_calls_per_shape,exact_over_old_radius_mean,exact_over_old_radius_min\n";
 
   for (Group g : groups) {
     const std::string gname = validation::to_string(g);
     const auto cases = validation::random_cases(g, n, 0.0, 0.01, 1000 + int(g));
+    // The exact bounds, once per shape (here every pair has its own shapes), outside the timing.
+    std::vector<Bound> bound_a, bound_b;
+    for (const auto& k : cases) bound_a.push_back(bound(k.a())), bound_b.push_back(bound(k.b()));
+    {
+      // Cost of one exact bound (radius by branch and bound + box): CPU time and support calls.
+      const int m = std::min<int>(200, int(cases.size()));
+      double ratio_sum = 0, ratio_min = INFINITY, calls = 0;
+      const double t0 = cpu_seconds();
+      for (int i = 0; i < m; ++i) (void)bound(cases[i].a());
+      const double us = (cpu_seconds() - t0) * 1e6 / m;
+      for (int i = 0; i < m; ++i) {
+        const PosedShape a = cases[i].a();
+        calls += double(bounding_radius_bounds(*a.shape, a.mass_centre).evaluations + 6) / m;
+        const double q = bound_a[i].radius / cheap_bounding_radius(a);
+        ratio_sum += q / m, ratio_min = std::min(ratio_min, q);
+      }
+      bcost << gname << "," << m << "," << us << "," << calls << "," << ratio_sum << "," << ratio_min << "\n";
+      std::printf("exact bound %s: %.0f us and %.0f support calls per shape; exact / old radius: mean %.3f, min %.3f\n",
+                  gname.c_str(), us, calls, ratio_sum, ratio_min);
+    }
     // Warm: the pair after a typical DEM step (relative motion 1e-4 of the size).
     std::mt19937_64 rng(77 + int(g));
     std::vector<Perturbed> moved;
@@ -105,13 +216,14 @@ int main(int argc, char** argv) {
       b.rotation = Eigen::AngleAxisd(1e-4, validation::random_unit(rng)).toRotationMatrix() * b.rotation;
       moved.push_back({k.a(), b});
     }
-    for (const auto& cfg : configs()) {
+    for (const auto& cfg : full ? configs() : std::vector<Config>{}) {
       for (const char* start : {"cold", "warm"}) {
         const bool warm = std::string(start) == "warm";
         if (warm && cfg.name.find("tol") != std::string::npos) continue;
         std::vector<Vec3> normals(cases.size(), Vec3::Zero());
         if (warm)
-          for (std::size_t i = 0; i < cases.size(); ++i) collide(cases[i].a(), cases[i].b(), cfg.opt, &normals[i]);
+          for (std::size_t i = 0; i < cases.size(); ++i)
+            collide(cases[i].a(), cases[i].b(), cfg.opt, &normals[i], &bound_a[i], &bound_b[i]);
         std::vector<Result> res(cases.size());
         std::vector<PosedShape> as, bs;
         for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -123,7 +235,8 @@ int main(int argc, char** argv) {
         for (int rep = 0; rep < 3; ++rep) {
           std::vector<Vec3> w = normals;
           const double t0 = cpu_seconds();
-          for (std::size_t i = 0; i < cases.size(); ++i) res[i] = collide(as[i], bs[i], cfg.opt, warm ? &w[i] : nullptr);
+          for (std::size_t i = 0; i < cases.size(); ++i)
+            res[i] = collide(as[i], bs[i], cfg.opt, warm ? &w[i] : nullptr, &bound_a[i], &bound_b[i]);
           const double t1 = cpu_seconds();
           best = std::min(best, (t1 - t0) * 1e9 / double(cases.size()));
         }
@@ -136,7 +249,7 @@ int main(int argc, char** argv) {
           const auto& k = cases[i];
           if (!(std::isfinite(r.depth) && r.normal.allFinite() && r.point_a.allFinite())) ++row.nan;
           if (!warm && !r.touching) ++row.missed;
-          if (warm && r.touching != collide(as[i], bs[i], cfg.opt).touching) ++row.missed;
+          if (warm && r.touching != collide(as[i], bs[i], cfg.opt, nullptr, &bound_a[i], &bound_b[i]).touching) ++row.missed;
           if (r.status == Status::NotConverged) ++row.not_converged;
           it_sum += r.iterations;
           ++it_hist[r.iterations];
@@ -185,10 +298,13 @@ int main(int argc, char** argv) {
     }
     // Separated pairs: how fast they are excluded (seed Fig. 15).
     const auto far = validation::random_cases(g, n, -0.25, 0.0, 2000 + int(g));
+    std::vector<Bound> far_a, far_b;
+    for (const auto& k : far) far_a.push_back(bound(k.a())), far_b.push_back(bound(k.b()));
     std::map<int, int> hist;
     int pre = 0, touching = 0;
-    for (const auto& k : far) {
-      const Result r = collide(k.a(), k.b());
+    for (std::size_t i = 0; i < far.size(); ++i) {
+      const auto& k = far[i];
+      const Result r = collide(k.a(), k.b(), Options{}, nullptr, &far_a[i], &far_b[i]);
       touching += r.touching && k.depth < -1e-12;
       if (r.method == Method::None) ++pre;
       else ++hist[r.iterations];
@@ -202,7 +318,52 @@ int main(int argc, char** argv) {
     std::printf("separated %s: %d/%d rejected by the bounding prefilter; of the rest %.3f excluded at 0, %.3f within 1, %.3f within 2, %.3f within 3 iterations; wrongly touching: %d\n",
                 gname.c_str(), pre, int(far.size()), double(hist[0]) / rest, double(hist[0] + hist[1]) / rest,
                 double(hist[0] + hist[1] + hist[2]) / rest, double(hist[0] + hist[1] + hist[2] + hist[3]) / rest, touching);
+
+    // Prefilter, old (O(1) radii) against exact (radius + posed boxes), on three sets:
+    // the contacts above (none may be rejected), the separated pairs above (gap <= 0.25),
+    // and neighbour-list pairs: the same shapes, both randomly rotated, centres at a uniform
+    // random distance within the old radii's reach (what a sphere broad phase hands over).
+    {
+      std::vector<PosedShape> as, bs;
+      for (const auto& k : cases) as.push_back(k.a()), bs.push_back(k.b());
+      prows.push_back(measure_prefilter(gname, "contacts", as, bs, bound_a, bound_b, true));
+      as.clear(), bs.clear();
+      for (const auto& k : far) as.push_back(k.a()), bs.push_back(k.b());
+      prows.push_back(measure_prefilter(gname, "separated-0.25", as, bs, far_a, far_b, false));
+      std::mt19937_64 rng(3000 + int(g));
+      for (std::size_t i = 0; i < far.size(); ++i) {
+        PosedShape a = far[i].a(), b = far[i].b();
+        a.rotation = validation::random_rotation(rng).toRotationMatrix();
+        b.rotation = validation::random_rotation(rng).toRotationMatrix();
+        const double reach = cheap_bounding_radius(a) + cheap_bounding_radius(b);
+        b.position = a.position + std::uniform_real_distribution<double>(0, reach)(rng) * validation::random_unit(rng);
+        as[i] = a, bs[i] = b;
+      }
+      prows.push_back(measure_prefilter(gname, "neighbour-list", as, bs, far_a, far_b, false));
+    }
   }
+
+  {
+    std::ofstream pf(out / "prefilter.csv");
+    pf << "group,set,pairs,apart,old_rejected,exact_sphere_rejected,exact_rejected,world_aabb_rejected,"
+          "exact_or_world_aabb_rejected,ns_prefilter_old,ns_prefilter_exact,ns_collide_old,ns_collide_exact,missed\n";
+    std::printf("\n| group | pairs | apart (detector) | rejected: old radius | exact sphere | exact sphere + posed boxes (new) | "
+                "support-exact world AABB alone | new or world AABB | prefilter ns old / new | collide ns old / new | missed |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const auto& r : prows) {
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "%s,%s,%d,%d,%d,%d,%d,%d,%d,%.1f,%.1f,%.0f,%.0f,%d\n", r.group.c_str(), r.set.c_str(),
+                    r.pairs, r.apart, r.old_rej, r.sphere_rej, r.new_rej, r.waabb_rej, r.new_or_waabb_rej, r.ns_old,
+                    r.ns_new, r.ns_collide_old, r.ns_collide_new, r.missed);
+      pf << buf;
+      auto pc = [&](int k) { return 100.0 * k / std::max(1, r.pairs); };
+      std::printf("| %s, %s | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.0f / %.0f | %.0f / %.0f | %d |\n",
+                  r.group.c_str(), r.set.c_str(), r.pairs, pc(r.apart), pc(r.old_rej), pc(r.sphere_rej), pc(r.new_rej),
+                  pc(r.waabb_rej), pc(r.new_or_waabb_rej), r.ns_old, r.ns_new, r.ns_collide_old, r.ns_collide_new,
+                  r.missed);
+    }
+  }
+  if (!full) return 0;
 
   std::ofstream sum(out / "summary.csv");
   sum << "group,config,start,p50_point,p95_point,p999_point,max_point,p50_depth,p95_depth,p999_depth,max_depth,"

@@ -56,12 +56,14 @@ struct Body {
 struct ShapeTable {
   std::vector<std::unique_ptr<PolySuperellipsoid>> shapes;
   std::vector<Vec3> centres;
+  std::vector<contact::Bound> bounds;  // the prefilter's exact bound, once per distinct shape
   std::map<std::array<double, 8>, std::size_t> index;
   std::size_t get(const std::array<double, 8>& p) {
     auto it = index.find(p);
     if (it != index.end()) return it->second;
     shapes.push_back(std::make_unique<PolySuperellipsoid>(PolySuperellipsoid::from_params(p)));
     centres.push_back(mass_properties(*shapes.back()).mass_centre);
+    bounds.push_back(contact::bound(*shapes.back(), centres.back()));
     index.emplace(p, shapes.size() - 1);
     return shapes.size() - 1;
   }
@@ -154,7 +156,7 @@ void run(const Args& args) {
     const PosedShape a(*table.shapes[ba.shape], table.centres[ba.shape], ba.position, ba.q);
     const PosedShape b(*table.shapes[bb.shape], table.centres[bb.shape], bb.position, bb.q);
     Vec3 wn = warm.empty() ? Vec3::Zero() : warm[i];
-    const contact::Result r = contact::collide(a, b, opt, &wn);
+    const contact::Result r = contact::collide(a, b, opt, &wn, &table.bounds[ba.shape], &table.bounds[bb.shape]);
     nlohmann::ordered_json o;
     o["touching"] = r.touching;
     o["depth"] = r.depth;

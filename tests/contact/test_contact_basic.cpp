@@ -175,29 +175,3 @@ TEST(ContactPair, EllipsoidsKnownContactAndWarmStart) {
     EXPECT_LE(again.support_calls, 2) << "warm start from the converged normal";
   }
 }
-
-TEST(ContactPrefilter, BoundingRadiusNeverBelowTheSurface) {
-  std::mt19937_64 rng(13);
-  validation::ShapeRanges r;
-  r.e_lo = 0.1, r.e_hi = 1.95;
-  for (int i = 0; i < 40; ++i) {
-    const PolySuperellipsoid s = validation::random_shape(r, rng);
-    const PosedShape p = posed(s, Vec3::Zero(), validation::random_rotation(rng));
-    const double R = bounding_radius(p);
-    double far = 0;
-    for (int k = 0; k < 4000; ++k) {
-      const Vec3 u = validation::random_unit(rng);
-      far = std::max(far, p.support_local(u).norm());
-    }
-    for (const Vec3& corner : {Vec3(1, 1, 1), Vec3(-1, 1, 1), Vec3(1, -1, -1), Vec3(-1, -1, 1)})
-      far = std::max(far, p.support_local(p.rotation * corner).norm());
-    EXPECT_GE(R, far * (1 - 1e-12)) << i;
-    // Separated by more than the radii: rejected without a support call, depth a lower bound.
-    const PosedShape q = posed(s, Vec3(2 * R + 0.01, 0, 0));
-    const Result res = collide(p, q);
-    EXPECT_EQ(res.method, Method::None);
-    EXPECT_EQ(res.support_calls, 0);
-    const double given[2] = {R, R};
-    EXPECT_EQ(collide(p, q, Options{}, nullptr, given).method, Method::None);
-  }
-}

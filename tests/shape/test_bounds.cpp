@@ -81,7 +81,8 @@ TEST(Bounds, BoundingRadiusClosedFormCases) {
   EXPECT_NEAR(bounding_radius(PolySuperellipsoid::sphere(2.0), Vec3::Zero()), 2.0, 1e-11);
   EXPECT_GE(bounding_radius(PolySuperellipsoid::sphere(2.0), Vec3::Zero()), 2.0);
   EXPECT_NEAR(bounding_radius(PolySuperellipsoid::ellipsoid(1, 3, 2), Vec3::Zero()), 3.0, 1e-11);
-  // Off-centre sphere: R = r + |c|; the general branch-and-bound path.
+  // Off-centre sphere: R = r + |c| (closed form: branch and bound cannot prune a sphere
+  // about a point 1e-17 off its centre).
   const auto br = bounding_radius_bounds(PolySuperellipsoid::sphere(1.0), Vec3(0.3, -0.2, 0.1));
   EXPECT_GE(br.upper, 1.0 + Vec3(0.3, -0.2, 0.1).norm());
   EXPECT_NEAR(br.upper, 1.0 + Vec3(0.3, -0.2, 0.1).norm(), 1e-6);

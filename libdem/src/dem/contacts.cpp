@@ -110,7 +110,7 @@ void World::contact_phase() {
       cp = p.x[i] + (p.radius[i] - 0.5 * depth) * n;
     } else {
       Vec3 warm = pairs.normal[k];
-      const contact::Result res = contact::collide(posed(i), posed(j), opt.detector, &warm);
+      const contact::Result res = contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
       ++calls;
       supp += res.support_calls;
       pairs.normal[k] = warm;

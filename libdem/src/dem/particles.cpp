@@ -5,44 +5,6 @@
 
 namespace grains::dem {
 
-double bounding_radius_about_centre(const PolySuperellipsoid& s, const Vec3& c) {
-  if (s.kind() == ShapeKind::Sphere && c.squaredNorm() == 0) return s.radius(RxPos);
-  // max |x - c| over the body = max over unit n of h(n) = n.(S(n) - c). The iteration
-  // n <- (S(n) - c)/|S(n) - c| never decreases h (h(n') >= n'.(S(n) - c) = |S(n) - c|), so
-  // polishing the best samples climbs to the local maxima the samples sit near.
-  constexpr int kSamples = 600;
-  std::vector<std::pair<double, Vec3>> best;
-  best.reserve(kSamples + 26);
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
-  for (int k = 0; k < kSamples; ++k) {
-    const double z = 1.0 - (2.0 * k + 1.0) / kSamples, rho = std::sqrt(1.0 - z * z);
-    const Vec3 n(rho * std::cos(golden * k), rho * std::sin(golden * k), z);
-    best.emplace_back(n.dot(s.support(n) - c), n);
-  }
-  for (int a = -1; a <= 1; ++a)
-    for (int b = -1; b <= 1; ++b)
-      for (int d = -1; d <= 1; ++d) {
-        if (a == 0 && b == 0 && d == 0) continue;
-        const Vec3 n = Vec3(a, b, d).normalized();
-        best.emplace_back(n.dot(s.support(n) - c), n);
-      }
-  std::partial_sort(best.begin(), best.begin() + 12, best.end(),
-                    [](const auto& u, const auto& v) { return u.first > v.first; });
-  double r = best.front().first;
-  for (int k = 0; k < 12; ++k) {
-    Vec3 n = best[k].second;
-    for (int it = 0; it < 100; ++it) {
-      const Vec3 d = s.support(n) - c;
-      const double len = d.norm();
-      r = std::max(r, len);
-      const Vec3 nn = d / len;
-      if ((nn - n).squaredNorm() < 1e-24) break;
-      n = nn;
-    }
-  }
-  return r * (1.0 + 1e-6);
-}
-
 ShapeEntry::ShapeEntry(const PolySuperellipsoid& s) : base(s), shape(s), unit(mass_properties(s, 1.0)) {
   sphere = s.kind() == ShapeKind::Sphere;
   if (sphere) {
@@ -54,13 +16,17 @@ ShapeEntry::ShapeEntry(const PolySuperellipsoid& s) : base(s), shape(s), unit(ma
   } else {
     principal_to_shape = unit.principal_axes;
   }
-  base_bounding_radius = bounding_radius_about_centre(s, unit.mass_centre);
+  // Exact (grains/shape/bounds.h via contact::bound), computed once per shape.
+  base_bound = contact::bound(s, unit.mass_centre);
+  if (sphere) base_bound.radius = s.radius(RxPos);  // exact: the analytic sphere path's radius
+  bound = base_bound;
   refresh_equivalent_radius();
 }
 
 void ShapeEntry::set_scale(double s) {
   if (s == scale) return;
   scale = s;
+  bound = base_bound.scaled(s);
   auto r = base.radii();
   for (double& v : r) v *= s;
   shape = PolySuperellipsoid(r, base.e1(), base.e2());

@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "detail.h"
+#include "grains/shape/bounds.h"
 
 namespace grains::contact {
 
@@ -108,7 +110,7 @@ void log_not_converged(const char* what, const std::string& replay) {
 }
 }  // namespace detail
 
-double bounding_radius(const PosedShape& p) {
+double cheap_bounding_radius(const PosedShape& p) {
   const PolySuperellipsoid& s = *p.shape;
   const auto& r = s.radii();
   const Vec3& xc = p.mass_centre;
@@ -160,21 +162,91 @@ Result sphere_sphere(const PosedShape& a, const PosedShape& b) {
 
 }  // namespace
 
-Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal,
-               const double* bounding_radii) {
+Bound bound(const PolySuperellipsoid& shape, const Vec3& mass_centre) {
+  Bound b;
+  b.radius = bounding_radius(shape, mass_centre);
+  const Aabb box = aabb(shape, Mat3::Identity(), mass_centre);
+  b.box_centre = 0.5 * (box.min + box.max);
+  // The box is tight to the rounding of six support points; 1e-12 of the radius covers that
+  // and the rounding of the separating-axis test, so a touching pair (depth 0) is kept.
+  b.box_half = (0.5 * (box.max - box.min)).array() + 1e-12 * b.radius;
+  return b;
+}
+
+bool prefilter_rejects(const PosedShape& a, const PosedShape& b, const Bound& ba, const Bound& bb, Result* out) {
+  // Relative to A's mass centre, like everything else here (poses far from the origin).
   const Vec3 rel = b.position - a.position;
-  const double ra = bounding_radii ? bounding_radii[0] : bounding_radius(a);
-  const double rb = bounding_radii ? bounding_radii[1] : bounding_radius(b);
   const double dist = rel.norm();
-  const double scale = ra + rb;
-  if (dist > scale) {
-    Result r;
-    r.depth = -(dist - scale);
-    r.normal = rel / dist;
-    r.point_a = a.position + ra * r.normal;
-    r.point_b = b.position - rb * r.normal;
-    return r;
+  if (dist > ba.radius + bb.radius) {
+    if (out) {
+      *out = Result{};
+      out->depth = -(dist - (ba.radius + bb.radius));
+      out->normal = rel / dist;
+      out->point_a = a.position + ba.radius * out->normal;
+      out->point_b = b.position - bb.radius * out->normal;
+    }
+    return true;
   }
+  // Oriented boxes: A's in A's axes (the columns of RA), B's likewise. Separating-axis test
+  // on A's 3 face normals, B's 3 and the 9 edge cross products, done in A's box frame.
+  // Exact for two boxes: if the posed boxes are disjoint one of these axes shows it, so this
+  // rejects at least every pair whose box-derived world AABBs are disjoint. Every axis is
+  // evaluated and the widest gap kept: the best lower bound of the distance for the result.
+  const Mat3& RA = a.rotation;
+  const Mat3& RB = b.rotation;
+  const Vec3 t = RA.transpose() * (rel + RB * bb.box_centre - RA * ba.box_centre);  // A's box frame
+  const Mat3 R = RA.transpose() * RB;  // column j: B's axis j in A's frame
+  const Mat3 absR = R.cwiseAbs();
+  const Vec3& ha = ba.box_half;
+  const Vec3& hb = bb.box_half;
+  double gap = -std::numeric_limits<double>::infinity();
+  Vec3 axis = Vec3::UnitX();  // unit, A's frame
+  for (int i = 0; i < 3; ++i) {
+    const double g = std::abs(t[i]) - ha[i] - hb.dot(absR.row(i).transpose());
+    if (g > gap) gap = g, axis = Vec3::Unit(i);
+  }
+  for (int j = 0; j < 3; ++j) {
+    const double g = std::abs(R.col(j).dot(t)) - ha.dot(absR.col(j)) - hb[j];
+    if (g > gap) gap = g, axis = R.col(j);
+  }
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 L = Vec3::Unit(i).cross(R.col(j));
+      const double len = L.norm();
+      // Nearly parallel edges: the axis is ill-defined and the face axes cover the case;
+      // skipping an axis can only keep a pair, never reject one wrongly.
+      if (len < 1e-6) continue;
+      const double g = (std::abs(L.dot(t)) - ha.dot(L.cwiseAbs()) - hb.dot((R.transpose() * L).cwiseAbs())) / len;
+      if (g > gap) gap = g, axis = L / len;
+    }
+  if (!(gap > 0)) return false;
+  if (out) {
+    const Vec3 n = axis.dot(t) >= 0 ? axis : Vec3(-axis);  // A's frame, towards B
+    const Vec3 nb = R.transpose() * n;                      // B's frame
+    const Vec3 ext_a = ha.cwiseProduct(n.cwiseSign());      // A's box corner furthest along n
+    const Vec3 ext_b = hb.cwiseProduct(nb.cwiseSign());     // B's box corner furthest along n
+    *out = Result{};
+    out->depth = -gap;
+    out->normal = RA * n;
+    out->point_a = a.position + RA * (ba.box_centre + ext_a);
+    out->point_b = b.position + RB * (bb.box_centre - ext_b);
+  }
+  return true;
+}
+
+Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal,
+               const Bound* bound_a, const Bound* bound_b) {
+  {
+    const Bound ba = bound_a ? *bound_a : bound(a);
+    const Bound bb = bound_b ? *bound_b : bound(b);
+    Result pre;
+    if (prefilter_rejects(a, b, ba, bb, &pre)) return pre;
+  }
+  const Vec3 rel = b.position - a.position;
+  const double dist = rel.norm();
+  // A length scale for the solvers' tolerances, not a bound: the O(1) radii, as before the
+  // prefilter became exact, so the detection's numerics did not change with it.
+  const double scale = cheap_bounding_radius(a) + cheap_bounding_radius(b);
   if (a.shape->kind() == ShapeKind::Sphere && b.shape->kind() == ShapeKind::Sphere) {
     Result r = sphere_sphere(a, b);
     if (warm_normal) *warm_normal = r.normal;

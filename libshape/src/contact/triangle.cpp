@@ -44,13 +44,13 @@ std::string triangle_json(const PosedShape& a, const Vec3* rel) {
 }  // namespace
 
 Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, const Vec3& v2, const Options& opt,
-                        Vec3* warm_normal, double bounding_radius_a) {
+                        Vec3* warm_normal, const Bound* bound_a) {
   const Vec3& o = a.position;
   TriangleMap map{LocalSupport(a, o), {v0 - o, v1 - o, v2 - o}};
   const Vec3* V = map.V;
   Result r;
   r.method = Method::Facet;
-  const double R = bounding_radius_a > 0 ? bounding_radius_a : bounding_radius(a);
+  const double R = bound_a ? bound_a->radius : bound(a).radius;  // exact: the prefilter's radius
 
   // Prefilter: the triangle's closest point to the mass centre beyond the bounding ball.
   int keep = 0;
@@ -67,7 +67,8 @@ Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, con
 
   Vec3 nf = (V[1] - V[0]).cross(V[2] - V[0]);
   const double area2 = nf.norm();
-  const double scale = R + std::max({(V[1] - V[0]).norm(), (V[2] - V[0]).norm(), (V[2] - V[1]).norm()});
+  // A length scale for tolerances (the O(1) radius, as before the prefilter became exact).
+  const double scale = cheap_bounding_radius(a) + std::max({(V[1] - V[0]).norm(), (V[2] - V[0]).norm(), (V[2] - V[1]).norm()});
   auto finish = [&](const detail::Solution& s, Feature f) {
     r.status = s.status;
     r.depth = s.h;

@@ -53,6 +53,16 @@ BoundingRadius bounding_radius_bounds(const PolySuperellipsoid& shape, const Vec
                                       const BoundingRadiusOptions& opt) {
   BoundingRadius out;
   constexpr double margin = 1.0 + 1e-12;  // covers rounding in S(u), the dot products and cos g
+  if (shape.kind() == ShapeKind::Sphere && !c.isZero(0.0)) {
+    // Sphere about any point: R = r + |c| exactly. Branch and bound cannot prune a sphere
+    // about a point a rounding error (1e-17) off its centre: every direction is nearly a
+    // maximiser, so it would exhaust the budget and return a looser bound.
+    const double r = shape.radius(RxPos), cn = c.norm();
+    out.lower = r + cn;
+    out.upper = out.lower * margin;
+    out.farthest = -(r / cn) * c;
+    return out;
+  }
   if (c.isZero(0.0) && (shape.kind() == ShapeKind::Sphere || shape.kind() == ShapeKind::Ellipsoid)) {
     // Centred sphere or ellipsoid: the farthest points are the ends of the longest axis.
     int axis = 0;

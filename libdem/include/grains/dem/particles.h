@@ -16,6 +16,7 @@
 
 #include <Eigen/Geometry>
 
+#include "grains/contact/contact.h"
 #include "grains/shape/mass_properties.h"
 #include "grains/shape/posed_shape.h"
 
@@ -29,7 +30,8 @@ struct ShapeEntry {
   double scale = 1;
   MassProperties unit;           // of `base` at density 1
   Mat3 principal_to_shape = Mat3::Identity();
-  double base_bounding_radius = 0;  // about the mass centre, of `base`
+  contact::Bound base_bound;     // of `base` about its mass centre: exact radius + box (once per shape)
+  contact::Bound bound;          // the same at the current scale: what collide() is given
   bool sphere = false;
 
   explicit ShapeEntry(const PolySuperellipsoid& s);
@@ -38,7 +40,7 @@ struct ShapeEntry {
   Vec3 mass_centre() const { return unit.mass_centre * scale; }  // shape frame
   // Principal moments per unit density at the current scale (length^5).
   Vec3 moments_per_density() const { return unit.principal_moments * std::pow(scale, 5); }
-  double bounding_radius() const { return base_bounding_radius * scale; }
+  double bounding_radius() const { return bound.radius; }
   // Radius of the sphere of equal volume (Hertz contact radius of non-spherical grains).
   // Cached (set by the constructor and set_scale): the contact loop needs it per contact,
   // and a cube root per contact was a quarter of a settled Hertz sphere step.
@@ -48,11 +50,6 @@ struct ShapeEntry {
   void refresh_equivalent_radius() { equivalent_radius_ = std::cbrt(3 * volume() / (4 * M_PI)); }
   double equivalent_radius_ = 0;
 };
-
-// Bounding radius about the mass centre: max over directions of the support function
-// h(n) = n . (S(n) - xc), sampled densely and refined; exact for spheres. Slightly
-// enlarged (by 1e-3 relative) so that the sampling never under-estimates it.
-double bounding_radius_about_centre(const PolySuperellipsoid& s, const Vec3& centre);
 
 struct ShapeTable {
   std::vector<ShapeEntry> entries;

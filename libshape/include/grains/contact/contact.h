@@ -4,10 +4,12 @@
 // Conventions (every function below):
 //   normal   unit, from A towards B (for walls and facets: from the particle into the wall)
 //   depth    > 0 overlap; < 0 a proven gap: |depth| is a LOWER bound on the distance
-//            (the support planes along `normal` are that far apart); 0 with Method::None
-//            and touching = false when the bounding prefilter rejected the pair
+//            (the support planes along `normal` are at least that far apart). When the
+//            bounding prefilter rejected the pair (Method::None, touching = false, no
+//            support call) it is minus the gap between the bounding volumes along `normal`.
 //   point_a  on A's surface, point_b on B's surface (world), point_b = point_a - depth*normal
-//            at the common normal
+//            at the common normal; for Method::None the bounding volumes' extreme points
+//            along +-normal instead (not on the surfaces)
 // All arithmetic is done relative to A's mass centre, so poses 1e6 length units from the
 // origin lose nothing beyond the rounding of the positions themselves.
 // The hot path (every function here) allocates nothing and is thread-safe.
@@ -68,14 +70,36 @@ struct Result {
   Feature feature = Feature::None;  // facets only
 };
 
+// What the bounding prefilter needs of one shape, about its mass centre: computed once per
+// SHAPE (not per pose, not per pair) and cached by the caller (a DEM shape table), because
+// the exact radius costs ~1600 support calls (bench/contact.md). Both parts are exact up to
+// rounding (grains/shape/bounds.h), so the prefilter is as tight as these volumes allow and
+// never rejects a real contact.
+struct Bound {
+  double radius = 0;                 // true bounding radius about the mass centre (rigorous upper bound)
+  Vec3 box_centre = Vec3::Zero();    // exact AABB of the shape in SHAPE axes, relative to
+  Vec3 box_half = Vec3::Zero();      //   the mass centre: centre and half-extents
+  // For the shape scaled by s about its geometric centre (the mass centre scales with it).
+  Bound scaled(double s) const { return {radius * s, box_centre * s, box_half * s}; }
+};
+// The exact bound of a shape whose mass centre is `mass_centre` (shape frame). Allocates
+// (branch and bound of bounds.h): call it once per shape, off the hot path.
+Bound bound(const PolySuperellipsoid& shape, const Vec3& mass_centre);
+inline Bound bound(const PosedShape& p) { return bound(*p.shape, p.mass_centre); }
+
 // Particle-particle. warm_normal: in, the cached contact normal of this pair (or zero /
 // nullptr for a cold start from the centre-joining direction); out, the normal to cache
-// for the next step (also written for separated pairs: the separating axis found).
-// bounding_radii: optional {r_a, r_b}, radii about the mass centres of balls holding the
-// shapes (e.g. the exact ones of grains/shape/bounds.h, cached per shape by the caller);
-// without them the prefilter uses the cheap conservative bounding_radius() below.
+// for the next step (also written for separated pairs: the separating axis found; left
+// alone when the prefilter rejects the pair).
+// bound_a, bound_b: the shapes' cached bounds (bound() above; what a DEM passes). Without
+// one it is computed here (exact, ~1 ms and allocating: fine for `grains contact`, not for
+// a simulation loop). The result does not depend on whether they were passed.
+// Prefilter, both tests conservative: (1) centre distance > radius_a + radius_b; (2) the
+// shapes' exact boxes, posed (oriented boxes), are disjoint: separating-axis test on their
+// 15 axes, which is exact for two boxes, so it rejects every pair whose posed boxes (and
+// hence whose world AABBs computed from them) are disjoint. No support call.
 Result collide(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr,
-               const double* bounding_radii = nullptr);
+               const Bound* bound_a = nullptr, const Bound* bound_b = nullptr);
 
 // Particle against an infinite plane through `point` with outward unit normal `n` (the side
 // particles live on). One support call; analytic for spheres.
@@ -83,16 +107,22 @@ Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n);
 
 // Particle against the triangle (v0, v1, v2), two-sided: the side is the one holding the
 // particle's mass centre. Face, edge and vertex contacts. warm_normal as in collide().
-// bounding_radius_a: as in collide() (0: computed).
+// bound_a: as in collide() (nullptr: computed). Prefilter: the triangle's nearest point to
+// the mass centre beyond the exact bounding radius.
 Result collide_triangle(const PosedShape& a, const Vec3& v0, const Vec3& v1, const Vec3& v2,
-                        const Options& opt = {}, Vec3* warm_normal = nullptr, double bounding_radius_a = 0);
+                        const Options& opt = {}, Vec3* warm_normal = nullptr, const Bound* bound_a = nullptr);
 
-// Radius about the mass centre of a ball that contains the shape: the prefilter's default
-// radius, O(1). Never smaller than the true bounding radius: the largest radius plus
-// |mass centre| when e1, e2 >= 1 (the shape lies inside its octant ellipsoids), else the
-// octant box's farthest corner. The exact radius (and the exact world AABB for a broad
-// phase) is in grains/shape/bounds.h.
-double bounding_radius(const PosedShape& a);
+// The bounding prefilter of collide() alone: true when it proves the pair apart (then *out,
+// if given, is the Method::None result collide() returns). No support call; what the bench
+// measures.
+bool prefilter_rejects(const PosedShape& a, const PosedShape& b, const Bound& bound_a, const Bound& bound_b,
+                       Result* out = nullptr);
+
+// The former O(1) prefilter radius, kept for comparison (bench, tests): a ball about the
+// mass centre that contains the shape, 8-50 % larger than the exact one (largest radius +
+// |mass centre| for e1, e2 >= 1, else the octant box's farthest corner). Not used by
+// collide() any more.
+double cheap_bounding_radius(const PosedShape& a);
 
 // Rare events, counted process-wide (relaxed atomics: cheap, never on the common path).
 struct Counters {
