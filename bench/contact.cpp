@@ -102,10 +102,18 @@ bool world_aabbs_disjoint(const PosedShape& a, const PosedShape& b) {
   return false;
 }
 
+// World AABBs of the posed exact boxes (|R| times the half-extents): the cheap world-AABB
+// test the shape-frame box allows; the separating-axis test on the posed boxes dominates it.
+bool box_world_aabbs_disjoint(const PosedShape& a, const PosedShape& b, const Bound& ba, const Bound& bb) {
+  const Vec3 ca = a.rotation * ba.box_centre, cb = (b.position - a.position) + b.rotation * bb.box_centre;
+  const Vec3 ha = a.rotation.cwiseAbs() * ba.box_half, hb = b.rotation.cwiseAbs() * bb.box_half;
+  return ((cb - ca).cwiseAbs() - ha - hb).maxCoeff() > 0;
+}
+
 struct PrefilterRow {
   std::string group, set;
   int pairs = 0, apart = 0;  // apart: the full detector's verdict (not touching)
-  int old_rej = 0, sphere_rej = 0, new_rej = 0, waabb_rej = 0, new_or_waabb_rej = 0;
+  int old_rej = 0, sphere_rej = 0, new_rej = 0, waabb_rej = 0, new_or_waabb_rej = 0, box_aabb_rej = 0;
   double ns_old = 0, ns_new = 0;             // prefilter alone, per pair
   double ns_collide_old = 0, ns_collide_new = 0;  // whole collide() per pair (cached bounds)
   int missed = 0;  // constructed contacts the new prefilter rejected (must be 0)
@@ -127,6 +135,7 @@ PrefilterRow measure_prefilter(const std::string& group, const std::string& set,
     const bool sph = (bs[i].position - as[i].position).norm() > ba[i].radius + bb[i].radius;
     const bool nr = prefilter_rejects(as[i], bs[i], ba[i], bb[i]);
     const bool wr = world_aabbs_disjoint(as[i], bs[i]);
+    row.box_aabb_rej += box_world_aabbs_disjoint(as[i], bs[i], ba[i], bb[i]);
     row.old_rej += old_r, row.sphere_rej += sph, row.new_rej += nr, row.waabb_rej += wr, row.new_or_waabb_rej += nr || wr;
     if (contacts && nr) ++row.missed;
     row.apart += !collide(as[i], bs[i], Options{}, nullptr, &ba[i], &bb[i]).touching;
@@ -141,9 +150,10 @@ PrefilterRow measure_prefilter(const std::string& group, const std::string& set,
     return best;
   };
   volatile int sink = 0;
-  row.ns_old = time_it([&] {
+  row.ns_old = time_it([&] {  // what the old collide() did per call: O(1) radii, one distance
     int k = 0;
-    for (std::size_t i = 0; i < n; ++i) k += prefilter_rejects(as[i], bs[i], oa[i], ob[i]);
+    for (std::size_t i = 0; i < n; ++i)
+      k += (bs[i].position - as[i].position).norm() > cheap_bounding_radius(as[i]) + cheap_bounding_radius(bs[i]);
     sink = sink + k;
   });
   row.ns_new = time_it([&] {
@@ -336,7 +346,18 @@ int main(int argc, char** argv) {
         a.rotation = validation::random_rotation(rng).toRotationMatrix();
         b.rotation = validation::random_rotation(rng).toRotationMatrix();
         const double reach = cheap_bounding_radius(a) + cheap_bounding_radius(b);
-        b.position = a.position + std::uniform_real_distribution<double>(0, reach)(rng) * validation::random_unit(rng);
+        const Vec3 u = validation::random_unit(rng);
+        // The touching distance along u (the overlapping set of offsets is an interval:
+        // the Minkowski difference is convex), by bisection on the detector.
+        double lo = 0, hi = reach;
+        for (int it = 0; it < 40; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          b.position = a.position + mid * u;
+          (collide(a, b, Options{}, nullptr, &far_a[i], &far_b[i]).touching ? lo : hi) = mid;
+        }
+        // DEM-like: overlaps up to 1 % of the size, the rest apart up to the old reach.
+        const double d = std::uniform_real_distribution<double>(lo - 0.01 * far[i].mean_radius, reach)(rng);
+        b.position = a.position + d * u;
         as[i] = a, bs[i] = b;
       }
       prows.push_back(measure_prefilter(gname, "neighbour-list", as, bs, far_a, far_b, false));
@@ -346,20 +367,22 @@ int main(int argc, char** argv) {
   {
     std::ofstream pf(out / "prefilter.csv");
     pf << "group,set,pairs,apart,old_rejected,exact_sphere_rejected,exact_rejected,world_aabb_rejected,"
-          "exact_or_world_aabb_rejected,ns_prefilter_old,ns_prefilter_exact,ns_collide_old,ns_collide_exact,missed\n";
-    std::printf("\n| group | pairs | apart (detector) | rejected: old radius | exact sphere | exact sphere + posed boxes (new) | "
-                "support-exact world AABB alone | new or world AABB | prefilter ns old / new | collide ns old / new | missed |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+          "exact_or_world_aabb_rejected,posed_box_world_aabb_rejected,ns_prefilter_old,ns_prefilter_exact,ns_collide_old,"
+          "ns_collide_exact,missed\n";
+    std::printf("\n| group, set | pairs | apart (detector) | rejected: old radius | exact sphere | exact sphere + posed boxes (new) | "
+                "posed boxes' world AABBs alone | support-exact world AABBs alone | new or support-exact world AABBs | "
+                "prefilter ns old / new | collide ns old / new | missed |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : prows) {
       char buf[512];
-      std::snprintf(buf, sizeof buf, "%s,%s,%d,%d,%d,%d,%d,%d,%d,%.1f,%.1f,%.0f,%.0f,%d\n", r.group.c_str(), r.set.c_str(),
-                    r.pairs, r.apart, r.old_rej, r.sphere_rej, r.new_rej, r.waabb_rej, r.new_or_waabb_rej, r.ns_old,
-                    r.ns_new, r.ns_collide_old, r.ns_collide_new, r.missed);
+      std::snprintf(buf, sizeof buf, "%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%.1f,%.1f,%.0f,%.0f,%d\n", r.group.c_str(), r.set.c_str(),
+                    r.pairs, r.apart, r.old_rej, r.sphere_rej, r.new_rej, r.waabb_rej, r.new_or_waabb_rej, r.box_aabb_rej,
+                    r.ns_old, r.ns_new, r.ns_collide_old, r.ns_collide_new, r.missed);
       pf << buf;
       auto pc = [&](int k) { return 100.0 * k / std::max(1, r.pairs); };
-      std::printf("| %s, %s | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.0f / %.0f | %.0f / %.0f | %d |\n",
+      std::printf("| %s, %s | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.0f / %.0f | %.0f / %.0f | %d |\n",
                   r.group.c_str(), r.set.c_str(), r.pairs, pc(r.apart), pc(r.old_rej), pc(r.sphere_rej), pc(r.new_rej),
-                  pc(r.waabb_rej), pc(r.new_or_waabb_rej), r.ns_old, r.ns_new, r.ns_collide_old, r.ns_collide_new,
+                  pc(r.box_aabb_rej), pc(r.waabb_rej), pc(r.new_or_waabb_rej), r.ns_old, r.ns_new, r.ns_collide_old, r.ns_collide_new,
                   r.missed);
     }
   }
