@@ -6,6 +6,8 @@
 // mean normal force and coordination number against axial strain). Several runs go on the
 // same figures, one line per run, the legend naming the run folder. Each PNG gets its .gp
 // script next to it, so `gnuplot NAME.gp` remakes the figure (from the run's CSV files).
+// The scripts name the CSV files relative to their own folder (and change into it), so a
+// plots folder stays valid when the results are moved, committed or cloned elsewhere.
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -197,15 +199,20 @@ struct Figure {
 
 std::string col(std::size_t i) { return "($" + std::to_string(i + 1) + ")"; }
 
-std::string script_for(const Figure& f, const fs::path& png) {
+// `dir` is the folder the script and its PNG are written to: data paths are relative to it.
+std::string script_for(const Figure& f, const fs::path& dir) {
   std::ostringstream s;
   s << "# Made by `grains plot`. Remake the figure with:  gnuplot " << f.name << ".gp\n"
-    << "# (reads the run's CSV files at the paths below; `gnuplot -e \"outfile='x.png'\" " << f.name
-    << ".gp` writes elsewhere)\n"
-    << "if (!exists(\"outfile\")) outfile = " << gq(png.string()) << "\n"
+    << "# (from any folder: the CSV paths below are relative to this script's folder, which the\n"
+    << "# script changes into after opening its output; `gnuplot -e \"outfile='x.png'\" " << f.name
+    << ".gp` writes elsewhere, relative to where gnuplot was started)\n"
+    << "gp_dir(s) = strlen(s) == 0 ? '' : (s[strlen(s):strlen(s)] eq '/' ? s : gp_dir(s[1:strlen(s) - 1]))\n"
+    << "gp_here = exists(\"ARG0\") ? gp_dir(ARG0) : ''\n"
+    << "if (!exists(\"outfile\")) outfile = gp_here . " << gq(f.name + ".png") << "\n"
     << "set encoding utf8\n"
     << "set terminal pngcairo size 1000," << (f.panels.size() > 1 ? 900 : 650) << " enhanced font 'sans,11'\n"
     << "set output outfile\n"
+    << "if (gp_here ne '') cd gp_here\n"
     << "set datafile separator ','\n"
     << "set datafile commentschars '#'\n"
     << "set grid\n"
@@ -222,7 +229,8 @@ std::string script_for(const Figure& f, const fs::path& png) {
     s << "plot ";
     for (std::size_t i = 0; i < p.curves.size(); ++i) {
       const Curve& c = p.curves[i];
-      s << (i ? ", \\\n     " : "") << gq(c.csv->path.string()) << " skip " << c.csv->skip << " using " << c.x << ":"
+      const fs::path rel = c.csv->path.lexically_relative(dir);
+      s << (i ? ", \\\n     " : "") << gq((rel.empty() ? c.csv->path : rel).generic_string()) << " skip " << c.csv->skip << " using " << c.x << ":"
         << c.y << " with " << p.style << " title " << gq(c.title);
     }
     s << "\n";
@@ -471,7 +479,7 @@ void run_plot(const std::vector<std::string>& runs, std::string out_dir, const s
     const fs::path tmp_gp = gp.string() + ".tmp", tmp_png = png.string() + ".tmp";
     {
       std::ofstream s(tmp_gp);
-      s << script_for(f, png);
+      s << script_for(f, fs::path(out_dir));
       if (!s) throw Exit(Failure, tmp_gp.string() + ": cannot write");
     }
     std::string err;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <vector>
 
 #include "commands.h"
 #include "grains/dem/checkpoint.h"
@@ -26,6 +27,7 @@ extern "C" void on_signal(int) {
 
 struct RunArgs {
   std::string scene, out, resume;
+  std::vector<std::string> set;
   bool profile = false, no_progress = false;
   int threads = 0;
 };
@@ -35,7 +37,7 @@ void run(const RunArgs& a) {
   if (a.threads > 0) omp_set_num_threads(a.threads);
   dem::Scene scene;
   try {
-    scene = dem::load_scene(a.scene);
+    scene = dem::load_scene(a.scene, a.set);
   } catch (const dem::SceneError& e) {
     throw Exit(BadInput, e.what());
   }
@@ -116,6 +118,9 @@ void setup(CLI::App& app) {
   app.add_option("-o,--out", a->out, "run folder (default: the scene's output.dir, else runs/SCENE)");
   app.add_option("--resume", a->resume, "continue from a checkpoint written by an earlier run of this scene");
   app.add_flag("--no-progress", a->no_progress, "no progress bar");
+  app.add_option("--set", a->set,
+                 "PATH=VALUE: override one value of the scene before it is read, e.g. --set particles[0].count=300 "
+                 "--set 'stages[2].effects[0].mode=\"undrained\"' (repeatable; docs/scene.md)");
   app.callback([a] { run(*a); });
 }
 

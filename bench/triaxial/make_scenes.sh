@@ -3,15 +3,19 @@
 # section 6.2, Table 2) from one template, so that the four shape groups differ only in
 # their shape line and consolidation friction. Run from the repository root:
 #   bash bench/triaxial/make_scenes.sh
+# tests/triaxial reads data/scenes/triaxial_spheres_reduced.toml itself (with a few
+# `--set`-style overrides: 300 grains, shorter shearing), so a change here is tested there.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-D="6.0e-4, 8.5e-4"   # Ottawa 20-30: between the #30 (0.60 mm) and #20 (0.85 mm) sieves
+# Ottawa 20-30 (the seed's Fig. 23): equivalent diameters sampled from the shipped sieve
+# curve by mass, between the #30 (0.60 mm) and #20 (0.85 mm) sieves; path relative to the scene.
+D='sieve = "../gsd/ottawa_20_30.csv", by_mass = true'
 shape_of() {
   case $1 in
-    spheres)          echo "{ kind = \"sphere\", radius = 1e-3, diameter = [$D] }" ;;
-    ellipsoids)       echo "{ kind = \"ellipsoid\", lx = 1e-3, ly_ratio = [1.0, 1.5], lz_ratio = [1.0, 1.5], diameter = [$D] }" ;;
-    superellipsoids)  echo "{ kind = \"superellipsoid\", e1 = [0.5, 1.4], e2 = [0.5, 1.4], lx = 1e-3, ly_ratio = [1.0, 1.5], lz_ratio = [1.0, 1.5], diameter = [$D] }" ;;
-    poly)             echo "{ kind = \"poly_superellipsoid\", e1 = [0.5, 1.4], e2 = [0.5, 1.4], lx = 1e-3, ly_ratio = [1.0, 1.5], lz_ratio = [1.0, 1.5], ex = [0.25, 0.75], ey = [0.25, 0.75], ez = [0.25, 0.75], diameter = [$D] }" ;;
+    spheres)          echo "{ kind = \"sphere\", radius = 1e-3, $D }" ;;
+    ellipsoids)       echo "{ kind = \"ellipsoid\", lx = 1e-3, ly_ratio = [1.0, 1.5], lz_ratio = [1.0, 1.5], $D }" ;;
+    superellipsoids)  echo "{ kind = \"superellipsoid\", e1 = [0.5, 1.4], e2 = [0.5, 1.4], lx = 1e-3, ly_ratio = [1.0, 1.5], lz_ratio = [1.0, 1.5], $D }" ;;
+    poly)             echo "{ kind = \"poly_superellipsoid\", e1 = [0.5, 1.4], e2 = [0.5, 1.4], lx = 1e-3, ly_ratio = [1.0, 1.5], lz_ratio = [1.0, 1.5], ex = [0.25, 0.75], ey = [0.25, 0.75], ez = [0.25, 0.75], $D }" ;;
   esac
 }
 paper_e() { case $1 in spheres) echo 0.633;; ellipsoids) echo 0.583;; superellipsoids) echo 0.481;; poly) echo 0.502;; esac; }
@@ -32,8 +36,9 @@ for g in spheres ellipsoids superellipsoids poly; do
 # Stages: generation (random placement at 0.6 scale, grown back with velocity resets),
 # isotropic consolidation to 100 kPa with friction $fric (friction sets the density; paper
 # void ratio $(paper_e $g)), drained shearing at a true axial strain rate of 0.01/s with
-# friction 0.3 and the lateral walls servo-held at 100 kPa. kn/r = kt/r = 100 MPa with
-# r = 0.3625 mm (the mean radius of the 0.60-0.85 mm grains); density 2650 scaled by 1e6.
+# friction 0.3 and the lateral walls servo-held at 100 kPa. Sizes: the Ottawa 20-30 sieve
+# curve (data/gsd/ottawa_20_30.csv, by mass). kn/r = kt/r = 100 MPa with r = 0.3625 mm (the
+# curve's number-mean diameter is 0.724 mm); density 2650 scaled by 1e6.
 
 [domain]
 min = [0, 0, 0]

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -22,80 +23,32 @@
 namespace grains::dem {
 namespace {
 
-// 300 frictionless-consolidated spheres (Ottawa 20-30 sizes, the paper's stiffness and
-// scaled density), sheared drained with friction 0.3 to 4 % axial strain. dt = 1e-4 s is
-// still 1/30 of the critical step; the strain rate is the paper's 0.01/s.
-std::string scene_text(const std::string& mode, double target, double time, double friction = 0.3) {
-  std::ostringstream o;
-  o << R"(
-[domain]
-min = [0, 0, 0]
-max = [0.05, 0.05, 0.05]
-[time]
-dt = 1e-4
-[[materials]]
-name = "grain"
-density = 2.65e9
-kn = 3.625e4
-kt = 3.625e4
-friction = 0
-[[materials]]
-name = "wall"
-density = 2.65e9
-kn = 3.625e4
-kt = 3.625e4
-friction = 0
-[[particles]]
-material = "grain"
-count = 300
-placement = "random"
-initial_scale = 0.6
-seed = 7
-shape = { kind = "sphere", radius = 1e-3, diameter = [6.0e-4, 8.5e-4] }
-[[walls]]
-type = "box"
-void_ratio = 1.0
-material = "wall"
-[[effects]]
-type = "local_damping"
-alpha = 0.3
-[[stages]]
-name = "generate"
-stop = { steps = 20000, converged = true, check_every = 100 }
-[[stages.effects]]
-type = "radius_expansion"
-target_scale = 1.0
-duration = 0.3
-[[stages.effects]]
-type = "velocity_reset"
-every = 100
-[[stages]]
-name = "consolidate"
-stop = { steps = 100000, converged = true, kinetic_energy_below = 1e-7, min_steps = 2000, check_every = 250 }
-[[stages.effects]]
-type = "triaxial"
-mode = "isotropic"
-confining = 1e5
-[[stages]]
-name = "shear"
-stop = { time = )" << time << R"(, converged = true, check_every = 50 }
-[[stages.effects]]
-type = "triaxial"
-mode = ")" << mode << R"("
-confining = 1e5
-strain_rate = 0.01
-target_strain = )" << target << R"(
-[[stages.effects]]
-type = "triaxial_measure"
-every = 100
-file = ""
-[[stages.materials]]
-name = "grain"
-friction = )" << friction << R"(
-[output]
-progress = false
-)";
-  return o.str();
+// The shipped reduced spheres scene (data/scenes/triaxial_spheres_reduced.toml, written by
+// bench/triaxial/make_scenes.sh: Ottawa 20-30 sieve sizes, the paper's stiffness and scaled
+// density, frictionless consolidation to 100 kPa, shear friction 0.3 at the paper's
+// 0.01/s with dt = 1e-4 s, 1/30 of the critical step), made smaller for the tests by
+// scene overrides (load_scene's `overrides`, `grains run --set`) instead of a copy of its
+// text: 300 grains, a shorter growth, sheared `mode` to `target` within `time`.
+const std::string kScene = std::string(GRAINS_SOURCE_DIR) + "/data/scenes/triaxial_spheres_reduced.toml";
+
+std::vector<std::string> overrides(const std::string& mode, double target, double time, double friction = 0.3) {
+  return {"particles[0].count = 300",
+          "particles[0].seed = 7",
+          "stages[0].effects[0].duration = 0.3",
+          "stages[2].stop.time = " + std::to_string(time),
+          "stages[2].stop.check_every = 50",
+          "stages[2].effects[0].mode = \"" + mode + "\"",
+          "stages[2].effects[0].target_strain = " + std::to_string(target),
+          "stages[2].effects[1].every = 100",
+          "stages[2].effects[1].file = \"\"",
+          "stages[2].materials[0].friction = " + std::to_string(friction),
+          "output.progress = false"};
+}
+
+Scene reduced_scene(const std::string& mode, double target, double time, std::vector<std::string> more = {}) {
+  auto o = overrides(mode, target, time);
+  o.insert(o.end(), more.begin(), more.end());
+  return load_scene(kScene, o);
 }
 
 template <class T>
@@ -147,7 +100,7 @@ struct WallRecorder : Observer {
 
 const Drained& drained() {
   static Drained* d = [] {
-    auto* r = new Drained{load_scene_text(scene_text("drained", 0.04, 5.0), "drained.toml"), {}, {}, {}, 0};
+    auto* r = new Drained{reduced_scene("drained", 0.05, 6.0), {}, {}, {}, 0};
     WallRecorder rec;
     rec.probe = &r->probe;
     rec.walls = &r->walls;
@@ -188,19 +141,30 @@ TEST(Triaxial, DrainedConsolidationServoStressesAndPeak) {
   }
   // --- WallAndContactStressesAgree
   {
-  double worst_p = 0, worst_q = 0, worst_ii = 0;
+  // The walls see only normal stresses; the contact tensor also carries the shear stresses
+  // of a 300-grain box (force couples on frictionless walls), which enter its full q. The
+  // like-for-like comparison is q of the contact tensor's diagonal against the walls' q
+  // (both sqrt(3/2 s:s)); the full q is bounded loosely.
+  auto q_of_diagonal = [](const Mat3& c) {
+    const double a = c(0, 0), b = c(1, 1), z = c(2, 2);
+    return std::sqrt(0.5 * ((a - b) * (a - b) + (b - z) * (b - z) + (z - a) * (z - a)));
+  };
+  double worst_p = 0, worst_q = 0, worst_qd = 0, worst_ii = 0;
   for (const TriaxialSample& s : d.samples) {
     if (s.axial_strain < 0.002) continue;
     worst_p = std::max(worst_p, std::abs(s.p / s.p_wall - 1));
     worst_q = std::max(worst_q, std::abs(s.q - s.q_wall) / s.p_wall);
+    worst_qd = std::max(worst_qd, std::abs(q_of_diagonal(s.contact_stress) - s.q_wall) / s.p_wall);
     for (int a = 0; a < 3; ++a)
       worst_ii = std::max(worst_ii, std::abs(s.contact_stress(a, a) - s.wall_stress[a]) / s.p_wall);
   }
-  std::printf("[triaxial] contact vs wall stress: max |p/p_wall - 1| %.3g %%, max |q - q_wall|/p_wall %.3g %%, "
-              "max |sigma_ii - sigma_ii_wall|/p_wall %.3g %%\n", 100 * worst_p, 100 * worst_q, 100 * worst_ii);
+  std::printf("[triaxial] contact vs wall stress: max |p/p_wall - 1| %.3g %%, max |q_diag - q_wall|/p_wall %.3g %%, "
+              "max |q - q_wall|/p_wall %.3g %%, max |sigma_ii - sigma_ii_wall|/p_wall %.3g %%\n",
+              100 * worst_p, 100 * worst_qd, 100 * worst_q, 100 * worst_ii);
   EXPECT_LT(worst_ii, 0.03);
   EXPECT_LT(worst_p, 0.03);
-  EXPECT_LT(worst_q, 0.03);
+  EXPECT_LT(worst_qd, 0.03);
+  EXPECT_LT(worst_q, 0.06);
   }
   // --- ReducedDrainedTestPeaksAndIsFinite
   {
@@ -212,10 +176,18 @@ TEST(Triaxial, DrainedConsolidationServoStressesAndPeak) {
       ASSERT_TRUE(std::isfinite(v)) << "step " << x.step;
   }
   // Isotropic start. The walls see the normal stresses only; the contact tensor also has
-  // the small shear stresses of a 300-grain box (force couples on the walls, ~2.5 % of p).
+  // the shear stresses of a 300-grain box (force couples on the frictionless walls, up to
+  // ~7 % of p with the sieve sizes), which enter its q: its axial-minus-lateral normal
+  // stress difference, what shearing then raises, starts near zero like the walls'.
   EXPECT_LT(s.front().q_over_p_wall(), 0.02);
-  EXPECT_LT(s.front().q_over_p(), 0.1);
-  EXPECT_NEAR(s.back().axial_strain, 0.04, 0.002);
+  {
+    const Mat3& c = s.front().contact_stress;
+    std::printf("[triaxial] shear start: contact q/p %.3f, (s_zz - (s_xx + s_yy)/2)/p %.4f, wall q/p %.4f\n",
+                s.front().q_over_p(), (c(2, 2) - 0.5 * (c(0, 0) + c(1, 1))) / s.front().p, s.front().q_over_p_wall());
+    EXPECT_LT(std::abs(c(2, 2) - 0.5 * (c(0, 0) + c(1, 1))) / s.front().p, 0.03);
+  }
+  EXPECT_LT(s.front().q_over_p(), 0.25);
+  EXPECT_NEAR(s.back().axial_strain, 0.05, 0.002);
   std::size_t peak = 0;
   for (std::size_t k = 0; k < s.size(); ++k)
     if (s[k].q_over_p() > s[peak].q_over_p()) peak = k;
@@ -224,7 +196,7 @@ TEST(Triaxial, DrainedConsolidationServoStressesAndPeak) {
               s.back().inertial_number);
   EXPECT_GT(s[peak].q_over_p(), 0.3);
   // It peaks: the peak lies inside the run and the end is below it.
-  EXPECT_LT(s[peak].axial_strain, 0.035);
+  EXPECT_LT(s[peak].axial_strain, 0.045);
   EXPECT_LT(s.back().q_over_p(), s[peak].q_over_p() - 0.01);
   // Dense: contraction first, then dilation.
   double vmax = -1;
@@ -240,7 +212,7 @@ TEST(Triaxial, DrainedConsolidationServoStressesAndPeak) {
 }
 
 TEST(Triaxial, UndrainedKeepsTheVolume) {
-  Scene sc = load_scene_text(scene_text("undrained", 0.005, 1.0), "undrained.toml");
+  Scene sc = reduced_scene("undrained", 0.005, 1.0);
   sc.sim.run();
   const auto& s = find_effect<TriaxialMeasure>(sc.sim, 2)->samples();
   ASSERT_GT(s.size(), 5u);
@@ -251,32 +223,28 @@ TEST(Triaxial, UndrainedKeepsTheVolume) {
 }
 
 TEST(Triaxial, SceneKeysAreChecked) {
-  auto bad = [](const std::string& from, const std::string& to) {
-    std::string t = scene_text("drained", 0.04, 5.0);
-    const auto at = t.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    t.replace(at, from.size(), to);
+  auto bad = [](const std::string& set) {
     try {
-      load_scene_text(t, "bad.toml");
+      reduced_scene("drained", 0.05, 6.0, {set});
     } catch (const SceneError& e) {
       return std::string(e.what());
     }
     return std::string("(no error)");
   };
-  EXPECT_NE(bad("mode = \"drained\"", "mode = \"sideways\"").find("mode"), std::string::npos);
-  EXPECT_NE(bad("strain_rate = 0.01", "strain_rate = -1").find("strain_rate"), std::string::npos);
-  EXPECT_NE(bad("strain_rate = 0.01", "strain_rat = 0.01").find("strain_rat"), std::string::npos);
-  EXPECT_NE(bad("every = 100", "every = 0").find("every"), std::string::npos);
-  EXPECT_NE(bad("type = \"box\"\nvoid_ratio = 1.0",
-                "type = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]")
-                .find("box"),
+  EXPECT_NE(bad("stages[2].effects[0].mode = \"sideways\"").find("mode"), std::string::npos);
+  EXPECT_NE(bad("stages[2].effects[0].strain_rate = -1").find("strain_rate"), std::string::npos);
+  EXPECT_NE(bad("stages[2].effects[0].strain_rat = 0.01").find("strain_rat: unknown key"), std::string::npos);
+  EXPECT_NE(bad("stages[2].effects[1].every = 0").find("every"), std::string::npos);
+  EXPECT_NE(bad("walls[0] = { type = \"plane\", point = [0, 0, 0], normal = [0, 0, 1], material = \"wall\" }").find("box"),
             std::string::npos);
+  // Overrides name what they could not apply.
+  EXPECT_NE(bad("stages[7] = { name = \"x\" }").find("no element [7]"), std::string::npos);
+  EXPECT_NE(bad("particles[0].count").find("expected PATH=VALUE"), std::string::npos);
+  EXPECT_NE(bad("stages[7].stop.time = 1").find("no 'stages[7].stop'"), std::string::npos);
 }
 
 TEST(Triaxial, MeasureWritesItsCsvIntoTheRunFolder) {
-  std::string text = scene_text("drained", 0.0005, 0.2);
-  text.replace(text.find("file = \"\""), 9, "file = \"triaxial.csv\"");
-  Scene sc = load_scene_text(text, "csv.toml");
+  Scene sc = reduced_scene("drained", 0.0005, 0.2, {"stages[2].effects[1].file = \"triaxial.csv\""});
   const auto dir = std::filesystem::temp_directory_path() / ("grains_triax_" + std::to_string(::getpid()));
   for (Effect* e : sc.sim.effects_of(2)) e->set_output_dir(dir.string());
   sc.sim.run();

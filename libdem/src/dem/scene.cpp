@@ -16,6 +16,7 @@
 
 #include "grains/dem/effects.h"
 #include "grains/dem/triaxial.h"
+#include "grains/library/generate.h"
 #include "grains/library/library.h"
 
 namespace grains::dem {
@@ -351,6 +352,7 @@ struct ShapeGen {
       ez{0.5, 0.5};
   bool ly_ratio = false, lz_ratio = false;
   std::optional<std::pair<double, double>> diameter;  // equivalent diameter, rescales
+  std::optional<library::SieveCurve> sieve;           // or sampled from a sieve curve
   std::array<double, 8> params{};
   std::vector<PolySuperellipsoid> library;
   bool library_random = true;
@@ -387,8 +389,8 @@ PolySuperellipsoid make_shape(const ShapeGen& g, std::mt19937_64& rng, std::size
     }
   }
   double f = uniform(rng, g.scale);
-  if (g.diameter) {
-    const double d = uniform(rng, *g.diameter);
+  if (g.diameter || g.sieve) {
+    const double d = g.sieve ? g.sieve->sample(std::uniform_real_distribution<double>(0, 1)(rng)) : uniform(rng, *g.diameter);
     const double deq = std::cbrt(6 * mass_properties(s).volume / M_PI);
     f *= d / deq;
   }
@@ -448,6 +450,29 @@ struct Pending {
   double s0 = 1;
 };
 
+// The grains' sizes: `diameter` (number or [min, max], uniform) or `sieve`, a sieve curve
+// file (percent passing against equivalent diameter, read by library::read_sieve_curve;
+// path relative to the scene) with `by_mass` (default true: sieve practice, percent of the
+// mass; false: percent of the grains). Both rescale every shape to its sampled diameter.
+void read_sizes(Tab& t, ShapeGen& g) {
+  if (t.has("diameter")) {
+    g.diameter = t.range("diameter");
+    if (!(g.diameter->first > 0)) t.bad("diameter", "must be > 0");
+  }
+  if (t.has("sieve")) {
+    if (g.diameter) t.bad("sieve", "give either diameter or sieve, not both");
+    const auto path = t.file("sieve");
+    const bool by_mass = t.boolean("by_mass", true);
+    try {
+      g.sieve = library::read_sieve_curve(path.string(), by_mass);
+    } catch (const std::exception& e) {
+      t.bad("sieve", e.what());
+    }
+  } else if (t.has("by_mass")) {
+    t.bad("by_mass", "only meaningful with sieve");
+  }
+}
+
 Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double>& initial_scale) {
   Pending pb;
   pb.ctx = &t.ctx();
@@ -471,10 +496,7 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
     }
     if (g.library.empty()) t.bad("library", "the library has no particles");
     g.library_random = t.choice("pick", {"random", "cycle"}, "random") == "random";
-    if (t.has("diameter")) {
-      g.diameter = t.range("diameter");
-      if (!(g.diameter->first > 0)) t.bad("diameter", "must be > 0");
-    }
+    read_sizes(t, g);
     if (t.has("shape")) t.bad("shape", "give either library or shape, not both");
   } else {
     auto st = t.table("shape");
@@ -526,9 +548,7 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
           if (!(r.first > 0 && r.second < 1)) st->bad(k, "eccentricity must lie in (0, 1)");
       }
     }
-    if (st->has("diameter")) {
-      g.diameter = positive_range("diameter", {1, 1});
-    }
+    read_sizes(*st, g);
     st->finish();
   }
   if (t.has("scale")) {
@@ -729,9 +749,53 @@ void read_walls(Tab& t, World& w, double solid_volume) {
   t.finish();
 }
 
+// One "PATH=VALUE" override (see scene.h) applied to the parsed file. The new node is a
+// copy without a source position (toml++ copies drop it), so a message about it names the
+// file and key but no line of the file.
+void apply_override(toml::table& root, const std::string& name, const std::string& set) {
+  auto err = [&](const std::string& msg) { throw SceneError(name + ": override '" + set + "': " + msg); };
+  const auto eq = set.find('=');
+  if (eq == std::string::npos) err("expected PATH=VALUE");
+  auto trim = [](std::string x) {
+    const auto a = x.find_first_not_of(" \t"), b = x.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : x.substr(a, b - a + 1);
+  };
+  const std::string path = trim(set.substr(0, eq)), value = trim(set.substr(eq + 1));
+  if (path.empty() || value.empty()) err("expected PATH=VALUE");
+  toml::table parsed;
+  try {
+    const std::string doc = "v = " + value;
+    parsed = toml::parse(std::string_view(doc), std::string_view("override"));
+  } catch (const toml::parse_error& e) {
+    err("VALUE is not a TOML value: " + std::string(e.description()));
+  }
+  const toml::node& v = *parsed.get("v");
+  // Split PATH into its parent and last component: a key (table) or [N] (array element).
+  const auto cut = path.find_last_of(".[");
+  const std::string parent_path = cut == std::string::npos ? "" : path.substr(0, cut);
+  toml::node* parent = parent_path.empty() ? &root : root.at_path(parent_path).node();
+  if (!parent) err("no '" + parent_path + "' in the scene");
+  if (cut != std::string::npos && path[cut] == '[') {
+    toml::array* a = parent->as_array();
+    if (!a || path.back() != ']') err("'" + parent_path + "' is not an array");
+    const std::string idx = path.substr(cut + 1, path.size() - cut - 2);
+    char* end = nullptr;
+    const long i = std::strtol(idx.c_str(), &end, 10);
+    if (idx.empty() || *end || i < 0 || static_cast<std::size_t>(i) >= a->size()) err("no element [" + idx + "]");
+    a->replace(a->begin() + i, v);
+  } else {
+    toml::table* t = parent->as_table();
+    if (!t) err("'" + parent_path + "' is not a table");
+    const std::string key = cut == std::string::npos ? path : path.substr(cut + 1);
+    if (key.empty()) err("empty key");
+    t->insert_or_assign(key, v);
+  }
+}
+
 }  // namespace
 
-Scene load_scene_text(const std::string& text, const std::string& name, const std::string& base_dir) {
+Scene load_scene_text(const std::string& text, const std::string& name, const std::string& base_dir,
+                      const std::vector<std::string>& overrides) {
   Ctx ctx{name, base_dir};
   toml::table root;
   try {
@@ -739,9 +803,14 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
   } catch (const toml::parse_error& e) {
     throw SceneError(where(ctx, e.source()) + ": " + std::string(e.description()));
   }
+  std::string hashed = text;  // a checkpoint belongs to the file and its overrides
+  for (const std::string& o : overrides) {
+    apply_override(root, name, o);
+    hashed += "\n#set " + o;
+  }
   Scene scene;
   scene.path = name;
-  scene.hash = fnv1a(text);
+  scene.hash = fnv1a(hashed);
   Simulation& sim = scene.sim;
   World& w = sim.world;
   Tab top(ctx, root, "");
@@ -909,12 +978,12 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
   return scene;
 }
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open the scene file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return load_scene_text(ss.str(), path, std::filesystem::path(path).parent_path().string());
+  return load_scene_text(ss.str(), path, std::filesystem::path(path).parent_path().string(), overrides);
 }
 
 }  // namespace grains::dem
