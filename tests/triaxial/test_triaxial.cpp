@@ -244,7 +244,9 @@ TEST(Triaxial, SceneKeysAreChecked) {
 }
 
 TEST(Triaxial, MeasureWritesItsCsvIntoTheRunFolder) {
-  Scene sc = reduced_scene("drained", 0.0005, 0.2, {"stages[2].effects[1].file = \"triaxial.csv\""});
+  // Only the file is checked here: 60 grains are enough and keep the test short.
+  Scene sc = reduced_scene("drained", 0.0005, 0.2,
+                           {"stages[2].effects[1].file = \"triaxial.csv\"", "particles[0].count = 60"});
   const auto dir = std::filesystem::temp_directory_path() / ("grains_triax_" + std::to_string(::getpid()));
   for (Effect* e : sc.sim.effects_of(2)) e->set_output_dir(dir.string());
   sc.sim.run();
