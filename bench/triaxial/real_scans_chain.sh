@@ -26,7 +26,9 @@ SCANS=$(realpath "$ROOT/../shared/data/scans")
 mkdir -p "$OUT"
 t0=$(date +%s)
 set +e
-"$GRAINS" fit "$SCANS" -o "$OUT/fitted.json" --max-points 3000 --threads 1 -q > "$OUT/fit.stdout" 2>&1
+# (`grains fit DIR` reads one folder; the scans sit in one folder per source)
+mapfile -t scan_files < <(find "$SCANS" -type f \( -name '*.ply' -o -name '*.stl' -o -name '*.obj' -o -name '*.off' \) | sort)
+"$GRAINS" fit "${scan_files[@]}" -o "$OUT/fitted.json" --max-points 3000 --threads 1 -q > "$OUT/fit.stdout" 2>&1
 rc=$?
 set -e
 cat "$OUT/fit.stdout"

@@ -5,15 +5,16 @@ Per group: void ratio and coordination at the start of shearing, peak q/p and it
 strain, final q/p and volumetric strain, the servo's worst lateral error and the worst
 wall/contact disagreement during shearing (from series.csv and triaxial.csv), the run's wall
 time and, labelled as an extrapolation, the time of the paper's full run (5000 grains,
-4e6 shear steps) at the measured cost per particle-step."""
+4e6 shear steps) at the measured CPU cost per particle-step (cpu_seconds of times.csv;
+the wall time where a times.csv has none)."""
 import csv, os, re, sys
 
 root = sys.argv[1]
 paper_e = {"spheres": 0.633, "ellipsoids": 0.583, "superellipsoids": 0.481, "poly": 0.502}
 times = {r["group"]: r for r in csv.DictReader(open(os.path.join(root, "times.csv")))}
 print("| group | e at shear start (paper) | Z0 | peak q/p at eps_a | final q/p | final eps_v | final Z |"
-      " servo max err | max abs(p/p_wall-1) | I max | wall time | steps | s per 1e6 particle-steps | full run, extrapolated |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+      " servo max err | max abs(p/p_wall-1) | I max | wall time | CPU time | steps | CPU s per 1e6 particle-steps | full run, extrapolated |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for g in ["spheres", "ellipsoids", "superellipsoids", "poly"]:
     d = os.path.join(root, g)
     f = os.path.join(d, "triaxial.csv")
@@ -30,9 +31,10 @@ for g in ["spheres", "ellipsoids", "superellipsoids", "poly"]:
     err = max(abs(float(r[f"wall_{w}_stress"]) / 1e5 - 1) for r in shear for w in ["x-", "x+", "y-", "y+"])
     t = times[g]
     n, sec, steps = int(t["particles"]), float(t["seconds"]), int(t["steps"])
-    cost = sec / (n * steps)  # s per particle-step over the whole run (all stages)
+    cpu = float(t["cpu_seconds"]) if t.get("cpu_seconds") else sec
+    cost = cpu / (n * steps)  # CPU s per particle-step over the whole run (all stages)
     full_h = cost * 5000 * 4e6 / 3600
     print(f"| {g} | {rows[0]['void_ratio']:.3f} ({paper_e[g]}) | {rows[0]['coordination_number']:.2f} |"
           f" {pk['q_over_p']:.3f} at {100*pk['axial_strain']:.2f} % | {last['q_over_p']:.3f} |"
           f" {last['volumetric_strain']:.4f} | {last['coordination_number']:.2f} | {100*err:.2f} % |"
-          f" {100*agree:.2f} % | {imax:.1e} | {sec:.0f} s | {steps} | {1e6*cost:.1f} | {full_h:.1f} h |")
+          f" {100*agree:.2f} % | {imax:.1e} | {sec:.0f} s | {cpu:.0f} s | {steps} | {1e6*cost:.2f} | {full_h:.1f} h |")

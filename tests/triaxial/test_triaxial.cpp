@@ -100,7 +100,7 @@ struct WallRecorder : Observer {
 
 const Drained& drained() {
   static Drained* d = [] {
-    auto* r = new Drained{reduced_scene("drained", 0.05, 6.0), {}, {}, {}, 0};
+    auto* r = new Drained{reduced_scene("drained", 0.04, 5.0), {}, {}, {}, 0};
     WallRecorder rec;
     rec.probe = &r->probe;
     rec.walls = &r->walls;
@@ -187,7 +187,7 @@ TEST(Triaxial, DrainedConsolidationServoStressesAndPeak) {
     EXPECT_LT(std::abs(c(2, 2) - 0.5 * (c(0, 0) + c(1, 1))) / s.front().p, 0.03);
   }
   EXPECT_LT(s.front().q_over_p(), 0.25);
-  EXPECT_NEAR(s.back().axial_strain, 0.05, 0.002);
+  EXPECT_NEAR(s.back().axial_strain, 0.04, 0.002);
   std::size_t peak = 0;
   for (std::size_t k = 0; k < s.size(); ++k)
     if (s[k].q_over_p() > s[peak].q_over_p()) peak = k;
@@ -196,7 +196,7 @@ TEST(Triaxial, DrainedConsolidationServoStressesAndPeak) {
               s.back().inertial_number);
   EXPECT_GT(s[peak].q_over_p(), 0.3);
   // It peaks: the peak lies inside the run and the end is below it.
-  EXPECT_LT(s[peak].axial_strain, 0.045);
+  EXPECT_LT(s[peak].axial_strain, 0.035);
   EXPECT_LT(s.back().q_over_p(), s[peak].q_over_p() - 0.01);
   // Dense: contraction first, then dilation.
   double vmax = -1;
@@ -225,7 +225,7 @@ TEST(Triaxial, UndrainedKeepsTheVolume) {
 TEST(Triaxial, SceneKeysAreChecked) {
   auto bad = [](const std::string& set) {
     try {
-      reduced_scene("drained", 0.05, 6.0, {set});
+      reduced_scene("drained", 0.04, 5.0, {set});
     } catch (const SceneError& e) {
       return std::string(e.what());
     }
