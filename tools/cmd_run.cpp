@@ -47,15 +47,16 @@ void run(const RunArgs& a) {
   else if (a.out.empty() && std::filesystem::path(dir).is_relative())
     dir = (std::filesystem::path(a.scene).parent_path() / dir).string();
   dem::Simulation& sim = scene.sim;
+  std::string outputs_record;
   if (!a.resume.empty()) {
     try {
-      dem::load_checkpoint(a.resume, sim, scene.hash);
+      dem::load_checkpoint(a.resume, sim, scene.hash, &outputs_record);
     } catch (const dem::CheckpointError& e) {
       throw Exit(BadInput, e.what());
     }
   }
   sim.world.profile.enabled = a.profile;
-  dem::RunOutput out(scene, dir, !a.resume.empty(), scene.output.progress && !a.no_progress);
+  dem::RunOutput out(scene, dir, !a.resume.empty(), scene.output.progress && !a.no_progress, outputs_record);
   std::atomic<bool> stop{false};
   g_stop = &stop;
   std::signal(SIGINT, on_signal);

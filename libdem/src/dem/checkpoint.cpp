@@ -62,7 +62,7 @@ struct In {
 }  // namespace
 
 struct CheckpointIO {
-  static void write(Out& o, const Simulation& sim, std::uint64_t hash) {
+  static void write(Out& o, const Simulation& sim, std::uint64_t hash, const std::string& outputs) {
     const World& w = sim.world;
     o.os.write(kMagic, 8);
     o.pod(kCheckpointVersion);
@@ -113,10 +113,11 @@ struct CheckpointIO {
       o.str(e->name());
       o.str(blob.str());
     }
+    o.str(outputs);
     o.os.write(kMagic, 8);
   }
 
-  static void read(In& in, Simulation& sim, std::uint64_t want_hash) {
+  static void read(In& in, Simulation& sim, std::uint64_t want_hash, std::string* outputs) {
     World& w = sim.world;
     char magic[8];
     in.is.read(magic, 8);
@@ -124,7 +125,8 @@ struct CheckpointIO {
     if (std::memcmp(magic, kMagic, 8) != 0) throw CheckpointError(in.path + ": not a grains checkpoint");
     std::uint32_t version = 0;
     in.pod(version);
-    if (version != kCheckpointVersion)
+    // Version 1 differs only by the missing outputs record: still readable.
+    if (version != kCheckpointVersion && version != 1)
       throw CheckpointError(in.path + ": checkpoint version " + std::to_string(version) + ", this build reads " +
                             std::to_string(kCheckpointVersion));
     std::uint64_t hash = 0;
@@ -197,19 +199,23 @@ struct CheckpointIO {
       std::istringstream bs(blob);
       e->load(bs);
     }
+    std::string out_record;
+    if (version >= 2) in.str(out_record);
+    if (outputs) *outputs = std::move(out_record);
     in.is.read(magic, 8);
     in.check();
     if (std::memcmp(magic, kMagic, 8) != 0) throw CheckpointError(in.path + ": corrupt checkpoint (bad trailer)");
   }
 };
 
-void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t scene_hash) {
+void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t scene_hash,
+                     const std::string& outputs) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
     if (!os) throw CheckpointError(tmp + ": cannot write");
     Out o{os};
-    CheckpointIO::write(o, sim, scene_hash);
+    CheckpointIO::write(o, sim, scene_hash, outputs);
     os.flush();
     if (!os) throw CheckpointError(tmp + ": write failed");
   }
@@ -218,11 +224,12 @@ void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64
   if (ec) throw CheckpointError(path + ": cannot rename the checkpoint into place: " + ec.message());
 }
 
-void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash) {
+void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash,
+                     std::string* outputs) {
   std::ifstream is(path, std::ios::binary);
   if (!is) throw CheckpointError(path + ": cannot open");
   In in{is, path};
-  CheckpointIO::read(in, sim, scene_hash);
+  CheckpointIO::read(in, sim, scene_hash, outputs);
 }
 
 }  // namespace grains::dem

@@ -1,11 +1,14 @@
 #include "grains/dem/run_output.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <map>
 #include <sstream>
 
+#include "dem/output/atomic_file.h"
 #include "grains/dem/checkpoint.h"
 #include "grains/dem/effects.h"
 #include "grains/dem/progress.h"
@@ -15,16 +18,110 @@ namespace grains::dem {
 
 namespace fs = std::filesystem;
 
-RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool progress)
+namespace {
+
+// What RunOutput stores in a checkpoint: "key=value" words.
+struct OutputsRecord {
+  std::int64_t series_rows = -1, coordination_rows = -1, vtk_frames = -1;
+  int stage = -1, stage_end = 0;
+};
+
+OutputsRecord parse_record(const std::string& text) {
+  OutputsRecord r;
+  std::istringstream is(text);
+  std::string word;
+  while (is >> word) {
+    const auto eq = word.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string key = word.substr(0, eq);
+    const long long v = std::strtoll(word.c_str() + eq + 1, nullptr, 10);
+    if (key == "series_rows") r.series_rows = v;
+    else if (key == "coordination_rows") r.coordination_rows = v;
+    else if (key == "vtk_frames") r.vtk_frames = v;
+    else if (key == "stage") r.stage = static_cast<int>(v);
+    else if (key == "stage_end") r.stage_end = static_cast<int>(v);
+  }
+  return r;
+}
+
+// Keeps the header line and the first data rows of a CSV for which `keep(row_index, line)`
+// holds (stopping at the first that does not), rewriting the file atomically when anything
+// is cut. Returns the number of data rows kept.
+template <class Keep>
+std::int64_t cut_csv(const std::string& path, Keep keep, std::string* last_row = nullptr) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return 0;
+  std::string line, kept;
+  std::int64_t rows = 0;
+  bool header = true, cut = false;
+  while (std::getline(in, line)) {
+    if (in.eof()) {  // a last line without its newline: half-written by a killed run
+      cut = true;
+      break;
+    }
+    if (header) {
+      header = false;
+    } else if (!keep(rows, line)) {
+      cut = true;
+      break;
+    } else {
+      ++rows;
+      if (last_row) *last_row = line;
+    }
+    kept += line;
+    kept += '\n';
+  }
+  in.close();
+  if (cut) output::write_text_atomically(path, kept);
+  return rows;
+}
+
+}  // namespace
+
+RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool progress,
+                     const std::string& resume_record)
     : scene_(scene), dir_(std::move(dir)), progress_(progress) {
   fs::create_directories(dir_);
-  const std::string csv = dir_ + "/series.csv";
+  const std::string csv = dir_ + "/series.csv", coord = dir_ + "/coordination.csv";
   const bool append = resumed && fs::exists(csv);
+  const OutputsRecord rec = parse_record(resume_record);
+  if (append) {
+    std::string last_row;
+    // Cut the outputs back to the checkpoint: an interrupted run wrote rows after it that the
+    // resumed run writes again.
+    if (rec.series_rows >= 0) {
+      csv_rows_ = cut_csv(csv, [&](std::int64_t k, const std::string&) { return k < rec.series_rows; }, &last_row);
+    } else {
+      const std::int64_t step = scene.sim.world.step_count;
+      csv_rows_ = cut_csv(csv, [&](std::int64_t, const std::string& l) {
+        const auto a = l.find(',');  // the second column is the step
+        return a != std::string::npos && std::strtoll(l.c_str() + a + 1, nullptr, 10) <= step;
+      }, &last_row);
+    }
+    // The last kept row's step and stage (columns 2 and 3), so a stage end is not repeated.
+    {
+      std::istringstream is(last_row);
+      std::string t, st, sg;
+      if (std::getline(is, t, ',') && std::getline(is, st, ',') && std::getline(is, sg, ',')) {
+        last_row_step_ = std::strtoll(st.c_str(), nullptr, 10);
+        last_row_stage_ = static_cast<int>(std::strtol(sg.c_str(), nullptr, 10));
+      }
+    }
+    const std::int64_t keep_coord = rec.coordination_rows;
+    coordination_rows_ = cut_csv(coord, [&](std::int64_t k, const std::string&) { return keep_coord < 0 || k < keep_coord; });
+    if (rec.stage_end && rec.stage == scene.sim.stage_index) ended_stage_ = rec.stage;
+  } else {
+    std::error_code ec;
+    fs::remove(coord, ec);  // appended per stage: a fresh run starts it afresh
+  }
   csv_.open(csv, append ? std::ios::app : std::ios::trunc);
   if (!csv_) throw std::runtime_error(csv + ": cannot write");
   csv_ << std::setprecision(10);
   if (!append) csv_ << csv_header(scene.sim.world) << "\n";
   log_.open(dir_ + "/log.txt", resumed ? std::ios::app : std::ios::trunc);
+  if (resumed)
+    log_ << "resumed at step " << scene.sim.world.step_count << ", t = " << scene.sim.world.time << " (series cut back to "
+         << csv_rows_ << " rows)\n";
   for (int k = 0; k < static_cast<int>(scene.sim.stages.size()); ++k)
     for (Effect* e : scene.sim.effects_of(k)) e->set_output_dir(dir_);
   for (const auto& w : scene.warnings) log_ << w << "\n";
@@ -33,6 +130,7 @@ RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool pro
     o.surface_resolution = scene.output.surface_resolution;
     o.append = resumed;
     vtk_ = std::make_unique<VtkSeries>(dir_ + "/vtk", "", o);
+    if (resumed && rec.vtk_frames >= 0) vtk_->truncate(static_cast<std::size_t>(rec.vtk_frames));
   }
 }
 
@@ -84,20 +182,19 @@ void RunOutput::stage_started(const World& w, const Stage& s, int index) {
                                : s.stop.time > 0 ? static_cast<std::int64_t>(std::ceil(s.stop.time / w.opt.dt)) : 0;
     bar_ = std::make_unique<ProgressBar>(static_cast<std::uint64_t>(total), o);
   }
-  if (scene_.sim.stage_step == 0) {
-    csv_ << csv_row(w, index, fx_) << "\n";
+  // A stage's first row; not when resuming from the checkpoint of this stage's end (the
+  // interrupted run wrote it already).
+  if (scene_.sim.stage_step == 0 && index != ended_stage_) {
+    write_row(w, index);
     if (vtk_) write_vtk(w);
   }
 }
 
 void RunOutput::stepped(const World& w, const Stage&, int index, std::int64_t stage_step) {
   const OutputOptions& o = scene_.output;
-  if (o.csv_every > 0 && w.step_count % o.csv_every == 0) csv_ << csv_row(w, index, fx_) << "\n";
+  if (o.csv_every > 0 && w.step_count % o.csv_every == 0) write_row(w, index);
   if (vtk_ && w.step_count % o.vtk_every == 0) write_vtk(w);
-  if (o.checkpoint_every > 0 && w.step_count % o.checkpoint_every == 0) {
-    csv_.flush();
-    checkpoint(scene_.sim);
-  }
+  if (o.checkpoint_every > 0 && w.step_count % o.checkpoint_every == 0) checkpoint(scene_.sim, false);
   if (bar_) bar_->update(static_cast<std::uint64_t>(stage_step));
 }
 
@@ -106,7 +203,18 @@ void RunOutput::stage_ended(const World& w, const Stage& s, int index, const std
     bar_->finish();
     bar_.reset();
   }
-  csv_ << csv_row(w, index, fx_) << "\n";
+  if (index == ended_stage_) {
+    // Resumed from the checkpoint taken at this very stage end: its row, frame and histogram
+    // are in the files already.
+    ended_stage_ = -1;
+    return;
+  }
+  const bool interrupted = why == "interrupted";
+  // Interrupted: the checkpoint comes first, so the final row below (the state where the run
+  // stopped, for the reader) is cut again on resume: the resumed run continues this stage
+  // and an uninterrupted run has no row here.
+  if (interrupted) checkpoint(scene_.sim, false);
+  write_row(w, index);
   csv_.flush();
   if (vtk_) write_vtk(w);
   log_ << "stage " << index << " '" << s.name << "' ends at step " << w.step_count << ", t = " << w.time
@@ -115,21 +223,48 @@ void RunOutput::stage_ended(const World& w, const Stage& s, int index, const std
     if (auto st = e->status(w); !st.empty()) log_ << ", " << st;
   log_ << "\n";
   log_.flush();
+  if (interrupted) return;
   // Coordination histogram (paper Fig. 21D), appended per stage.
   const auto z = w.coordination();
   std::map<int, int> hist;
   for (int c : z) ++hist[c];
   const std::string path = dir_ + "/coordination.csv";
   const bool fresh = !fs::exists(path);
-  std::ofstream h(path, std::ios::app);
-  if (fresh) h << "coordination,stage,count,fraction\n";
-  for (const auto& [c, n] : hist) h << c << "," << index << "," << n << "," << double(n) / double(z.size()) << "\n";
-  checkpoint(scene_.sim);
+  {
+    std::ofstream h(path, std::ios::app);
+    if (fresh) h << "coordination,stage,count,fraction\n";
+    for (const auto& [c, n] : hist) {
+      h << c << "," << index << "," << n << "," << double(n) / double(z.size()) << "\n";
+      ++coordination_rows_;
+    }
+    h.flush();
+    if (!h) throw std::runtime_error(path + ": cannot write");
+  }
+  checkpoint(scene_.sim, true);
 }
 
-void RunOutput::checkpoint(const Simulation& sim) const { save_checkpoint(checkpoint_path(), sim, scene_.hash); }
+void RunOutput::write_row(const World& w, int index) {
+  if (w.step_count == last_row_step_ && index == last_row_stage_) return;
+  csv_ << csv_row(w, index, fx_) << "\n";
+  ++csv_rows_;
+  last_row_step_ = w.step_count;
+  last_row_stage_ = index;
+}
+
+void RunOutput::checkpoint(const Simulation& sim, bool stage_end) {
+  // Everything the record counts must be on disk before the checkpoint that names it.
+  csv_.flush();
+  std::ostringstream rec;
+  rec << "series_rows=" << csv_rows_ << " coordination_rows=" << coordination_rows_
+      << " vtk_frames=" << (vtk_ ? static_cast<long long>(vtk_->frames()) : -1LL) << " stage=" << sim.stage_index
+      << " stage_end=" << (stage_end ? 1 : 0);
+  save_checkpoint(checkpoint_path(), sim, scene_.hash, rec.str());
+}
 
 void RunOutput::write_vtk(const World& w) {
+  // One frame per time: a stage end on a vtk_every step, and the next stage's start, show
+  // the same state.
+  if (vtk_->frames() > 0 && vtk_->last_time() == w.time) return;
   ParticleFrame pf;
   const std::size_t n = w.p.size();
   const auto z = w.coordination();

@@ -14,7 +14,8 @@
 
 namespace grains::dem {
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+// 2: adds the outputs' positions (run_output's series row counts) before the trailer.
+inline constexpr std::uint32_t kCheckpointVersion = 2;
 
 class CheckpointError : public std::runtime_error {
  public:
@@ -22,8 +23,13 @@ class CheckpointError : public std::runtime_error {
 };
 
 // scene_hash: fnv1a of the scene text (load refuses a checkpoint of another scene unless 0).
-void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t scene_hash);
+// `outputs`: an opaque record of how far the run's appended outputs had got when the
+// checkpoint was taken (RunOutput uses it to cut them back on resume), stored verbatim.
+void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t scene_hash,
+                     const std::string& outputs = {});
 // `sim` must come from the same scene (same stages and effects); its world is replaced.
-void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash);
+// `outputs` (if given) receives the record saved with it (empty for a version-1 file).
+void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash,
+                     std::string* outputs = nullptr);
 
 }  // namespace grains::dem

@@ -10,6 +10,7 @@
 
 #include <fstream>
 #include <memory>
+#include <cstdint>
 #include <string>
 
 #include "grains/dem/scene.h"
@@ -21,14 +22,19 @@ class VtkSeries;
 
 class RunOutput : public Observer {
  public:
-  // `resumed`: append to the existing series instead of starting it afresh.
-  RunOutput(const Scene& scene, std::string dir, bool resumed, bool progress);
+  // `resumed`: continue the existing series instead of starting it afresh. `resume_record`:
+  // the outputs record load_checkpoint returned; the series, the coordination histogram and
+  // the VTK collections are cut back (atomically) to what they held when that checkpoint
+  // was taken, so the rows an interrupted run wrote after it are not repeated. An empty
+  // record (version-1 checkpoint) cuts series.csv after the checkpoint's step instead.
+  RunOutput(const Scene& scene, std::string dir, bool resumed, bool progress,
+            const std::string& resume_record = {});
   ~RunOutput() override;
   void stage_started(const World& w, const Stage& s, int index) override;
   void stepped(const World& w, const Stage& s, int index, std::int64_t stage_step) override;
   void stage_ended(const World& w, const Stage& s, int index, const std::string& why) override;
-  // Write a checkpoint now (e.g. on SIGINT).
-  void checkpoint(const Simulation& sim) const;
+  // Write a checkpoint now (e.g. on SIGINT), with the outputs record of this moment.
+  void checkpoint(const Simulation& sim) { checkpoint(sim, false); }
   const std::string& dir() const { return dir_; }
   std::string checkpoint_path() const { return dir_ + "/checkpoint.bin"; }
 
@@ -38,6 +44,8 @@ class RunOutput : public Observer {
 
  private:
   void write_vtk(const World& w);
+  void checkpoint(const Simulation& sim, bool stage_end);
+  void write_row(const World& w, int index);
   const Scene& scene_;
   std::string dir_;
   bool progress_;
@@ -45,6 +53,13 @@ class RunOutput : public Observer {
   std::unique_ptr<ProgressBar> bar_;
   std::unique_ptr<VtkSeries> vtk_;
   std::vector<Effect*> fx_;
+  // Rows written so far (including those of the run this one resumes).
+  std::int64_t csv_rows_ = 0, coordination_rows_ = 0;
+  // Step and stage of the last row: a stage end on a csv_every step is not written twice.
+  std::int64_t last_row_step_ = -1;
+  int last_row_stage_ = -1;
+  // Resumed from a checkpoint taken at the end of this stage: its end was already written.
+  int ended_stage_ = -1;
 };
 
 }  // namespace grains::dem

@@ -17,6 +17,8 @@
 //    std::invalid_argument naming the array.
 #pragma once
 
+#include <cmath>
+
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -159,6 +161,12 @@ class VtkSeries {
   std::size_t write(double time, const ParticleFrame& particles, const ContactFrame& contacts,
                     const WallFrame& walls);
   std::size_t index() const { return next_; }  // the number the next frame will get
+  // Frames listed in the collections (a resumed run cuts them back to a checkpoint's count).
+  std::size_t frames() const { return particles_.size(); }
+  double last_time() const { return particles_.empty() ? -INFINITY : particles_.back().time; }
+  // Keeps the first `n` frames of every collection and rewrites the .pvd files (atomically);
+  // numbering continues after the highest frame ever written, so no kept file is replaced.
+  void truncate(std::size_t n);
   const std::filesystem::path& dir() const { return dir_; }
   std::filesystem::path pvd_path(const std::string& kind) const;  // kind: "particles", ...
 

@@ -1,4 +1,5 @@
 // .pvd collections and the VtkSeries time-series writer.
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -105,8 +106,35 @@ VtkSeries::VtkSeries(fs::path dir, std::string basename, VtkSeriesOptions option
     load("contacts", contacts_);
     load("walls", walls_);
     load("surfaces", surfaces_);
+    // Continue after the highest number any listed file has: after an earlier resume the
+    // numbers have gaps, and the count alone could land on a kept file.
     next_ = particles_.size();
+    for (const auto* list : {&particles_, &contacts_, &walls_, &surfaces_})
+      for (const PvdEntry& e : *list) {
+        const std::size_t dot = e.file.rfind('.'), us = e.file.rfind('_', dot);
+        if (dot == std::string::npos || us == std::string::npos || dot <= us + 1) continue;
+        const std::string digits = e.file.substr(us + 1, dot - us - 1);
+        if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+        next_ = std::max<std::size_t>(next_, std::stoull(digits) + 1);
+      }
   }
+}
+
+void VtkSeries::truncate(std::size_t n) {
+  if (n >= particles_.size()) return;
+  auto cut = [n](std::vector<PvdEntry>& v) {
+    if (v.size() > n) v.resize(n);
+  };
+  cut(particles_);
+  cut(contacts_);
+  cut(walls_);
+  cut(surfaces_);
+  write_pvd(pvd_path("particles"), particles_);
+  write_pvd(pvd_path("contacts"), contacts_);
+  write_pvd(pvd_path("walls"), walls_);
+  if (fs::exists(pvd_path("surfaces"))) write_pvd(pvd_path("surfaces"), surfaces_);
+  // The wall file of the last kept frame may differ from the cached one: write walls afresh.
+  last_walls_.reset();
 }
 
 fs::path VtkSeries::pvd_path(const std::string& kind) const { return dir_ / (base_ + kind + ".pvd"); }

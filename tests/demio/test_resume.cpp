@@ -1,0 +1,177 @@
+// `grains run --resume`: a run killed (or interrupted) after a checkpoint and resumed from
+// it leaves exactly the outputs of an uninterrupted run: series.csv and coordination.csv
+// byte for byte, and VTK collections with the same frame times (none repeated).
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "grains/dem/checkpoint.h"
+#include "grains/dem/run_output.h"
+#include "grains/dem/scene.h"
+#include "grains/dem/vtk_output.h"
+
+namespace fs = std::filesystem;
+using namespace grains::dem;
+
+namespace {
+
+// Two stages (so a stage-end checkpoint and a stage start lie inside the run), CSV rows every
+// 10 steps, frames every 20, checkpoints every 40.
+const char* kScene = R"([domain]
+min = [0, 0, 0]
+max = [0.4, 0.4, 0.6]
+[time]
+dt = 2e-4
+[[materials]]
+name = "g"
+kn = 2e4
+kt = 1e4
+friction = 0.3
+restitution = 0.5
+[[walls]]
+type = "box"
+min = [0, 0, 0]
+max = [0.4, 0.4, 0.6]
+[[particles]]
+placement = "lattice"
+lattice = [3, 3, 3]
+region = { min = [0.02, 0.02, 0.05], max = [0.38, 0.38, 0.45] }
+shape = { kind = "sphere", radius = [0.03, 0.045] }
+seed = 3
+[[effects]]
+type = "gravity"
+[[stages]]
+name = "fall"
+stop = { steps = 100 }
+[[stages]]
+name = "rest"
+stop = { steps = 60 }
+[[stages.effects]]
+type = "local_damping"
+[output]
+csv_every = 10
+vtk_every = 20
+checkpoint_every = 40
+progress = false
+)";
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path d = fs::path(GRAINS_BINARY_DIR) / "test_output" / "demio" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Killed : std::runtime_error {
+  Killed() : std::runtime_error("killed") {}
+};
+
+// Forwards to RunOutput; "kills" the run (no stage end, no final checkpoint) once the world
+// reaches step `kill_at`, or requests a stop (Ctrl-C) at step `stop_at`.
+struct Driver : Observer {
+  RunOutput& out;
+  Simulation& sim;
+  std::int64_t kill_at = -1, stop_at = -1;
+  Driver(RunOutput& o, Simulation& s) : out(o), sim(s) {}
+  void stage_started(const World& w, const Stage& s, int i) override {
+    out.stage_started(w, s, i);
+    if (w.step_count == kill_at) throw Killed();
+  }
+  void stepped(const World& w, const Stage& s, int i, std::int64_t k) override {
+    out.stepped(w, s, i, k);
+    if (w.step_count == kill_at) throw Killed();
+    if (w.step_count == stop_at) sim.stop_requested = true;
+  }
+  void stage_ended(const World& w, const Stage& s, int i, const std::string& why) override {
+    out.stage_ended(w, s, i, why);
+  }
+};
+
+void run(const fs::path& dir, std::int64_t kill_at, std::int64_t stop_at, bool resume) {
+  Scene sc = load_scene_text(kScene, "resume.toml");
+  std::string record;
+  if (resume) load_checkpoint((dir / "checkpoint.bin").string(), sc.sim, sc.hash, &record);
+  RunOutput out(sc, dir.string(), resume, false, record);
+  Driver d(out, sc.sim);
+  d.kill_at = kill_at;
+  d.stop_at = stop_at;
+  try {
+    sc.sim.run(&d);
+  } catch (const Killed&) {
+  }
+}
+
+std::vector<double> times(const fs::path& pvd) {
+  std::vector<double> t;
+  for (const PvdEntry& e : read_pvd(pvd)) {
+    t.push_back(e.time);
+    EXPECT_TRUE(fs::exists(pvd.parent_path() / e.file)) << e.file;
+  }
+  return t;
+}
+
+void expect_same_outputs(const fs::path& a, const fs::path& b) {
+  const std::string sa = slurp(a / "series.csv"), sb = slurp(b / "series.csv");
+  EXPECT_EQ(sa, sb);
+  EXPECT_EQ(slurp(a / "coordination.csv"), slurp(b / "coordination.csv"));
+  for (const char* kind : {"particles", "contacts", "walls"})
+    EXPECT_EQ(times(a / "vtk" / (std::string(kind) + ".pvd")), times(b / "vtk" / (std::string(kind) + ".pvd")))
+        << kind;
+  // No step repeated within a stage (stage ends and starts share their step).
+  std::istringstream is(sb);
+  std::string line, last;
+  std::getline(is, line);
+  while (std::getline(is, line)) {
+    const std::string key = line.substr(line.find(',') + 1);
+    EXPECT_NE(key.substr(0, key.find(',', key.find(',') + 1)), last) << line;
+    last = key.substr(0, key.find(',', key.find(',') + 1));
+  }
+}
+
+class DemResume : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    straight_ = new fs::path(fresh_dir("resume_straight"));
+    run(*straight_, -1, -1, false);
+  }
+  static void TearDownTestSuite() { delete straight_; }
+  static fs::path* straight_;
+};
+fs::path* DemResume::straight_ = nullptr;
+
+}  // namespace
+
+TEST_F(DemResume, KilledMidStageAfterACheckpoint) {
+  const fs::path d = fresh_dir("resume_mid");
+  run(d, 70, -1, false);  // checkpoint at step 40; rows 50..70 and the frame at 60 are extra
+  ASSERT_NE(slurp(d / "series.csv"), slurp(*straight_ / "series.csv"));
+  run(d, -1, -1, true);
+  expect_same_outputs(*straight_, d);
+}
+
+TEST_F(DemResume, KilledAfterTheStageEndCheckpoint) {
+  const fs::path d = fresh_dir("resume_stage_end");
+  // Stage 0 ends at step 100 (row, frame, histogram, checkpoint); stage 1 starts and runs on.
+  run(d, 110, -1, false);
+  run(d, -1, -1, true);
+  expect_same_outputs(*straight_, d);
+}
+
+TEST_F(DemResume, InterruptedThenResumedTwice) {
+  const fs::path d = fresh_dir("resume_interrupted");
+  run(d, -1, 73, false);  // Ctrl-C: checkpoint at 73, then a final row the resume cuts again
+  run(d, 130, -1, true);  // killed again after the checkpoint at 120
+  run(d, -1, -1, true);
+  expect_same_outputs(*straight_, d);
+}
