@@ -139,39 +139,60 @@ void expect_same_outputs(const fs::path& a, const fs::path& b) {
   }
 }
 
-class DemResume : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    straight_ = new fs::path(fresh_dir("resume_straight"));
-    run(*straight_, -1, -1, false);
-  }
-  static void TearDownTestSuite() { delete straight_; }
-  static fs::path* straight_;
-};
-fs::path* DemResume::straight_ = nullptr;
+// Each test runs its own uninterrupted reference (ctest runs tests as parallel processes).
+fs::path straight(const std::string& name) {
+  const fs::path d = fresh_dir(name + "_straight");
+  run(d, -1, -1, false);
+  return d;
+}
 
 }  // namespace
 
-TEST_F(DemResume, KilledMidStageAfterACheckpoint) {
-  const fs::path d = fresh_dir("resume_mid");
+TEST(DemResume, KilledMidStageAfterACheckpoint) {
+  const fs::path ref = straight("resume_mid"), d = fresh_dir("resume_mid");
   run(d, 70, -1, false);  // checkpoint at step 40; rows 50..70 and the frame at 60 are extra
-  ASSERT_NE(slurp(d / "series.csv"), slurp(*straight_ / "series.csv"));
+  ASSERT_NE(slurp(d / "series.csv"), slurp(ref / "series.csv"));
   run(d, -1, -1, true);
-  expect_same_outputs(*straight_, d);
+  expect_same_outputs(ref, d);
 }
 
-TEST_F(DemResume, KilledAfterTheStageEndCheckpoint) {
-  const fs::path d = fresh_dir("resume_stage_end");
+TEST(DemResume, KilledAfterTheStageEndCheckpoint) {
+  const fs::path ref = straight("resume_stage_end"), d = fresh_dir("resume_stage_end");
   // Stage 0 ends at step 100 (row, frame, histogram, checkpoint); stage 1 starts and runs on.
   run(d, 110, -1, false);
   run(d, -1, -1, true);
-  expect_same_outputs(*straight_, d);
+  expect_same_outputs(ref, d);
 }
 
-TEST_F(DemResume, InterruptedThenResumedTwice) {
-  const fs::path d = fresh_dir("resume_interrupted");
+TEST(DemResume, InterruptedThenResumedTwice) {
+  const fs::path ref = straight("resume_interrupted"), d = fresh_dir("resume_interrupted");
   run(d, -1, 73, false);  // Ctrl-C: checkpoint at 73, then a final row the resume cuts again
   run(d, 130, -1, true);  // killed again after the checkpoint at 120
   run(d, -1, -1, true);
-  expect_same_outputs(*straight_, d);
+  expect_same_outputs(ref, d);
+}
+
+// The shipped STL silo scene: its facets are in the walls' VTK files (read back through
+// VTK's reader), its load on the silo in series.csv.
+TEST(DemMeshWallOutput, SiloFacetsInTheVtkWallsAndSeries) {
+  Scene sc = load_scene(std::string(GRAINS_SOURCE_DIR) + "/data/scenes/silo_stl.toml");
+  sc.sim.stages[0].stop.time = 0;
+  sc.sim.stages[0].stop.steps = 30;
+  sc.output.vtk_every = 10;
+  const fs::path d = fresh_dir("silo_output");
+  {
+    RunOutput out(sc, d.string(), false, false);
+    sc.sim.run(&out);
+  }
+  const auto frames = read_pvd(d / "vtk" / "walls.pvd");
+  ASSERT_EQ(frames.size(), 4u);
+  const VtkDataset ds = read_vtk_xml(d / "vtk" / frames.back().file);
+  std::size_t triangles = 0;
+  for (std::size_t c = 0; c < ds.cells.size(); ++c) triangles += ds.cells[c].size() == 3;
+  EXPECT_EQ(triangles, 96u);  // the silo's facets (the floor is a quad)
+  const VtkArray* kind = ds.cell_array("wall_kind");
+  ASSERT_NE(kind, nullptr);
+  EXPECT_EQ(kind->values.back(), 1.0);
+  const std::string csv = slurp(d / "series.csv");
+  EXPECT_NE(csv.find("wall_silo_force_z"), std::string::npos);
 }

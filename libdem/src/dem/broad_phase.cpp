@@ -213,6 +213,7 @@ void World::spatial_sort() {
     sorted.fn[k] = pairs.fn[o];
   }
   pairs = std::move(sorted);
+  permute_mesh_contacts(perm);
   for (Effect* e : active_effects) e->permute(perm);
   ++stats.sorts;
 }

@@ -100,6 +100,8 @@ struct CheckpointIO {
     o.vec(s.torque_i); o.vec(s.torque_j); o.vec(s.point); o.vec(s.depth); o.vec(s.fn);
     const PlaneContacts& c = w.plane_contacts;
     o.vec(c.force); o.vec(c.point); o.vec(c.fn); o.vec(c.kn); o.vec(c.spring); o.vec(c.touching);
+    const MeshContacts& mc = w.mesh_contacts;
+    o.vec(mc.cur); o.vec(mc.count); o.pod(mc.dropped);
     o.vec(w.x_at_build_); o.vec(w.wall_at_build_); o.vec(w.radius_at_build_); o.vec(w.off_); o.vec(w.ref_);
     o.pod(w.rebuilds_since_sort_);
     o.pod(w.skin_);
@@ -125,9 +127,9 @@ struct CheckpointIO {
     if (std::memcmp(magic, kMagic, 8) != 0) throw CheckpointError(in.path + ": not a grains checkpoint");
     std::uint32_t version = 0;
     in.pod(version);
-    // Version 1 differs only by the missing outputs record: still readable.
-    if (version != kCheckpointVersion && version != 1)
-      throw CheckpointError(in.path + ": checkpoint version " + std::to_string(version) + ", this build reads " +
+    // Versions 1 and 2 lack the outputs record and the facet-wall contacts: still readable.
+    if (version < 1 || version > kCheckpointVersion)
+      throw CheckpointError(in.path + ": checkpoint version " + std::to_string(version) + ", this build reads 1 to " +
                             std::to_string(kCheckpointVersion));
     std::uint64_t hash = 0;
     in.pod(hash);
@@ -179,6 +181,16 @@ struct CheckpointIO {
     in.vec(s.torque_i); in.vec(s.torque_j); in.vec(s.point); in.vec(s.depth); in.vec(s.fn);
     PlaneContacts& c = w.plane_contacts;
     in.vec(c.force); in.vec(c.point); in.vec(c.fn); in.vec(c.kn); in.vec(c.spring); in.vec(c.touching);
+    if (version >= 3) {
+      MeshContacts& mc = w.mesh_contacts;
+      std::vector<MeshContacts::Slot> slots;
+      std::vector<std::uint8_t> count;
+      in.vec(slots); in.vec(count); in.pod(mc.dropped);
+      if (slots.size() != mc.cur.size() || count.size() != mc.count.size())
+        throw CheckpointError(in.path + ": the facet walls' contact state does not fit the scene's mesh walls");
+      mc.cur.swap(slots);
+      mc.count.swap(count);
+    }
     in.vec(w.x_at_build_); in.vec(w.wall_at_build_); in.vec(w.radius_at_build_); in.vec(w.off_); in.vec(w.ref_);
     in.pod(w.rebuilds_since_sort_);
     in.pod(w.skin_);

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dem/wall_law.h"
 #include "grains/dem/world.h"
 
 namespace grains::dem {
@@ -258,4 +259,13 @@ void World::plane_phase() {
   }
 }
 
+}  // namespace grains::dem
+
+namespace grains::dem {
+// Facet walls (mesh_wall.cpp) use the walls' law: this same apply_law.
+WallLawOut wall_law(const PairParams& pp, bool hertz, bool tdamp, double rstar, double mstar, double depth,
+                    const Vec3& n, const Vec3& vrel, double dt, Vec3* spring) {
+  const LawOut o = apply_law(pp, hertz, tdamp, rstar, mstar, depth, n, vrel, dt, spring);
+  return {o.force, o.fn, o.kn};
+}
 }  // namespace grains::dem

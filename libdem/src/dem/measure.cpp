@@ -43,6 +43,14 @@ double World::elastic_energy() const {
       e += hertz ? 0.0 : energy(pp, depth, plane_contacts.fn[idx],
                                 plane_contacts.spring.empty() ? nullptr : &plane_contacts.spring[idx]);
     }
+  // Facet walls: the spring of each contact is kept whether or not friction is on.
+  for (std::size_t m = 0; m < mesh_contacts.size(); ++m)
+    for (std::size_t k = 0; k < n; ++k)
+      for (int s = 0; s < mesh_contacts.count[m * n + k]; ++s) {
+        const MeshContacts::Slot& c = mesh_contacts.cur[(m * n + k) * MeshContacts::kSlots + s];
+        const PairParams& pp = materials.pair(p.material[k], walls[mesh_contacts.wall[m]].material);
+        e += hertz ? 0.4 * c.fn * c.depth : energy(pp, c.fn / pp.kn, c.fn, pp.friction > 0 ? &c.spring : nullptr);
+      }
   return e;
 }
 
@@ -63,6 +71,8 @@ std::vector<int> World::coordination() const {
   for (std::size_t w = 0; w < walls.size(); ++w)
     for (std::size_t k = 0; k < n; ++k)
       if (w * n + k < plane_contacts.touching.size() && plane_contacts.touching[w * n + k]) ++z[k];
+  for (std::size_t m = 0; m < mesh_contacts.size(); ++m)
+    for (std::size_t k = 0; k < n; ++k) z[k] += mesh_contacts.count[m * n + k];
   return z;
 }
 
@@ -100,6 +110,12 @@ Mat3 World::contact_stress(double volume) const {
       const Vec3 l = p.x[k] - plane_contacts.point[idx];
       s += plane_contacts.force[idx] * l.transpose();
     }
+  for (std::size_t m = 0; m < mesh_contacts.size(); ++m)
+    for (std::size_t k = 0; k < n; ++k)
+      for (int c = 0; c < mesh_contacts.count[m * n + k]; ++c) {
+        const MeshContacts::Slot& o = mesh_contacts.cur[(m * n + k) * MeshContacts::kSlots + c];
+        s += o.force * (p.x[k] - o.point).transpose();
+      }
   return volume > 0 ? Mat3(s / volume) : s;
 }
 

@@ -11,6 +11,7 @@
 #include "dem/output/atomic_file.h"
 #include "grains/dem/checkpoint.h"
 #include "grains/dem/effects.h"
+#include "grains/dem/mesh_wall.h"
 #include "grains/dem/progress.h"
 #include "grains/dem/vtk_output.h"
 
@@ -140,7 +141,11 @@ std::string RunOutput::csv_header(const World& w) {
   std::ostringstream o;
   o << "time,step,stage,kinetic_translational,kinetic_rotational,kinetic_total,potential,elastic_energy,total_energy,"
        "coordination,void_ratio,contacts,wall_contacts,contact_pressure,contact_deviatoric";
-  for (const Wall& W : w.walls) o << ",wall_" << W.name << "_position,wall_" << W.name << "_stress";
+  // A facet wall has no area or normal of its own: its translation along z and the force
+  // the grains put on it (along z: a silo's load on its walls, cf. Janssen).
+  for (const Wall& W : w.walls)
+    if (W.kind == Wall::Kind::Mesh) o << ",wall_" << W.name << "_position,wall_" << W.name << "_force_z";
+    else o << ",wall_" << W.name << "_position,wall_" << W.name << "_stress";
   return o.str();
 }
 
@@ -166,7 +171,8 @@ std::string RunOutput::csv_row(const World& w, int stage, const std::vector<Effe
     << w.stats.touching_pairs << "," << w.stats.wall_contacts << "," << pr << "," << q;
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const Wall& W = w.walls[k];
-    o << "," << W.point.dot(W.normal.cwiseAbs()) << "," << ServoWalls::wall_stress(w, static_cast<int>(k));
+    if (W.kind == Wall::Kind::Mesh) o << "," << W.point.z() << "," << W.force.z();
+    else o << "," << W.point.dot(W.normal.cwiseAbs()) << "," << ServoWalls::wall_stress(w, static_cast<int>(k));
   }
   return o.str();
 }
@@ -320,6 +326,20 @@ void RunOutput::write_vtk(const World& w) {
     pw.half_v = {v.x(), v.y(), v.z()};
     pw.force = {W.force.x(), W.force.y(), W.force.z()};
     wf.planes.push_back(pw);
+  }
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const Wall& W = w.walls[k];
+    if (W.kind != Wall::Kind::Mesh || !W.mesh) continue;
+    MeshWall mw;
+    mw.id = static_cast<std::int64_t>(k);
+    for (const Vec3& v : W.mesh->v) {
+      const Vec3 x = W.point + v;
+      mw.vertices.push_back({x.x(), x.y(), x.z()});
+    }
+    for (const auto& t : W.mesh->tri)
+      mw.triangles.push_back({static_cast<std::int32_t>(t[0]), static_cast<std::int32_t>(t[1]), static_cast<std::int32_t>(t[2])});
+    mw.force = {W.force.x(), W.force.y(), W.force.z()};
+    wf.meshes.push_back(std::move(mw));
   }
   vtk_->write(w.time, pf, cf, wf);
 }

@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "grains/dem/effects.h"
+#include "grains/dem/mesh_wall.h"
 #include "grains/dem/triaxial.h"
 #include "grains/library/generate.h"
 #include "grains/library/library.h"
@@ -698,7 +699,7 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
 }
 
 void read_walls(Tab& t, World& w, double solid_volume) {
-  const std::string type = t.choice("type", {"plane", "box"});
+  const std::string type = t.choice("type", {"plane", "box", "mesh"});
   auto material = [&] {
     const std::string name = t.str("material", w.materials.materials.size() == 1 ? std::optional<std::string>(w.materials.materials[0].name) : std::nullopt);
     const int m = w.materials.find(name);
@@ -735,6 +736,32 @@ void read_walls(Tab& t, World& w, double solid_volume) {
       w.walls.push_back(W);
     }
     w.box = b;
+  } else if (type == "mesh") {
+    // A facet wall from STL (mesh_wall.h): world = translate + scale * file coordinates.
+    Wall W;
+    W.kind = Wall::Kind::Mesh;
+    W.name = t.str("name", "mesh" + std::to_string(w.walls.size()));
+    const std::filesystem::path file = t.file("file");
+    const double scale = t.positive("scale", 1.0);
+    W.point = t.vec3("translate", Vec3::Zero());
+    W.velocity = t.vec3("velocity", Vec3::Zero());
+    W.material = material();
+    std::vector<std::array<Vec3, 3>> tris;
+    try {
+      tris = read_stl(file.string());
+    } catch (const StlError& e) {
+      t.bad("file", e.what());
+    }
+    for (auto& tri : tris)
+      for (Vec3& c : tri) c *= scale;
+    std::size_t dropped = 0;
+    auto mesh = std::make_shared<FacetMesh>(FacetMesh::build(tris, &dropped));
+    if (mesh->tri.empty())
+      t.bad("file", "'" + file.string() + "': all " + std::to_string(tris.size()) + " triangles are degenerate (zero area)");
+    W.mesh = mesh;
+    // Not a plane: the normal is unused (series.csv reports the position along z).
+    W.normal = Vec3::UnitZ();
+    w.walls.push_back(W);
   } else {
     Wall W;
     W.name = t.str("name", "plane" + std::to_string(w.walls.size()));

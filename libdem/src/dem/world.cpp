@@ -115,6 +115,7 @@ void World::initialise() {
     }
   if (wall_friction) plane_contacts.spring.assign(nplane, Vec3::Zero());
   else plane_contacts.spring.clear();
+  init_mesh_walls();
   pairs = PairStore{};
   rebuild_neighbours();
 }
@@ -267,6 +268,7 @@ void World::compute_forces(const PhaseLists& fx) {
     Timer t(profile, Profile::Reduce);
     reduce();
     plane_phase();
+    mesh_phase();
   }
   {
     Timer t(profile, Profile::ForceFx);

@@ -15,7 +15,8 @@
 namespace grains::dem {
 
 // 2: adds the outputs' positions (run_output's series row counts) before the trailer.
-inline constexpr std::uint32_t kCheckpointVersion = 2;
+// 3: adds the facet walls' contact slots (mesh_wall.h) after the plane contacts.
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 class CheckpointError : public std::runtime_error {
  public:

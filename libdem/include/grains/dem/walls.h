@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,8 @@
 
 namespace grains::dem {
 
+struct FacetMesh;  // grains/dem/mesh_wall.h
+
 struct Wall {
   enum class Kind : std::uint8_t { Plane, Mesh } kind = Kind::Plane;
   std::string name;
@@ -21,9 +24,10 @@ struct Wall {
   Vec3 point = Vec3::Zero();    // plane: a point on it; mesh: translation of the vertices
   Vec3 normal = Vec3::UnitZ();  // plane: unit, pointing to the side the particles are on
   Vec3 velocity = Vec3::Zero();
-  // Mesh walls: triangles in the mesh's own coordinates (world = point + vertex).
-  std::vector<Vec3> vertices;
-  std::vector<std::array<std::uint32_t, 3>> triangles;
+  // Mesh walls: triangles in the mesh's own coordinates (world = point + vertex), welded,
+  // with their adjacency and facet grid (shared: copies of a world share one mesh). The
+  // mesh translates with `velocity`; it does not rotate.
+  std::shared_ptr<const FacetMesh> mesh;
   // Measured each step (after the contact phase):
   Vec3 force = Vec3::Zero();    // total force the particles exert on the wall
   double stiffness_sum = 0;     // sum of normal stiffness of its touching contacts

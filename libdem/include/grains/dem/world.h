@@ -27,6 +27,7 @@
 #include "grains/contact/contact.h"
 #include "grains/dem/contact_law.h"
 #include "grains/dem/effect.h"
+#include "grains/dem/mesh_wall.h"
 #include "grains/dem/particles.h"
 #include "grains/dem/walls.h"
 
@@ -113,6 +114,7 @@ class World {
 
   PairStore pairs;
   PlaneContacts plane_contacts;
+  MeshContacts mesh_contacts;  // facet walls (mesh_wall.cpp)
   Profile profile;
   StepStats stats;
   // Effects of the running stage (set by the stage runner): told when particles are re-ordered.
@@ -167,6 +169,9 @@ class World {
   void spatial_sort();
   void contact_phase();
   void plane_phase();
+  void init_mesh_walls();   // mesh_wall.cpp: facet grids, contact slots
+  void mesh_phase();        // mesh_wall.cpp: particle-facet contacts, after plane_phase
+  void permute_mesh_contacts(const std::vector<std::uint32_t>& perm);
   void reduce();
   void build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
   void build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;

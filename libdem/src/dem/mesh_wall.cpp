@@ -1,0 +1,412 @@
+// Facet walls (see grains/dem/mesh_wall.h): STL reading, the welded mesh with its adjacency
+// and facet grid, and the world's mesh-contact phase.
+#include "grains/dem/mesh_wall.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "dem/wall_law.h"
+#include "grains/contact/contact.h"
+#include "grains/dem/world.h"
+
+namespace grains::dem {
+
+namespace {
+
+bool finite(const Vec3& v) { return v.allFinite(); }
+
+std::vector<std::array<Vec3, 3>> read_ascii(const std::string& path, const std::string& text) {
+  std::istringstream is(text);
+  std::vector<std::array<Vec3, 3>> out;
+  std::string word;
+  std::array<Vec3, 3> t;
+  int corner = 0;
+  while (is >> word) {
+    if (word == "vertex") {
+      double x, y, z;
+      if (!(is >> x >> y >> z))
+        throw StlError(path + ": ASCII STL: a vertex without three numbers (facet " + std::to_string(out.size() + 1) + ")");
+      if (corner >= 3) throw StlError(path + ": ASCII STL: a facet with more than three vertices");
+      t[corner++] = Vec3(x, y, z);
+    } else if (word == "endloop") {
+      if (corner != 3)
+        throw StlError(path + ": ASCII STL: facet " + std::to_string(out.size() + 1) + " has " + std::to_string(corner) +
+                       " vertices, not 3");
+      for (const Vec3& c : t)
+        if (!finite(c)) throw StlError(path + ": non-finite vertex in facet " + std::to_string(out.size() + 1));
+      out.push_back(t);
+      corner = 0;
+    }
+  }
+  if (corner != 0) throw StlError(path + ": ASCII STL: truncated (a facet without its endloop)");
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::array<Vec3, 3>> read_stl(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw StlError(path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string data = ss.str();
+  if (data.empty()) throw StlError(path + ": empty file");
+  // Binary: 80-byte header, uint32 count, 50 bytes per facet. A file whose size matches that
+  // is binary even if its header starts with "solid" (many exporters write that).
+  std::vector<std::array<Vec3, 3>> out;
+  bool binary = false;
+  if (data.size() >= 84) {
+    std::uint32_t n = 0;
+    std::memcpy(&n, data.data() + 80, 4);
+    binary = data.size() == 84 + 50ull * n;
+  }
+  if (!binary && data.compare(0, 5, "solid") != 0)
+    throw StlError(path + ": not an STL file (neither ASCII \"solid ...\" nor a binary size of 84 + 50 n bytes)");
+  if (binary) {
+    std::uint32_t n = 0;
+    std::memcpy(&n, data.data() + 80, 4);
+    out.reserve(n);
+    for (std::uint32_t f = 0; f < n; ++f) {
+      const char* r = data.data() + 84 + 50ull * f + 12;  // skip the facet normal
+      std::array<Vec3, 3> t;
+      for (int c = 0; c < 3; ++c) {
+        float xyz[3];
+        std::memcpy(xyz, r + 12 * c, 12);
+        t[c] = Vec3(xyz[0], xyz[1], xyz[2]);
+        if (!finite(t[c])) throw StlError(path + ": non-finite vertex in facet " + std::to_string(f + 1));
+      }
+      out.push_back(t);
+    }
+  } else {
+    out = read_ascii(path, data);
+  }
+  if (out.empty()) throw StlError(path + ": no triangles");
+  return out;
+}
+
+void write_stl(const std::string& path, const std::vector<std::array<Vec3, 3>>& triangles, const std::string& name) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "solid " << name << "\n";
+  for (const auto& t : triangles) {
+    Vec3 n = (t[1] - t[0]).cross(t[2] - t[0]);
+    if (n.norm() > 0) n.normalize();
+    o << "  facet normal " << n.x() << " " << n.y() << " " << n.z() << "\n    outer loop\n";
+    for (const Vec3& c : t) o << "      vertex " << c.x() << " " << c.y() << " " << c.z() << "\n";
+    o << "    endloop\n  endfacet\n";
+  }
+  o << "endsolid " << name << "\n";
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream os(tmp, std::ios::trunc);
+    os << o.str();
+    os.flush();
+    if (!os) throw StlError(tmp + ": cannot write");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw StlError(path + ": cannot rename " + tmp + " into place");
+}
+
+FacetMesh FacetMesh::build(const std::vector<std::array<Vec3, 3>>& triangles, std::size_t* dropped) {
+  FacetMesh m;
+  // Weld exact duplicates (STL stores every corner per facet).
+  std::map<std::array<double, 3>, std::uint32_t> index;
+  auto id = [&](const Vec3& p) {
+    const std::array<double, 3> key{p.x(), p.y(), p.z()};
+    auto [it, fresh] = index.emplace(key, static_cast<std::uint32_t>(m.v.size()));
+    if (fresh) m.v.push_back(p);
+    return it->second;
+  };
+  std::size_t drop = 0;
+  for (const auto& t : triangles) {
+    const std::array<std::uint32_t, 3> f{id(t[0]), id(t[1]), id(t[2])};
+    const double scale = std::max({(t[1] - t[0]).norm(), (t[2] - t[0]).norm(), (t[2] - t[1]).norm()});
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2] ||
+        !((t[1] - t[0]).cross(t[2] - t[0]).norm() > 1e-12 * scale * scale)) {
+      ++drop;
+      continue;
+    }
+    m.tri.push_back(f);
+  }
+  if (dropped) *dropped = drop;
+  const std::size_t nt = m.tri.size();
+  m.tri_lo.resize(nt);
+  m.tri_hi.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Vec3 &a = m.v[m.tri[t][0]], &b = m.v[m.tri[t][1]], &c = m.v[m.tri[t][2]];
+    m.tri_lo[t] = a.cwiseMin(b).cwiseMin(c);
+    m.tri_hi[t] = a.cwiseMax(b).cwiseMax(c);
+  }
+  // Edges: the far corners of every triangle sharing each edge.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> far;
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = m.tri[t][k], b = m.tri[t][(k + 1) % 3];
+      far[{std::min(a, b), std::max(a, b)}].push_back(m.tri[t][(k + 2) % 3]);
+    }
+  m.edge_off.assign(3 * nt + 1, 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = m.tri[t][k], b = m.tri[t][(k + 1) % 3];
+      const auto& f = far[{std::min(a, b), std::max(a, b)}];
+      m.edge_far.insert(m.edge_far.end(), f.begin(), f.end());
+      m.edge_off[3 * t + k + 1] = static_cast<std::uint32_t>(m.edge_far.size());
+    }
+  // Vertices: their neighbours along triangle edges.
+  std::vector<std::vector<std::uint32_t>> nb(m.v.size());
+  for (const auto& f : m.tri)
+    for (int k = 0; k < 3; ++k) {
+      nb[f[k]].push_back(f[(k + 1) % 3]);
+      nb[f[k]].push_back(f[(k + 2) % 3]);
+    }
+  m.vert_off.assign(m.v.size() + 1, 0);
+  for (std::size_t i = 0; i < m.v.size(); ++i) {
+    std::sort(nb[i].begin(), nb[i].end());
+    nb[i].erase(std::unique(nb[i].begin(), nb[i].end()), nb[i].end());
+    m.vert_nb.insert(m.vert_nb.end(), nb[i].begin(), nb[i].end());
+    m.vert_off[i + 1] = static_cast<std::uint32_t>(m.vert_nb.size());
+  }
+  return m;
+}
+
+Vec3 FacetMesh::lo() const {
+  Vec3 l = Vec3::Constant(INFINITY);
+  for (const Vec3& t : tri_lo) l = l.cwiseMin(t);
+  return l;
+}
+Vec3 FacetMesh::hi() const {
+  Vec3 h = Vec3::Constant(-INFINITY);
+  for (const Vec3& t : tri_hi) h = h.cwiseMax(t);
+  return h;
+}
+
+void FacetMesh::build_grid(double cell_size) {
+  const Vec3 l = lo(), h = hi();
+  const Vec3 ext = (h - l).cwiseMax(Vec3::Constant(1e-12));
+  // Bounded cell count (2^21): a fine grid on a huge container would cost more memory than
+  // the facet tests it saves.
+  cell = std::max(cell_size, 1e-12);
+  while ((ext / cell).array().ceil().prod() > double(1 << 21)) cell *= 1.5;
+  origin = l;
+  for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>(std::ceil(ext[d] / cell)));
+  const std::size_t nc = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  auto range = [&](const Vec3& a, const Vec3& b, int d, int* i0, int* i1) {
+    *i0 = std::clamp(static_cast<int>(std::floor((a[d] - origin[d]) / cell)), 0, dims[d] - 1);
+    *i1 = std::clamp(static_cast<int>(std::floor((b[d] - origin[d]) / cell)), 0, dims[d] - 1);
+  };
+  std::vector<std::uint32_t> count(nc + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t t = 0; t < tri.size(); ++t) {
+      int a[3], b[3];
+      for (int d = 0; d < 3; ++d) range(tri_lo[t], tri_hi[t], d, &a[d], &b[d]);
+      for (int i = a[0]; i <= b[0]; ++i)
+        for (int j = a[1]; j <= b[1]; ++j)
+          for (int k = a[2]; k <= b[2]; ++k) {
+            const std::size_t c = (static_cast<std::size_t>(i) * dims[1] + j) * dims[2] + k;
+            if (pass == 0) ++count[c + 1];
+            else cell_tri[count[c]++] = static_cast<std::uint32_t>(t);
+          }
+    }
+    if (pass == 0) {
+      for (std::size_t c = 0; c < nc; ++c) count[c + 1] += count[c];
+      cell_off = count;
+      cell_tri.assign(count[nc], 0);
+    }
+  }
+}
+
+bool FacetMesh::feature_accepts(std::uint32_t t, bool vertex, const Vec3& point, const Vec3& m) const {
+  const auto& f = tri[t];
+  // Tolerance: a flat seam's own normal (m . (u - v) = 0) is accepted; the contact then
+  // merges with the neighbour's face contact (same normal).
+  auto away = [&](const Vec3& v, const Vec3& u) { return m.dot(u - v) <= 1e-9 * (u - v).norm(); };
+  if (vertex) {
+    int best = 0;
+    double d = INFINITY;
+    for (int k = 0; k < 3; ++k)
+      if (const double dk = (v[f[k]] - point).squaredNorm(); dk < d) d = dk, best = k;
+    const std::uint32_t i = f[best];
+    for (std::uint32_t e = vert_off[i]; e < vert_off[i + 1]; ++e)
+      if (!away(v[i], v[vert_nb[e]])) return false;
+    return true;
+  }
+  int best = 0;
+  double d = INFINITY;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 &a = v[f[k]], &b = v[f[(k + 1) % 3]];
+    const Vec3 e = b - a;
+    const double s = std::clamp((point - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+    if (const double dk = (a + s * e - point).squaredNorm(); dk < d) d = dk, best = k;
+  }
+  const Vec3& a = v[f[best]];
+  for (std::uint32_t e = edge_off[3 * t + best]; e < edge_off[3 * t + best + 1]; ++e)
+    if (!away(a, v[edge_far[e]])) return false;
+  return true;
+}
+
+// ---- the world's mesh phase ------------------------------------------------------------
+
+void World::init_mesh_walls() {
+  mesh_contacts = MeshContacts{};
+  double rmax = 0;
+  for (double r : p.radius) rmax = std::max(rmax, r);
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    Wall& W = walls[w];
+    if (W.kind != Wall::Kind::Mesh) continue;
+    if (!W.mesh) throw std::invalid_argument("mesh wall '" + W.name + "' has no mesh");
+    // Cells about a particle diameter: a query touches at most 8 cells.
+    auto m = std::make_shared<FacetMesh>(*W.mesh);
+    m->build_grid(rmax > 0 ? 2 * rmax : 0.1 * (m->hi() - m->lo()).maxCoeff());
+    W.mesh = m;
+    mesh_contacts.wall.push_back(static_cast<int>(w));
+  }
+  const std::size_t nm = mesh_contacts.size(), n = p.size();
+  mesh_contacts.cur.assign(nm * n * MeshContacts::kSlots, MeshContacts::Slot{});
+  mesh_contacts.prev = mesh_contacts.cur;
+  mesh_contacts.count.assign(nm * n, 0);
+  mesh_contacts.prev_count.assign(nm * n, 0);
+}
+
+void World::permute_mesh_contacts(const std::vector<std::uint32_t>& perm) {
+  const std::size_t nm = mesh_contacts.size(), n = p.size();
+  if (nm == 0) return;
+  constexpr int S = MeshContacts::kSlots;
+  std::vector<MeshContacts::Slot> slots(mesh_contacts.cur.size());
+  std::vector<std::uint8_t> count(mesh_contacts.count.size());
+  for (std::size_t m = 0; m < nm; ++m)
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t to = m * n + k, from = m * n + perm[k];
+      count[to] = mesh_contacts.count[from];
+      std::copy_n(mesh_contacts.cur.begin() + from * S, S, slots.begin() + to * S);
+    }
+  mesh_contacts.cur.swap(slots);
+  mesh_contacts.count.swap(count);
+}
+
+void World::mesh_phase() {
+  const std::size_t nm = mesh_contacts.size();
+  if (nm == 0) return;
+  constexpr int S = MeshContacts::kSlots;
+  const std::size_t n = p.size();
+  // This step's contacts go to `cur`; last step's (the history) are in `prev`.
+  mesh_contacts.prev.swap(mesh_contacts.cur);
+  mesh_contacts.prev_count.swap(mesh_contacts.count);
+  const bool hertz = law.normal == NormalModel::Hertz;
+  const bool tdamp = law.tangential_damping;
+  const double dt = opt.dt;
+  long long touching = 0, dropped = 0, supp = 0;
+  for (std::size_t mi = 0; mi < nm; ++mi) {
+    const Wall& W = walls[mesh_contacts.wall[mi]];
+    const FacetMesh& M = *W.mesh;
+    const bool fric = [&] {
+      for (std::size_t m = 0; m < materials.materials.size(); ++m) {
+        const PairParams& pp = materials.pair(m, W.material);
+        if (pp.friction > 0 && (pp.kt > 0 || pp.g_star > 0)) return true;
+      }
+      return false;
+    }();
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : touching, dropped, supp) if (static_cast<std::ptrdiff_t>(n) > kParallelMin)
+    for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
+      const std::size_t k = static_cast<std::size_t>(kk), base = mi * n + k;
+      MeshContacts::Slot* out = &mesh_contacts.cur[base * S];
+      const MeshContacts::Slot* old = &mesh_contacts.prev[base * S];
+      const int nold = mesh_contacts.prev_count[base];
+      int nout = 0;
+      const double R = p.radius[k];
+      const Vec3 c = p.x[k] - W.point;  // mesh coordinates
+      const PosedShape ps = posed(k);
+      M.for_each_candidate(c - Vec3::Constant(R), c + Vec3::Constant(R), [&](std::uint32_t t) {
+        const auto& f = M.tri[t];
+        const Vec3 a = M.v[f[0]] + W.point, b = M.v[f[1]] + W.point, d = M.v[f[2]] + W.point;
+        Vec3 warm = Vec3::Zero();
+        for (int s = 0; s < nold; ++s)
+          if (old[s].facet == t) warm = old[s].warm;
+        const contact::Result r = contact::collide_triangle(ps, a, b, d, opt.detector, &warm, R);
+        supp += r.support_calls;
+        if (!r.touching || !(r.depth > 0)) return;
+        const Vec3 m = -r.normal;  // wall -> particle
+        if ((r.feature == contact::Feature::Edge || r.feature == contact::Feature::Vertex) &&
+            !M.feature_accepts(t, r.feature == contact::Feature::Vertex, r.point_b - W.point, m))
+          return;
+        // One contact per normal: the deepest.
+        for (int s = 0; s < nout; ++s)
+          if (out[s].normal.dot(m) > kSameNormal) {
+            if (r.depth > out[s].depth) {
+              out[s].depth = r.depth, out[s].facet = t, out[s].warm = warm;
+              out[s].point = 0.5 * (r.point_a + r.point_b);
+            }
+            return;
+          }
+        if (nout == S) {
+          ++dropped;
+          return;
+        }
+        MeshContacts::Slot& o = out[nout++];
+        o = MeshContacts::Slot{};
+        o.normal = m;
+        o.depth = r.depth;
+        o.facet = t;
+        o.warm = warm;
+        o.point = 0.5 * (r.point_a + r.point_b);
+      });
+      // Forces, with the spring history of the same facet, else of a contact with the
+      // same normal (a grain rolling over a flat seam keeps its spring).
+      const ShapeEntry& A = shapes[p.shape[k]];
+      const PairParams& pp = materials.pair(p.material[k], W.material);
+      Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+      for (int s = 0; s < nout; ++s) {
+        MeshContacts::Slot& o = out[s];
+        if (fric) {
+          int h = -1;
+          for (int q = 0; q < nold && h < 0; ++q)
+            if (old[q].facet == o.facet) h = q;
+          for (int q = 0; q < nold && h < 0; ++q)
+            if (old[q].normal.dot(o.normal) > 0.99) h = q;
+          o.spring = h >= 0 ? old[h].spring : Vec3::Zero();
+        }
+        const Vec3 r = o.point - p.x[k];
+        const Vec3 vrel = (p.v[k] + p.w[k].cross(r)) - W.velocity;
+        const double rstar = hertz ? A.equivalent_radius() : 0.0;
+        const WallLawOut law_out =
+            wall_law(pp, hertz, tdamp, rstar, p.mass[k], o.depth, o.normal, vrel, dt, fric ? &o.spring : nullptr);
+        o.force = law_out.force;
+        o.fn = law_out.fn;
+        o.kn = law_out.kn;
+        F += law_out.force;
+        T += r.cross(law_out.force);
+        if (pp.rolling > 0) {
+          const double wn = p.w[k].norm();
+          if (wn > 0) T -= (pp.rolling * R * law_out.fn / wn) * p.w[k];
+        }
+      }
+      mesh_contacts.count[base] = static_cast<std::uint8_t>(nout);
+      touching += nout;
+      p.f[k] += F;
+      p.t[k] += T;
+    }
+  }
+  stats.wall_contacts += touching;
+  stats.support_calls += supp;
+  mesh_contacts.dropped += dropped;
+  // Per-wall sums in particle order: deterministic.
+  for (std::size_t mi = 0; mi < nm; ++mi) {
+    Wall& W = walls[mesh_contacts.wall[mi]];
+    W.force.setZero();
+    W.stiffness_sum = 0;
+    W.contacts = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t base = mi * n + k;
+      for (int s = 0; s < mesh_contacts.count[base]; ++s) {
+        const MeshContacts::Slot& o = mesh_contacts.cur[base * S + s];
+        W.force -= o.force;
+        W.stiffness_sum += o.kn;
+        ++W.contacts;
+      }
+    }
+  }
+}
+
+}  // namespace grains::dem
