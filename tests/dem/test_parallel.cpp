@@ -1,0 +1,80 @@
+// OpenMP: a step with 2 threads gives bit-identical results to 1 thread (forces per contact,
+// summed per particle in a fixed order), with particle pairs, plane and facet walls all
+// above the parallel thresholds (kParallelMin particles). Also the scene the ThreadSanitizer
+// run (bench/dem.md) uses to exercise every parallel loop.
+#include <omp.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "grains/dem/mesh_wall.h"
+#include "grains/dem/scene.h"
+
+namespace fs = std::filesystem;
+using namespace grains::dem;
+using grains::Vec3;
+
+namespace {
+
+Scene crowded(const fs::path& dir) {
+  // 14 x 14 x 13 spheres of radius 0.0145 on a 0.0286 lattice: every neighbour overlaps a
+  // little from the start; the lowest layer rests on a two-facet STL floor.
+  write_stl((dir / "floor.stl").string(), {{Vec3(0, 0, 0.02), Vec3(0.4, 0, 0.02), Vec3(0.4, 0.4, 0.02)},
+                                           {Vec3(0, 0, 0.02), Vec3(0.4, 0.4, 0.02), Vec3(0, 0.4, 0.02)}});
+  const std::string text = R"([domain]
+min = [0, 0, 0]
+max = [0.4, 0.4, 0.5]
+[time]
+dt = 2e-5
+[[materials]]
+name = "g"
+kn = 2e4
+kt = 1.5e4
+friction = 0.3
+restitution = 0.5
+[[walls]]
+type = "box"
+min = [0, 0, 0]
+max = [0.4, 0.4, 0.5]
+[[walls]]
+type = "mesh"
+file = "floor.stl"
+[[particles]]
+placement = "lattice"
+lattice = [14, 14, 13]
+region = { min = [0, 0, 0.02], max = [0.4, 0.4, 0.3918] }
+shape = { kind = "sphere", radius = 0.0145 }
+[[effects]]
+type = "gravity"
+[[stages]]
+stop = { steps = 20 }
+)";
+  return load_scene_text(text, "crowded.toml", dir.string());
+}
+
+}  // namespace
+
+TEST(DemParallel, TwoThreadsMatchOneBitForBit) {
+  const fs::path d = fs::path(GRAINS_BINARY_DIR) / "test_output" / "dem" / "parallel";
+  fs::create_directories(d);
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  Scene one = crowded(d);
+  one.sim.run();
+  omp_set_num_threads(2);
+  Scene two = crowded(d);
+  two.sim.run();
+  omp_set_num_threads(before);
+  const World &a = one.sim.world, &b = two.sim.world;
+  ASSERT_GT(a.p.size(), static_cast<std::size_t>(kParallelMin));
+  ASSERT_GT(a.pairs.size(), static_cast<std::size_t>(kParallelMinPairs));
+  EXPECT_GT(a.stats.touching_pairs, 1000);
+  EXPECT_GT(a.walls.back().contacts, 100);  // the facet floor carries the lowest layer
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
+    ASSERT_EQ(a.p.w[k], b.p.w[k]) << k;
+  }
+  EXPECT_EQ(a.walls.back().force, b.walls.back().force);
+}
