@@ -318,13 +318,14 @@ void World::mesh_phase() {
       const double R = p.radius[k];
       const Vec3 c = p.x[k] - W.point;  // mesh coordinates
       const PosedShape ps = posed(k);
+      const contact::Bound& bnd = shapes[p.shape[k]].bound;
       M.for_each_candidate(c - Vec3::Constant(R), c + Vec3::Constant(R), [&](std::uint32_t t) {
         const auto& f = M.tri[t];
         const Vec3 a = M.v[f[0]] + W.point, b = M.v[f[1]] + W.point, d = M.v[f[2]] + W.point;
         Vec3 warm = Vec3::Zero();
         for (int s = 0; s < nold; ++s)
           if (old[s].facet == t) warm = old[s].warm;
-        const contact::Result r = contact::collide_triangle(ps, a, b, d, opt.detector, &warm, R);
+        const contact::Result r = contact::collide_triangle(ps, a, b, d, opt.detector, &warm, &bnd);
         supp += r.support_calls;
         if (!r.touching || !(r.depth > 0)) return;
         const Vec3 m = -r.normal;  // wall -> particle
