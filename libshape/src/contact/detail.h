@@ -75,7 +75,10 @@ inline Vec3 rotate_on_sphere(const Vec3& c, const Vec3& step) {
 // Smallest eigenvalue and its unit eigenvector of a symmetric 2x2 matrix.
 inline double min_eigen(const Eigen::Matrix2d& H, Eigen::Vector2d* v) {
   const double a = H(0, 0), b = 0.5 * (H(0, 1) + H(1, 0)), d = H(1, 1);
-  const double m = 0.5 * (a + d), r = std::hypot(0.5 * (a - d), b);
+  // sqrt, not hypot (a libm call per LM iteration): the entries are lengths (curvature
+  // radii), whose squares neither overflow nor underflow at any physical scale.
+  const double h = 0.5 * (a - d);
+  const double m = 0.5 * (a + d), r = std::sqrt(h * h + b * b);
   const double lo = m - r;
   // (H - lo I) v = 0: take the better-conditioned row.
   if (std::abs(a - lo) + std::abs(b) >= std::abs(d - lo) + std::abs(b)) *v = Eigen::Vector2d(-b, a - lo);

@@ -73,20 +73,24 @@ General general_support(const PolySuperellipsoid& s, const Vec3& n) {
 //   d ln x = k1 (1-b1) L1 + k2 (1-b2) L2,  d ln y = -k1 b1 L1 + k2 (1-b2) L2,
 //   d ln z = -k2 b2 L2,  with  L1 = dnx/nx - dny/ny,  L2 = b1 dnx/nx + (1-b1) dny/ny - dnz/nz,
 //   k = e / (2 - e).  Needs every component of n nonzero.
-Mat3 general_jacobian(const PolySuperellipsoid& s, const General& g, const Vec3& n) {
+// `scale` multiplies the whole matrix (the caller's 1 / |n_in|_max). The nine quotients
+// by components of n are products with their three reciprocals: divisions were a large
+// part of this function's cost.
+Mat3 general_jacobian(const PolySuperellipsoid& s, const General& g, const Vec3& n, double scale) {
   const double k1 = s.e1() / (2.0 - s.e1()), k2 = s.e2() / (2.0 - s.e2());
   const double u = k2 * g.b2c;
-  const double rx = g.x.x() / n.x(), ry = g.x.y() / n.y(), rz = g.x.z() / n.z();  // >= 0
+  const double ix = scale / n.x(), iy = scale / n.y(), iz = scale / n.z();
   const double sx = g.x.x(), sy = g.x.y(), sz = g.x.z();
+  const double rx = sx * ix, ry = sy * iy, rz = sz * iz;  // >= 0
   Mat3 J;
   J(0, 0) = rx * (k1 * g.b1c + u * g.b1);
-  J(0, 1) = (sx / n.y()) * g.b1c * (u - k1);
-  J(0, 2) = -(sx / n.z()) * u;
-  J(1, 0) = (sy / n.x()) * g.b1 * (u - k1);
+  J(0, 1) = (sx * iy) * g.b1c * (u - k1);
+  J(0, 2) = -(sx * iz) * u;
+  J(1, 0) = (sy * ix) * g.b1 * (u - k1);
   J(1, 1) = ry * (k1 * g.b1 + u * g.b1c);
-  J(1, 2) = -(sy / n.z()) * u;
-  J(2, 0) = -(sz / n.x()) * k2 * g.b2 * g.b1;
-  J(2, 1) = -(sz / n.y()) * k2 * g.b2 * g.b1c;
+  J(1, 2) = -(sy * iz) * u;
+  J(2, 0) = -(sz * ix) * k2 * g.b2 * g.b1;
+  J(2, 1) = -(sz * iy) * k2 * g.b2 * g.b1c;
   J(2, 2) = rz * k2 * g.b2;
   return J;
 }
@@ -129,15 +133,16 @@ void support_with_jacobian(const PolySuperellipsoid& s, const Vec3& n_in, Vec3* 
   // A zero component (an axis-aligned direction, common for face contacts) makes the
   // derivative 0/0; it is taken at the component nudged to 1e-10 (n has max |n_i| = 1).
   constexpr double kFloor = 1e-10;
+  const double inv_scale = 1.0 / scale;
   if (std::abs(n.x()) >= kFloor && std::abs(n.y()) >= kFloor && std::abs(n.z()) >= kFloor) {
-    *J = general_jacobian(s, g, n) / scale;
+    *J = general_jacobian(s, g, n, inv_scale);
     return;
   }
   Vec3 m = n;
   for (int i = 0; i < 3; ++i)
     if (std::abs(m[i]) < kFloor) m[i] = m[i] >= 0 ? kFloor : -kFloor;
   const General gm = general_support(s, m);
-  *J = general_jacobian(s, gm, m) / scale;
+  *J = general_jacobian(s, gm, m, inv_scale);
 }
 
 }  // namespace grains::contact
