@@ -184,7 +184,17 @@ void World::plane_phase() {
   const bool tdamp = law.tangential_damping;
   const double dt = opt.dt;
   long long touching = 0;
-#pragma omp parallel for schedule(static) reduction(+ : touching) if (static_cast<std::ptrdiff_t>(n) > kParallelMin)
+  // One thread: the per-wall sums are taken in the particle loop itself, in the same
+  // particle order as the separate pass below (bit-identical): that pass reads every
+  // (wall, particle) entry and was a tenth of a settled sphere step.
+  const bool parallel = static_cast<std::ptrdiff_t>(n) > kParallelMin;
+  if (!parallel)
+    for (Wall& W : walls) {
+      W.force.setZero();
+      W.stiffness_sum = 0;
+      W.contacts = 0;
+    }
+#pragma omp parallel for schedule(static) reduction(+ : touching) if (parallel)
   for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
     const std::size_t k = static_cast<std::size_t>(kk);
     for (std::size_t w = 0; w < nw; ++w) {
@@ -239,23 +249,38 @@ void World::plane_phase() {
       plane_contacts.point[idx] = cp;
       plane_contacts.fn[idx] = out.fn;
       plane_contacts.kn[idx] = out.kn;
+      if (!parallel) {
+        Wall& Ws = walls[w];
+        Ws.force -= out.force;
+        Ws.stiffness_sum += out.kn;
+        ++Ws.contacts;
+      }
     }
   }
   stats.wall_contacts = touching;
-  // Per-wall sums in particle order: deterministic.
+  if (!parallel) return;
+  // Per-wall sums in particle order: deterministic. Branch-free and in locals: force and
+  // kn are exactly zero where a particle does not touch (clear() above), so adding them
+  // leaves the sums bit-identical, and a branch on `touching` mispredicted at random for
+  // every (wall, particle).
   for (std::size_t w = 0; w < nw; ++w) {
     Wall& W = walls[w];
-    W.force.setZero();
-    W.stiffness_sum = 0;
-    W.contacts = 0;
-    if (W.kind != Wall::Kind::Plane) continue;
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t idx = w * n + k;
-      if (!plane_contacts.touching[idx]) continue;
-      W.force -= plane_contacts.force[idx];
-      W.stiffness_sum += plane_contacts.kn[idx];
-      ++W.contacts;
+    Vec3 force = Vec3::Zero();
+    double stiffness = 0;
+    int contacts = 0;
+    if (W.kind == Wall::Kind::Plane) {
+      const std::uint8_t* touching_w = plane_contacts.touching.data() + w * n;
+      const Vec3* force_w = plane_contacts.force.data() + w * n;
+      const double* kn_w = plane_contacts.kn.data() + w * n;
+      for (std::size_t k = 0; k < n; ++k) {
+        force -= force_w[k];
+        stiffness += kn_w[k];
+        contacts += touching_w[k];
+      }
     }
+    W.force = force;
+    W.stiffness_sum = stiffness;
+    W.contacts = contacts;
   }
 }
 
