@@ -10,7 +10,7 @@
 #   REPEAT=3         timed repetitions (the best is reported: a shared machine only slows down)
 #   CORE=0           the core everything is pinned to (taskset)
 #   NO_INSTALL=1     never apt-get; skip a code that is missing
-#   SKIP="liggghts yade grains"   codes not to run (any of them)
+#   SKIP="liggghts yade grains"   codes not to run (any of them; grains-superellipsoids: only that scene)
 #   YADE_LS=0        skip YADE's level-set superellipsoids (slow: several minutes)
 #   SQ_N=250 SQ_STEPS=1000 SQ_SETTLE=15000   the YADE superellipsoid run
 #   GRAINS=build/bin/grains      GRAINS_SQ_STEPS=$STEPS   timed superellipsoid steps
@@ -213,7 +213,7 @@ grains_case() {  # grains_case NAME CMD SCENE_FILE TEMPLATE [STEPS]
 }
 if ! skip grains; then
   grains_case spheres "${GRAINS_CMD:-}" "$GRAINS_SCENE" "$here/grains_spheres.toml.in"
-  grains_case superellipsoids "${GRAINS_SQ_CMD:-}" "$GRAINS_SQ_SCENE" "$here/grains_superellipsoids.toml.in" "${GRAINS_SQ_STEPS:-$STEPS}"
+  skip grains-superellipsoids || grains_case superellipsoids "${GRAINS_SQ_CMD:-}" "$GRAINS_SQ_SCENE" "$here/grains_superellipsoids.toml.in" "${GRAINS_SQ_STEPS:-$STEPS}"
 fi
 
 mv "$results.tmp" "$results"
