@@ -1,0 +1,26 @@
+# Made by `grains plot`. Remake the figure with:  gnuplot series_energy.gp
+# (from any folder: the CSV paths below are relative to this script's folder, which the
+# script changes into after opening its output; `gnuplot -e "outfile='x.png'" series_energy.gp` writes elsewhere, relative to where gnuplot was started)
+gp_dir(s) = strlen(s) == 0 ? '' : (s[strlen(s):strlen(s)] eq '/' ? s : gp_dir(s[1:strlen(s) - 1]))
+gp_here = exists("ARG0") ? gp_dir(ARG0) : ''
+if (!exists("outfile")) outfile = gp_here . 'series_energy.png'
+set encoding utf8
+set terminal pngcairo size 1000,650 enhanced font 'sans,11'
+set output outfile
+if (gp_here ne '') cd gp_here
+set datafile separator ','
+set datafile commentschars '#'
+set grid
+set key outside right top noenhanced
+set title 'series: energy' noenhanced
+set xlabel 'time' noenhanced
+set ylabel 'energy' noenhanced
+unset logscale y
+set format y '% h'
+plot '../run/series.csv' skip 1 using 1:($4) with lines lw 2 title 'kinetic_translational', \
+     '../run/series.csv' skip 1 using 1:($5) with lines lw 2 title 'kinetic_rotational', \
+     '../run/series.csv' skip 1 using 1:($6) with lines lw 2 title 'kinetic_total', \
+     '../run/series.csv' skip 1 using 1:($7) with lines lw 2 title 'potential', \
+     '../run/series.csv' skip 1 using 1:($8) with lines lw 2 title 'elastic_energy', \
+     '../run/series.csv' skip 1 using 1:($9) with lines lw 2 title 'total_energy'
+set output

@@ -1,0 +1,26 @@
+# Made by `grains plot`. Remake the figure with:  gnuplot series_walls.gp
+# (from any folder: the CSV paths below are relative to this script's folder, which the
+# script changes into after opening its output; `gnuplot -e "outfile='x.png'" series_walls.gp` writes elsewhere, relative to where gnuplot was started)
+gp_dir(s) = strlen(s) == 0 ? '' : (s[strlen(s):strlen(s)] eq '/' ? s : gp_dir(s[1:strlen(s) - 1]))
+gp_here = exists("ARG0") ? gp_dir(ARG0) : ''
+if (!exists("outfile")) outfile = gp_here . 'series_walls.png'
+set encoding utf8
+set terminal pngcairo size 1000,650 enhanced font 'sans,11'
+set output outfile
+if (gp_here ne '') cd gp_here
+set datafile separator ','
+set datafile commentschars '#'
+set grid
+set key outside right top noenhanced
+set title 'series: wall position' noenhanced
+set xlabel 'time' noenhanced
+set ylabel 'wall position' noenhanced
+unset logscale y
+set format y '% h'
+plot '../run/series.csv' skip 1 using 1:($16) with lines lw 2 title 'wall_x-_position', \
+     '../run/series.csv' skip 1 using 1:($18) with lines lw 2 title 'wall_x+_position', \
+     '../run/series.csv' skip 1 using 1:($20) with lines lw 2 title 'wall_y-_position', \
+     '../run/series.csv' skip 1 using 1:($22) with lines lw 2 title 'wall_y+_position', \
+     '../run/series.csv' skip 1 using 1:($24) with lines lw 2 title 'wall_z-_position', \
+     '../run/series.csv' skip 1 using 1:($26) with lines lw 2 title 'wall_z+_position'
+set output
