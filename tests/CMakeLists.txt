@@ -33,5 +33,8 @@ foreach(dir IN LISTS test_dirs)
     GRAINS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     GRAINS_BINARY_DIR="${CMAKE_BINARY_DIR}")
   # Test discovery at run time keeps the configure step cheap; a per-test timeout catches hangs.
-  gtest_discover_tests(test_${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600 LABELS ${name})
+  gtest_discover_tests(test_${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600 LABELS ${name}
+                       # ctest runs tests side by side on few cores: spinning OpenMP workers
+                       # (libgomp's default) then steal the cores the other tests need.
+                       ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
