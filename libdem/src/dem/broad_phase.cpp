@@ -202,15 +202,7 @@ void World::spatial_sort() {
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint32_t o = order[k];
     sorted.i[k] = pairs.i[o]; sorted.j[k] = pairs.j[o];
-    sorted.normal[k] = pairs.normal[o];
-    if (!pairs.spring.empty()) sorted.spring[k] = pairs.spring[o];
-    sorted.touching[k] = pairs.touching[o];
-    sorted.force[k] = pairs.force[o];
-    sorted.torque_i[k] = pairs.torque_i[o];
-    sorted.torque_j[k] = pairs.torque_j[o];
-    sorted.point[k] = pairs.point[o];
-    sorted.depth[k] = pairs.depth[o];
-    sorted.fn[k] = pairs.fn[o];
+    sorted.copy_state(k, pairs, o);
   }
   pairs = std::move(sorted);
   permute_mesh_contacts(perm);
@@ -239,17 +231,7 @@ void World::rebuild_neighbours() {
   for (std::size_t k = 0; k < next.size(); ++k) {
     const std::uint64_t kk = key(next.i[k], next.j[k]);
     while (o < no && key(pairs.i[o], pairs.j[o]) < kk) ++o;
-    if (o < no && key(pairs.i[o], pairs.j[o]) == kk) {
-      next.normal[k] = pairs.normal[o];
-      if (fric && !pairs.spring.empty()) next.spring[k] = pairs.spring[o];
-      next.touching[k] = pairs.touching[o];
-      next.force[k] = pairs.force[o];
-      next.torque_i[k] = pairs.torque_i[o];
-      next.torque_j[k] = pairs.torque_j[o];
-      next.point[k] = pairs.point[o];
-      next.depth[k] = pairs.depth[o];
-      next.fn[k] = pairs.fn[o];
-    }
+    if (o < no && key(pairs.i[o], pairs.j[o]) == kk) next.copy_state(k, pairs, o);
   }
   pairs = std::move(next);
   // Per-particle list of its pairs, in pair order: the reduction sums in this fixed order.

@@ -53,6 +53,19 @@ struct PairStore {
   std::vector<double> fn;      // normal force magnitude
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n, bool with_spring);
+  // Copies pair `from`'s contact state (everything but i, j) into slot `to`: the one place that
+  // lists the state, so the neighbour rebuild and the spatial sort cannot drift apart.
+  void copy_state(std::size_t to, const PairStore& src, std::size_t from) {
+    normal[to] = src.normal[from];
+    if (!spring.empty() && !src.spring.empty()) spring[to] = src.spring[from];
+    touching[to] = src.touching[from];
+    force[to] = src.force[from];
+    torque_i[to] = src.torque_i[from];
+    torque_j[to] = src.torque_j[from];
+    point[to] = src.point[from];
+    depth[to] = src.depth[from];
+    fn[to] = src.fn[from];
+  }
 };
 
 // Contacts of particles with plane walls: dense per (wall, particle), index w*N + p,
