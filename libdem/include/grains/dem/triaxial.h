@@ -130,6 +130,9 @@ class TriaxialMeasure final : public Effect {
   double h0_ = 0, v0_ = 0, d_ = 0, rho_ = 0;
   double last_h_ = 0, last_t_ = 0, rate_ = 0;
   std::int64_t start_step_ = 0;
+  // Step at attach (a resumed run: the checkpoint's step) and data rows in the file, saved in
+  // checkpoints so that a resumed run cuts the rows written after its checkpoint.
+  std::int64_t attach_step_ = 0, rows_ = 0;
   bool started_ = false, resumed_ = false;
   std::vector<TriaxialSample> samples_;
   std::unique_ptr<std::ofstream> out_;

@@ -1,13 +1,17 @@
 // Triaxial measurements (seed section 6.2): strains from the walls, stresses from the walls
 // and from the contact forces, micro quantities. Formulas: docs/triaxial.md.
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <istream>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
+#include "dem/output/atomic_file.h"
 #include "grains/dem/triaxial.h"
 #include "grains/dem/world.h"
 
@@ -19,6 +23,31 @@ void invariants(const Mat3& s, double& p, double& q) {
   p = s.trace() / 3;
   const Mat3 dev = s - p * Mat3::Identity();
   q = std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
+}
+
+// Cuts a triaxial.csv back to its header and the data rows that `keep(row_index, line)`
+// accepts (stopping at the first it does not, and at a last line without its newline: half
+// written by a killed run). Rewrites the file atomically, only when something is cut.
+template <class Keep>
+std::int64_t cut_rows(const std::filesystem::path& path, Keep keep) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return 0;
+  std::string line, kept;
+  std::int64_t rows = 0;
+  bool header = true, cut = false;
+  while (std::getline(in, line)) {
+    if (in.eof() || (!header && !keep(rows, line))) {
+      cut = true;
+      break;
+    }
+    if (!header) ++rows;
+    header = false;
+    kept += line;
+    kept += '\n';
+  }
+  in.close();
+  if (cut) output::write_text_atomically(path, kept);
+  return rows;
 }
 }  // namespace
 
@@ -73,6 +102,8 @@ void TriaxialMeasure::attach(World& w) {
   last_t_ = w.time;
   rate_ = 0;
   start_step_ = w.step_count;
+  attach_step_ = w.step_count;
+  rows_ = 0;
   // Grain size and density for the inertial number: mean equivalent diameter, mass / volume.
   double d = 0, m = 0, vol = 0;
   for (std::size_t k = 0; k < w.p.size(); ++k) {
@@ -121,6 +152,23 @@ void TriaxialMeasure::record(const World& w) {
     if (path.is_relative() && !dir_.empty()) path = std::filesystem::path(dir_) / path;
     if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
     const bool append = resumed_ && std::filesystem::exists(path);
+    if (append) {
+      // Resumed: cut the file back to the rows it held when the checkpoint was taken; the
+      // interrupted run wrote rows after it that this run writes again. A checkpoint without
+      // the row count (older build) cuts after the checkpoint's step instead.
+      if (rows_ >= 0) {
+        const std::int64_t want = rows_;
+        rows_ = cut_rows(path, [want](std::int64_t k, const std::string&) { return k < want; });
+      } else {
+        const std::int64_t step = attach_step_;
+        rows_ = cut_rows(path, [step](std::int64_t, const std::string& l) {
+          const auto a = l.find(',');  // the second column is the step
+          return a != std::string::npos && std::strtoll(l.c_str() + a + 1, nullptr, 10) <= step;
+        });
+      }
+    } else {
+      rows_ = 0;
+    }
     out_ = std::make_unique<std::ofstream>(path, append ? std::ios::app : std::ios::trunc);
     if (!*out_) throw std::runtime_error(path.string() + ": cannot write");
     if (!append) *out_ << csv_header() << "\n";
@@ -128,6 +176,7 @@ void TriaxialMeasure::record(const World& w) {
   // Flushed per row: a killed run keeps every row written so far (rows are whole lines).
   *out_ << csv_row(s) << "\n";
   out_->flush();
+  ++rows_;
 }
 
 void TriaxialMeasure::after_step(World& w) {
@@ -147,12 +196,17 @@ void TriaxialMeasure::save(std::ostream& os) const {
   for (double x : {h0_, v0_, d_, rho_, last_h_, last_t_, rate_})
     os.write(reinterpret_cast<const char*>(&x), sizeof x);
   os.write(reinterpret_cast<const char*>(&start_step_), sizeof start_step_);
+  // Rows in the file now: a resumed run cuts the file back to them.
+  const std::int64_t rows = o_.file.empty() ? 0 : rows_;
+  os.write(reinterpret_cast<const char*>(&rows), sizeof rows);
 }
 
 void TriaxialMeasure::load(std::istream& is) {
   for (double* x : {&h0_, &v0_, &d_, &rho_, &last_h_, &last_t_, &rate_})
     is.read(reinterpret_cast<char*>(x), sizeof *x);
   is.read(reinterpret_cast<char*>(&start_step_), sizeof start_step_);
+  // Checkpoints of builds before the row count: -1, cut by step instead.
+  if (!is.read(reinterpret_cast<char*>(&rows_), sizeof rows_)) rows_ = -1;
   resumed_ = true;
   started_ = false;
 }
