@@ -49,6 +49,12 @@ std::vector<Config> configs() {
   c.push_back({"hybrid-1e-3", make(A::Hybrid, 1e-3, 1e-3, 1e-3)});
   c.push_back({"hybrid-1e-4", make(A::Hybrid, 1e-4, 1e-4, 1e-4)});
   c.push_back({"hybrid-1e-8", make(A::Hybrid, 1e-8, 1e-8, 1e-8)});
+  // eps_t (the common-normal test against the pair's size): 0 is the seed's test alone.
+  for (double t : {0.0, 1e-4, 1e-2}) {
+    Options o = make(A::Hybrid, 1e-6, 1e-6, 1e-6);
+    o.eps_t = t;
+    c.push_back({t == 0 ? "hybrid-eps_t-0" : t == 1e-4 ? "hybrid-eps_t-1e-4" : "hybrid-eps_t-1e-2", o});
+  }
   c.push_back({"gjk-1e-3", make(A::GJK, 1e-3, 1e-3, 1e-3)});
   c.push_back({"gjk-1e-9", make(A::GJK, 1e-9, 1e-9, 1e-9)});
   return c;

@@ -1,5 +1,5 @@
 // grains contact: contact detection for posed pairs read from a JSON-lines file.
-//   grains contact --pairs PAIRS.jsonl [--method hybrid|lm|gjk] [--eps-l X] [--eps-m X]
+//   grains contact --pairs PAIRS.jsonl [--method hybrid|lm|gjk] [--eps-l X] [--eps-m X] [--eps-t X]
 //                  [--eps-c X] [--warm PREVIOUS.jsonl]
 // One input line per pair:
 //   {"a": {"shape": {"r": [6], "eps": [2]}, "position": [3], "orientation": [w,x,y,z]}, "b": {...}}
@@ -26,7 +26,8 @@ using nlohmann::json;
 
 struct Args {
   std::string pairs, warm, method = "hybrid";
-  double eps_l = contact::Options{}.eps_l, eps_m = contact::Options{}.eps_m, eps_c = contact::Options{}.eps_c;
+  double eps_l = contact::Options{}.eps_l, eps_m = contact::Options{}.eps_m, eps_c = contact::Options{}.eps_c,
+         eps_t = contact::Options{}.eps_t;
 };
 
 [[noreturn]] void bad(const std::string& file, long line, const std::string& what) {
@@ -101,7 +102,7 @@ void run(const Args& args) {
   else if (args.method == "lm") opt.algorithm = contact::Options::Algorithm::LM;
   else if (args.method == "gjk") opt.algorithm = contact::Options::Algorithm::GJK;
   else throw Exit(BadInput, "--method \"" + args.method + "\": expected hybrid, lm or gjk");
-  opt.eps_l = args.eps_l, opt.eps_m = args.eps_m, opt.eps_c = args.eps_c;
+  opt.eps_l = args.eps_l, opt.eps_m = args.eps_m, opt.eps_c = args.eps_c, opt.eps_t = args.eps_t;
   std::string why;
   if (!opt.is_valid(&why)) throw Exit(BadInput, "bad tolerance: " + why);
 
@@ -179,6 +180,7 @@ void setup(CLI::App& sub) {
   sub.add_option("--method", args->method, "hybrid (default), lm or gjk");
   sub.add_option("--eps-l", args->eps_l, "LM: 1 - |d.c|/|d| tolerance (seed eq. 33a)");
   sub.add_option("--eps-m", args->eps_m, "LM: step / normal angle tolerance, rad (seed eq. 33b)");
+  sub.add_option("--eps-t", args->eps_t, "LM: support points' tangential offset / pair size tolerance (0: eps_l only)");
   sub.add_option("--eps-c", args->eps_c, "GJK: |v|^2 - v.w < eps_c |v|^2 (seed eq. 34)");
   sub.add_option("--warm", args->warm, "a previous output of this command: its normals warm-start each pair");
   sub.callback([args] { run(*args); });

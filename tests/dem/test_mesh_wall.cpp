@@ -285,7 +285,10 @@ std::string cylinder_scene() {
                            "region = { min = [-0.06, -0.06, 0.36], max = [0.06, 0.06, 0.44] }\n"
                            "shape = { kind = \"sphere\", radius = 0.02 }\n"
                            "[[effects]]\ntype = \"gravity\"\n[[effects]]\ntype = \"local_damping\"\n"
-                           "[[stages]]\nstop = { steps = 12000 }\n";
+                           // Settling ends with rearrangements whose timing is chaotic (any
+                           // change in the contact numerics moves them): stop at rest, not
+                           // at a fixed step that happened to follow the last one.
+                           "[[stages]]\nstop = { steps = 30000, kinetic_energy_below = 1e-5 }\n";
 }
 }  // namespace
 
@@ -316,7 +319,8 @@ TEST(DemMeshWall, CheckpointWithFacetContactsResumesBitIdentically) {
   const fs::path d = temp_dir("cylinder_ckpt");
   write_stl((d / "cyl.stl").string(), cylinder(0.15, 0.4, 24));
   std::string text = cylinder_scene();
-  text.replace(text.find("steps = 12000"), 13, "steps = 2500");
+  const std::string settle = "steps = 30000, kinetic_energy_below = 1e-5";
+  text.replace(text.find(settle), settle.size(), "steps = 2500");
   Scene straight = load_scene_text(text, "cyl.toml", d.string());
   straight.sim.run();
   Scene first = load_scene_text(text, "cyl.toml", d.string());

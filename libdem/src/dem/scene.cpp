@@ -876,6 +876,7 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
     w.opt.detector.eps_l = c->positive("eps_l", w.opt.detector.eps_l);
     w.opt.detector.eps_m = c->positive("eps_m", w.opt.detector.eps_m);
     w.opt.detector.eps_c = c->positive("eps_c", w.opt.detector.eps_c);
+    w.opt.detector.eps_t = c->nonneg("eps_t", w.opt.detector.eps_t);
     c->finish();
   }
   if (w.law.normal == NormalModel::Hertz)

@@ -50,6 +50,7 @@ bool Options::is_valid(std::string* why) const {
   if (!(eps_l > 0 && eps_l < 1)) return bad("eps_l", eps_l, "must lie in (0, 1)");
   if (!(eps_m > 0 && eps_m < 1)) return bad("eps_m", eps_m, "must lie in (0, 1) rad");
   if (!(eps_c > 0 && eps_c < 1)) return bad("eps_c", eps_c, "must lie in (0, 1)");
+  if (!(eps_t >= 0 && eps_t < 1)) return bad("eps_t", eps_t, "must lie in [0, 1)");
   if (max_iterations < 1 || max_iterations > 10000) return bad("max_iterations", max_iterations, "must lie in [1, 10000]");
   if (max_gjk_iterations < 4 || max_gjk_iterations > 10000)
     return bad("max_gjk_iterations", max_gjk_iterations, "must lie in [4, 10000]");

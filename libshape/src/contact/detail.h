@@ -142,7 +142,10 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
     if (!step.allFinite()) step = -rt / curv;
     double len = step.norm();
     const double snorm = S.norm();
-    const bool parallel = std::abs(h) >= (1.0 - opt.eps_l) * snorm || rt.norm() <= tiny;
+    // The common-normal test (seed eq. 33) relative to |S_C|, or relative to the pair's
+    // size (Options::eps_t: |S_C| is the overlap, which vanishes at touch).
+    const double rtn = rt.norm();
+    const bool parallel = std::abs(h) >= (1.0 - opt.eps_l) * snorm || rtn <= tiny || rtn <= opt.eps_t * scale;
 #ifdef GRAINS_CONTACT_TRACE
     std::fprintf(stderr, "lm it %d h %.12g |rt| %.3g lo %.3g curv %.3g shift %.3g mu %.3g len %.3g par %d\n", it, h, rt.norm(), lo, curv, shift, mu, len, int(parallel));
 #endif

@@ -49,6 +49,14 @@ struct Options {
   // The seed's eps_l = 0.05 leaves the normal up to 18 deg off; ours default to converged.
   double eps_l = 1e-6;
   double eps_m = 1e-6;
+  // The same common-normal test measured against the pair's size instead of |d|: the
+  // tangential offset of the two support points below eps_t x (sum of the bounding radii)
+  // passes as well (still with the step < eps_m). |d| is the overlap, so near touch the
+  // first test asks for offsets of 1e-10 m at 1e-7 m overlaps, which rounding and the
+  // non-smooth support map of flat faces (e < 1) cannot give; the depth error the offset
+  // leaves is below offset x normal error (convexity of the support function). 0: only
+  // eps_l (the seed's test). docs/contact.md, bench/contact.md.
+  double eps_t = 2e-3;
   // GJK stop (seed eq. 34): |v|^2 - v.w < eps_c |v|^2.
   double eps_c = 1e-6;
   int max_iterations = 30;  // LM iterations before the hybrid hands over to GJK
