@@ -130,6 +130,14 @@ TEST(DemMeshWall, SceneErrorsNameFileLineAndKey) {
   check("file = \"ok.stl\"\nscael = 2\n", "walls[0].scael", "unknown key");
   check("file = \"ok.stl\"\nscale = -2\n", "walls[0].scale", "> 0");
   check("", "walls[0].file", "missing");
+  // Rotation keys: three numbers each, checked before anything runs.
+  check("file = \"ok.stl\"\nangular_velocity = [1, 2]\n", "walls[0].angular_velocity", "expected 3 numbers, got 2");
+  check("file = \"ok.stl\"\nangular_velocity = 3\n", "walls[0].angular_velocity", "expected an array of numbers");
+  check("file = \"ok.stl\"\ncentre = [0, 0, \"a\"]\n", "walls[0].centre", "expected a number");
+  check("file = \"ok.stl\"\ncentre = [0, 0, 0, 1]\n", "walls[0].centre", "expected 3 numbers, got 4");
+  check("file = \"ok.stl\"\nangular_velocty = [0, 0, 1]\n", "walls[0].angular_velocty", "unknown key");
+  EXPECT_NE(error_of(base + "file = \"ok.stl\"\ncentre = [1, 2]\n", d).find("scene.toml:20"), std::string::npos);
+  EXPECT_EQ(error_of(base + "file = \"ok.stl\"\nangular_velocity = [0, 0, 1]\ncentre = [0, 0, 0]\n", d), "");
   EXPECT_EQ(error_of(base + "file = \"ok.stl\"\nscale = 2\ntranslate = [0, 0, 0.1]\n", d), "");
   // The line of the key.
   EXPECT_NE(error_of(base + "file = \"bad.stl\"\n", d).find("scene.toml:19"), std::string::npos);
@@ -202,7 +210,7 @@ World touch(const std::vector<Tri>& tris, const Vec3& centre, const fs::path& di
   o.precision(17);
   o << "[domain]\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n[time]\ndt = 1e-4\n" << kMaterials
     << "[[walls]]\ntype = \"mesh\"\nfile = \"t.stl\"\n[[particles]]\ncount = 1\nplacement = \"lattice\"\n"
-    << "lattice = [1, 1, 1]\nregion = { min = [-0.01, -0.01, -0.01], max = [0.01, 0.01, 0.01] }\n"
+    << "lattice = [1, 1, 1]\nregion = { min = [-0.01, -0.01, 0.49], max = [0.01, 0.01, 0.51] }\n"  // off the facets: moved below
     << "shape = { kind = \"sphere\", radius = 0.05 }\n[[stages]]\nstop = { steps = 1 }\n";
   Scene sc = load_scene_text(o.str(), "touch.toml", dir.string());
   World w = std::move(sc.sim.world);
@@ -343,4 +351,71 @@ TEST(DemMeshWall, CheckpointWithFacetContactsResumesBitIdentically) {
     EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
     EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
   }
+}
+
+namespace {
+// Grains in the cylinder (r 0.15, H 0.4) from regions that cross its facets: the random
+// block's region pokes below the floor and out through the side at its corners (placement
+// only rejects facet contact: these grains' bounding radius, >= lx / 2 = 0.03, is too large
+// for a ball centred in the region to lie wholly outside the side), the
+// lattice block's corner sites would touch the side.
+std::string crossing_scene(const std::string& mesh_wall, int lattice_count) {
+  return std::string("[domain]\nmin = [-0.2, -0.2, -0.1]\nmax = [0.2, 0.2, 0.6]\n[time]\ndt = 1e-4\n") + kMaterials +
+         mesh_wall +
+         "[[particles]]\ncount = 20\nregion = { min = [-0.15, -0.15, -0.04], max = [0.15, 0.15, 0.3] }\n"
+         "shape = { kind = \"poly_superellipsoid\", e1 = [0.5, 1.5], e2 = [0.5, 1.5], lx = 0.06, "
+         "ly = [0.03, 0.05], lz = [0.03, 0.05], ex = [0.3, 0.7], ey = [0.3, 0.7], ez = [0.3, 0.7] }\n"
+         "[[particles]]\nplacement = \"lattice\"\nlattice = [3, 3, 1]\ncount = " +
+         std::to_string(lattice_count) +
+         "\nregion = { min = [-0.15, -0.15, 0.31], max = [0.15, 0.15, 0.39] }\n"
+         "shape = { kind = \"sphere\", radius = 0.02 }\n"
+         "[[stages]]\nstop = { steps = 1 }\n";
+}
+const char* kCylinderWall = "[[walls]]\ntype = \"mesh\"\nname = \"silo\"\nfile = \"cyl.stl\"\n";
+}  // namespace
+
+TEST(DemMeshWall, PlacementKeepsGrainsOffTheFacets) {
+  const fs::path d = temp_dir("cylinder_place");
+  const auto tris = cylinder(0.15, 0.4, 24);
+  write_stl((d / "cyl.stl").string(), tris);
+  // Placed ignoring the mesh (the scene without it: the old placement), the same regions put
+  // grains across the facets.
+  FacetMesh m = FacetMesh::build(tris);
+  m.build_grid(0.02);
+  {
+    const Scene blind = load_scene_text(crossing_scene("", 5), "cyl.toml", d.string());
+    int across = 0;
+    for (std::size_t k = 0; k < blind.sim.world.p.size(); ++k)
+      across += !m.ball_clear(blind.sim.world.p.x[k], blind.sim.world.p.radius[k]);
+    EXPECT_GT(across, 3);
+  }
+  Scene sc = load_scene_text(crossing_scene(kCylinderWall, 5), "cyl.toml", d.string());
+  World& w = sc.sim.world;
+  ASSERT_EQ(w.p.size(), 25u);
+  for (std::size_t k = 0; k < w.p.size(); ++k) {
+    EXPECT_TRUE(m.ball_clear(w.p.x[k], w.p.radius[k])) << k;
+    EXPECT_LT(std::hypot(w.p.x[k].x(), w.p.x[k].y()) + w.p.radius[k], 0.15) << k;
+    EXPECT_GT(w.p.x[k].z() - w.p.radius[k], 0) << k;
+  }
+  // Step 0: no grain touches a facet.
+  w.compute_forces(PhaseLists{});
+  EXPECT_EQ(w.stats.wall_contacts, 0);
+  EXPECT_EQ(w.walls[0].contacts, 0);
+  // The lattice skipped its 4 corner sites: a sixth grain does not fit, and the error says
+  // which block, region and wall.
+  const std::string e = error_of(crossing_scene(kCylinderWall, 6), d);
+  EXPECT_NE(e.find("scene.toml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("particles[1].lattice"), std::string::npos) << e;
+  EXPECT_NE(e.find("only 5 of 6"), std::string::npos) << e;
+  EXPECT_NE(e.find("mesh wall 'silo'"), std::string::npos) << e;
+  EXPECT_NE(e.find("region min = [-0.15, -0.15, 0.31]"), std::string::npos) << e;
+  // Random placement in a region that lies across the side: too many grains for the part
+  // inside, an error naming the block and the wall.
+  std::string crowded = crossing_scene(kCylinderWall, 5);
+  const std::string region = "min = [-0.15, -0.15, -0.04], max = [0.15, 0.15, 0.3]";
+  crowded.replace(crowded.find(region), region.size(),
+                  "min = [0.1, -0.05, 0.05], max = [0.2, 0.05, 0.15]");
+  const std::string e2 = error_of(crowded, d);
+  EXPECT_NE(e2.find("particles[0].placement"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("mesh wall 'silo'"), std::string::npos) << e2;
 }

@@ -20,7 +20,8 @@ namespace {
 
 Scene crowded(const fs::path& dir) {
   // 14 x 14 x 13 spheres of radius 0.0145 on a 0.0286 lattice: every neighbour overlaps a
-  // little from the start; the lowest layer rests on a two-facet STL floor.
+  // little from the start; the lowest layer starts pressed into a two-facet STL floor
+  // (overlap = true: placement would otherwise skip those sites).
   write_stl((dir / "floor.stl").string(), {{Vec3(0, 0, 0.02), Vec3(0.4, 0, 0.02), Vec3(0.4, 0.4, 0.02)},
                                            {Vec3(0, 0, 0.02), Vec3(0.4, 0.4, 0.02), Vec3(0, 0.4, 0.02)}});
   const std::string text = R"([domain]
@@ -44,6 +45,7 @@ file = "floor.stl"
 [[particles]]
 placement = "lattice"
 lattice = [14, 14, 13]
+overlap = true
 region = { min = [0, 0, 0.02], max = [0.4, 0.4, 0.3918] }
 shape = { kind = "sphere", radius = 0.0145 }
 [[effects]]

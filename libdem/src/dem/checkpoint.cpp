@@ -94,6 +94,7 @@ struct CheckpointIO {
     o.pod(static_cast<std::uint64_t>(w.walls.size()));
     for (const Wall& W : w.walls) {
       o.pod(W.point); o.pod(W.normal); o.pod(W.velocity); o.pod(W.force); o.pod(W.stiffness_sum); o.pod(W.contacts);
+      o.pod(W.angular_velocity); o.pod(W.centre); o.pod(W.orientation.coeffs());  // v4: a mesh's pose
     }
     const PairStore& s = w.pairs;
     o.vec(s.i); o.vec(s.j); o.vec(s.normal); o.vec(s.spring); o.vec(s.touching); o.vec(s.force);
@@ -127,7 +128,8 @@ struct CheckpointIO {
     if (std::memcmp(magic, kMagic, 8) != 0) throw CheckpointError(in.path + ": not a grains checkpoint");
     std::uint32_t version = 0;
     in.pod(version);
-    // Versions 1 and 2 lack the outputs record and the facet-wall contacts: still readable.
+    // Versions 1 and 2 lack the outputs record and the facet-wall contacts, versions 1 to 3
+    // the mesh walls' rotation (they could not turn then): still readable.
     if (version < 1 || version > kCheckpointVersion)
       throw CheckpointError(in.path + ": checkpoint version " + std::to_string(version) + ", this build reads 1 to " +
                             std::to_string(kCheckpointVersion));
@@ -175,6 +177,14 @@ struct CheckpointIO {
     if (nw != w.walls.size()) throw CheckpointError(in.path + ": wall count differs from the scene");
     for (Wall& W : w.walls) {
       in.pod(W.point); in.pod(W.normal); in.pod(W.velocity); in.pod(W.force); in.pod(W.stiffness_sum); in.pod(W.contacts);
+      if (version >= 4) {
+        Eigen::Vector4d q;
+        in.pod(W.angular_velocity); in.pod(W.centre); in.pod(q);
+        W.set_orientation(Quat(q[3], q[0], q[1], q[2]));  // coeffs() order: x, y, z, w
+      } else {
+        // Before version 4 no mesh could turn: its orientation was the identity.
+        W.set_orientation(Quat::Identity());
+      }
     }
     PairStore& s = w.pairs;
     in.vec(s.i); in.vec(s.j); in.vec(s.normal); in.vec(s.spring); in.vec(s.touching); in.vec(s.force);

@@ -11,6 +11,7 @@
 
 #include "dem/wall_law.h"
 #include "grains/contact/contact.h"
+#include "grains/contact/gjk.h"
 #include "grains/dem/world.h"
 
 namespace grains::dem {
@@ -247,6 +248,50 @@ bool FacetMesh::feature_accepts(std::uint32_t t, bool vertex, const Vec3& point,
   return true;
 }
 
+bool FacetMesh::ball_clear(const Vec3& x, double r) const {
+  bool clear = true;
+  const double r2 = r * r;
+  for_each_candidate(x - Vec3::Constant(r), x + Vec3::Constant(r), [&](std::uint32_t t) {
+    if (!clear) return;
+    int keep = 0;
+    const Vec3 near = contact::gjk_detail::Simplex::triangle(v[tri[t][0]] - x, v[tri[t][1]] - x, v[tri[t][2]] - x, &keep);
+    if (near.squaredNorm() <= r2) clear = false;
+  });
+  return clear;
+}
+
+std::size_t FacetMesh::open_edges() const {
+  std::size_t open = 0;
+  for (std::size_t e = 0; e + 1 < edge_off.size(); ++e) open += edge_off[e + 1] - edge_off[e] != 2;
+  return open;
+}
+
+bool FacetMesh::contains(const Vec3& x) const {
+  // Ray-triangle crossings (Moller-Trumbore), counting hits at s > 0.
+  auto crossings = [&](const Vec3& dir) {
+    int n = 0;
+    for (const auto& f : tri) {
+      const Vec3 &a = v[f[0]], e1 = v[f[1]] - a, e2 = v[f[2]] - a;
+      const Vec3 p = dir.cross(e2);
+      const double det = e1.dot(p);
+      if (det == 0) continue;  // the ray runs in the facet's plane
+      const double inv = 1 / det;
+      const Vec3 s = x - a;
+      const double u = s.dot(p) * inv;
+      if (u < 0 || u > 1) continue;
+      const Vec3 q = s.cross(e1);
+      const double w = dir.dot(q) * inv;
+      if (w < 0 || u + w > 1) continue;
+      if (e2.dot(q) * inv > 0) ++n;
+    }
+    return n;
+  };
+  int inside = 0;
+  for (const Vec3& d : {Vec3(0.5257, 0.6015, 0.6015 + 1e-3), Vec3(-0.7071, 0.2113, -0.6746), Vec3(0.1318, -0.9524, 0.2748)})
+    inside += crossings(d) % 2;
+  return inside >= 2;
+}
+
 // ---- the world's mesh phase ------------------------------------------------------------
 
 void World::init_mesh_walls() {
@@ -301,6 +346,12 @@ void World::mesh_phase() {
   for (std::size_t mi = 0; mi < nm; ++mi) {
     const Wall& W = walls[mesh_contacts.wall[mi]];
     const FacetMesh& M = *W.mesh;
+    // A turning mesh: facets to the world as Rm v + T, a particle to mesh coordinates as
+    // Rm^T (x - T) (there the grid is; a ball stays a ball, so the query box is exact). A
+    // mesh that does not turn keeps the plain translation (the same bits as before).
+    const bool turning = W.rotates();
+    const Mat3 Rm = W.rot, Rt = W.rot.transpose();
+    const Vec3 T = W.shift();
     const bool fric = [&] {
       for (std::size_t m = 0; m < materials.materials.size(); ++m) {
         const PairParams& pp = materials.pair(m, W.material);
@@ -316,12 +367,17 @@ void World::mesh_phase() {
       const int nold = mesh_contacts.prev_count[base];
       int nout = 0;
       const double R = p.radius[k];
-      const Vec3 c = p.x[k] - W.point;  // mesh coordinates
+      const Vec3 c = turning ? Vec3(Rt * (p.x[k] - T)) : Vec3(p.x[k] - W.point);  // mesh coordinates
       const PosedShape ps = posed(k);
       const contact::Bound& bnd = shapes[p.shape[k]].bound;
       M.for_each_candidate(c - Vec3::Constant(R), c + Vec3::Constant(R), [&](std::uint32_t t) {
         const auto& f = M.tri[t];
-        const Vec3 a = M.v[f[0]] + W.point, b = M.v[f[1]] + W.point, d = M.v[f[2]] + W.point;
+        Vec3 a, b, d;
+        if (turning) {
+          a = Rm * M.v[f[0]] + T, b = Rm * M.v[f[1]] + T, d = Rm * M.v[f[2]] + T;
+        } else {
+          a = M.v[f[0]] + W.point, b = M.v[f[1]] + W.point, d = M.v[f[2]] + W.point;
+        }
         Vec3 warm = Vec3::Zero();
         for (int s = 0; s < nold; ++s)
           if (old[s].facet == t) warm = old[s].warm;
@@ -329,9 +385,12 @@ void World::mesh_phase() {
         supp += r.support_calls;
         if (!r.touching || !(r.depth > 0)) return;
         const Vec3 m = -r.normal;  // wall -> particle
-        if ((r.feature == contact::Feature::Edge || r.feature == contact::Feature::Vertex) &&
-            !M.feature_accepts(t, r.feature == contact::Feature::Vertex, r.point_b - W.point, m))
-          return;
+        if (r.feature == contact::Feature::Edge || r.feature == contact::Feature::Vertex) {
+          const bool vertex = r.feature == contact::Feature::Vertex;
+          if (turning ? !M.feature_accepts(t, vertex, Rt * (r.point_b - T), Rt * m)
+                      : !M.feature_accepts(t, vertex, r.point_b - W.point, m))
+            return;
+        }
         // One contact per normal: the deepest.
         for (int s = 0; s < nout; ++s)
           if (out[s].normal.dot(m) > kSameNormal) {
@@ -369,7 +428,8 @@ void World::mesh_phase() {
           o.spring = h >= 0 ? old[h].spring : Vec3::Zero();
         }
         const Vec3 r = o.point - p.x[k];
-        const Vec3 vrel = (p.v[k] + p.w[k].cross(r)) - W.velocity;
+        // The wall's velocity at the contact point (v + w x (x - pivot) on a turning mesh).
+        const Vec3 vrel = (p.v[k] + p.w[k].cross(r)) - (turning ? W.velocity_at(o.point) : W.velocity);
         const double rstar = hertz ? A.equivalent_radius() : 0.0;
         const WallLawOut law_out =
             wall_law(pp, hertz, tdamp, rstar, p.mass[k], o.depth, o.normal, vrel, dt, fric ? &o.spring : nullptr);

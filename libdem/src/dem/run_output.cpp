@@ -333,7 +333,7 @@ void RunOutput::write_vtk(const World& w) {
     MeshWall mw;
     mw.id = static_cast<std::int64_t>(k);
     for (const Vec3& v : W.mesh->v) {
-      const Vec3 x = W.point + v;
+      const Vec3 x = W.to_world(v);
       mw.vertices.push_back({x.x(), x.y(), x.z()});
     }
     for (const auto& t : W.mesh->tri)

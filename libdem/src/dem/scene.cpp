@@ -446,6 +446,8 @@ struct Pending {
   std::string placement, orient;
   Vec3 vel = Vec3::Zero();
   bool allow_overlap = false;
+  std::string inside;  // a closed mesh wall holding the grains' centres ("": none)
+  toml::source_region inside_src;
   std::int64_t attempts = 2000;
   std::array<long, 3> dims{0, 0, 0};
   double s0 = 1;
@@ -571,6 +573,11 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
   const std::string orient = t.choice("orientation", {"random", "identity"}, "random");
   const Vec3 vel = t.vec3("velocity", Vec3::Zero());
   const bool allow_overlap = t.boolean("overlap", false);
+  if (t.has("inside")) {
+    pb.inside_src = t.node("inside")->source();
+    pb.inside = t.str("inside");
+    if (pb.inside.empty()) t.bad("inside", "expected the name of a mesh wall");
+  }
   const std::int64_t attempts = t.integer("max_attempts", 2000);
   if (t.has("seed")) rng.seed(static_cast<std::uint64_t>(t.integer("seed")));
 
@@ -661,31 +668,90 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
     grid.cell = std::max(2 * rmax, 1e-9);
     grid.lo = lo;
   }
+  // Mesh walls (at their t = 0 pose): a grain's bounding ball (exact radius about the mass
+  // centre, so conservative for any orientation) must not reach any facet, so a container
+  // filled from a region that crosses its facets starts without facet overlaps. With
+  // `inside`, the centre must also lie inside that closed mesh (a region may then be the
+  // container's bounding box: the parts of it outside the container stay empty).
+  const Wall* container = nullptr;
+  if (!pb.inside.empty()) {
+    for (const Wall& W : w.walls)
+      if (W.kind == Wall::Kind::Mesh && W.mesh && W.name == pb.inside) container = &W;
+    if (!container) fail(ctx, pb.inside_src, pb.key + "inside", "no mesh wall named '" + pb.inside + "'");
+    if (const std::size_t open = container->mesh->open_edges())
+      fail(ctx, pb.inside_src, pb.key + "inside",
+           "mesh wall '" + pb.inside + "' is not closed (" + std::to_string(open) +
+               " facet edges are not shared by exactly two facets): inside needs a watertight mesh");
+  }
+  // -1: the position is fine; -2: outside the container; else the mesh wall it touches.
+  auto reject = [&](const Vec3& x, double r) -> int {
+    if (container && !container->mesh->contains(container->to_mesh(x))) return -2;
+    if (pb.allow_overlap) return -1;  // overlap = true: grains may start in the facets too
+    for (std::size_t m = 0; m < w.walls.size(); ++m) {
+      const Wall& W = w.walls[m];
+      if (W.kind == Wall::Kind::Mesh && W.mesh && !W.mesh->ball_clear(W.to_mesh(x), r)) return static_cast<int>(m);
+    }
+    return -1;
+  };
+  auto region_text = [&] {
+    std::ostringstream o;
+    o << "region min = [" << lo.x() << ", " << lo.y() << ", " << lo.z() << "], max = [" << hi.x() << ", " << hi.y() << ", "
+      << hi.z() << "]";
+    return o.str();
+  };
+  std::int64_t outside = 0, on_facets = 0;  // rejections, for the error messages
+  int facet_wall = -1;                     // the mesh wall of the last facet rejection
+  auto why = [&] {
+    std::string s;
+    if (on_facets) s += std::to_string(on_facets) + " touched mesh wall '" + w.walls[facet_wall].name + "'";
+    if (outside) s += (s.empty() ? "" : ", ") + std::to_string(outside) + " lay outside mesh wall '" + pb.inside + "'";
+    return s;
+  };
+  const long sites = dims[0] * dims[1] * dims[2];
+  long site = 0;  // lattice: the next site to try (sites rejected for the meshes are skipped)
   for (std::size_t n = 0; n < order.size(); ++n) {
     const std::size_t k = order[n];
     const double r = rad[k];
     Vec3 pos;
     if (placement == "lattice") {
-      const long i = static_cast<long>(k) % dims[0], j = (static_cast<long>(k) / dims[0]) % dims[1],
-                 l = static_cast<long>(k) / (dims[0] * dims[1]);
       const Vec3 d = (hi - lo).cwiseQuotient(Vec3(dims[0], dims[1], dims[2]));
-      pos = lo + Vec3((i + 0.5) * d.x(), (j + 0.5) * d.y(), (l + 0.5) * d.z());
+      for (;; ++site) {
+        if (site >= sites)
+          fail(ctx, pb.region_src, pb.key + "lattice",
+               "only " + std::to_string(n) + " of " + std::to_string(order.size()) + " particles fit on the " +
+                   std::to_string(sites) + " lattice sites of the " + region_text() + " (of the sites tried, " + why() +
+                   "; give a region inside the container, more sites or fewer particles)");
+        const long i = site % dims[0], j = (site / dims[0]) % dims[1], l = site / (dims[0] * dims[1]);
+        pos = lo + Vec3((i + 0.5) * d.x(), (j + 0.5) * d.y(), (l + 0.5) * d.z());
+        const int m = reject(pos, r);
+        if (m == -1) break;
+        if (m == -2) ++outside;
+        else ++on_facets, facet_wall = m;
+      }
+      ++site;
     } else {
       if (!((hi - lo).minCoeff() > 2 * r))
         fail(ctx, pb.region_src, pb.key + "region", "a particle of bounding radius " + Tab::fmt(r) + " does not fit in the region");
       bool placed = false;
+      outside = on_facets = 0;
       for (std::int64_t a = 0; a < pb.attempts; ++a) {
         for (int c = 0; c < 3; ++c)
           pos[c] = std::uniform_real_distribution<double>(lo[c] + r, hi[c] - r)(rng);
-        if (pb.allow_overlap || grid.free(pos, r)) {
-          placed = true;
-          break;
+        if (!pb.allow_overlap && !grid.free(pos, r)) continue;
+        if (const int m = reject(pos, r); m != -1) {
+          if (m == -2) ++outside;
+          else ++on_facets, facet_wall = m;
+          continue;
         }
+        placed = true;
+        break;
       }
       if (!placed)
         fail(ctx, pb.region_src, pb.key + "placement",
-             "could not place particle " + std::to_string(n + 1) + " of " + std::to_string(order.size()) + " without overlap in " +
-                 std::to_string(pb.attempts) + " attempts (lower the volume fraction or initial_scale, or raise max_attempts)");
+             "could not place particle " + std::to_string(n + 1) + " of " + std::to_string(order.size()) + " in the " +
+                 region_text() + " without overlap in " + std::to_string(pb.attempts) + " attempts" +
+                 (outside || on_facets ? " (of them " + why() + ")" : std::string()) +
+                 " (lower the count, volume fraction or initial_scale, or raise max_attempts)");
       grid.add(pos, r);
     }
     const Quat q = orient == "random" ? random_rotation(rng) : Quat::Identity();
@@ -758,7 +824,14 @@ void read_walls(Tab& t, World& w, double solid_volume) {
     auto mesh = std::make_shared<FacetMesh>(FacetMesh::build(tris, &dropped));
     if (mesh->tri.empty())
       t.bad("file", "'" + file.string() + "': all " + std::to_string(tris.size()) + " triangles are degenerate (zero area)");
+    // A grid for placement (keeps grains off the facets); the world rebuilds it with cells
+    // of a grain diameter.
+    mesh->build_grid((mesh->hi() - mesh->lo()).maxCoeff() / 32);
     W.mesh = mesh;
+    // Rotation about `centre` (world coordinates at t = 0; default the mesh's box centre),
+    // stored in mesh coordinates (world = translate + mesh at t = 0).
+    W.angular_velocity = t.vec3("angular_velocity", Vec3::Zero());
+    W.centre = t.has("centre") ? Vec3(t.vec3("centre") - W.point) : Vec3(0.5 * (mesh->lo() + mesh->hi()));
     // Not a plane: the normal is unused (series.csv reports the position along z).
     W.normal = Vec3::UnitZ();
     w.walls.push_back(W);

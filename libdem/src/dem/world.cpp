@@ -224,7 +224,7 @@ void World::drift(double h) {
       p.w[k] = q.toRotationMatrix() * pi.cwiseProduct(inv_I);
     }
   }
-  for (Wall& w : walls) w.point += h * w.velocity;
+  for (Wall& w : walls) w.move(h);  // translation (bit-identical to point += h v), rotation of meshes
   refresh_rotation_cache();
 }
 

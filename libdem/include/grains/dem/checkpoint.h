@@ -16,7 +16,9 @@ namespace grains::dem {
 
 // 2: adds the outputs' positions (run_output's series row counts) before the trailer.
 // 3: adds the facet walls' contact slots (mesh_wall.h) after the plane contacts.
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+// 4: adds per wall its angular velocity, pivot and orientation (turning mesh walls); a
+//    version 1-3 file loads with the identity orientation (no mesh turned before 4).
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 
 class CheckpointError : public std::runtime_error {
  public:

@@ -67,6 +67,17 @@ struct FacetMesh {
   // coordinates) with unit normal `m` pointing from the wall to the particle belong to the
   // feature (edge or vertex, by `vertex`) it was found on?
   bool feature_accepts(std::uint32_t t, bool vertex, const Vec3& point, const Vec3& m) const;
+  // Does no facet come within distance r of x (mesh coordinates; needs the grid)? The test
+  // of particle placement: a grain inside its bounding ball of radius r touches no facet.
+  bool ball_clear(const Vec3& x, double r) const;
+  // Closed: every edge is shared by exactly two facets (a watertight surface). Returns the
+  // number of edges that are not (0 for a closed mesh).
+  std::size_t open_edges() const;
+  // Is x (mesh coordinates) inside this closed mesh? Parity of the facets a ray from x
+  // crosses, the majority of three rays in unrelated directions (a ray through an edge or a
+  // vertex can count it twice or not at all; three rays rarely all do). Setup-time cost:
+  // all facets per call.
+  bool contains(const Vec3& x) const;
   Vec3 lo() const;
   Vec3 hi() const;
 };

@@ -1,0 +1,324 @@
+// Turning mesh walls (walls.h: angular_velocity about centre, with velocity): the facets
+// follow the analytic rigid motion, the contact law sees the wall's velocity at the contact
+// point, the facet grid (in mesh coordinates) misses no contact of a turning drum, grains in
+// a rotating closed drum are carried up its wall in the drum's sense, and a run with a
+// turning mesh resumes from a checkpoint bit-identically.
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "grains/contact/contact.h"
+#include "grains/dem/checkpoint.h"
+#include "grains/dem/mesh_wall.h"
+#include "grains/dem/scene.h"
+
+namespace fs = std::filesystem;
+using namespace grains::dem;
+using grains::Vec3;
+using Tri = std::array<Vec3, 3>;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::path(GRAINS_BINARY_DIR) / "test_output" / "dem" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A closed drum: an n-gon cylinder of radius r along x from -L/2 to L/2, with end caps
+// (fans about the axis).
+std::vector<Tri> closed_drum(double r, double L, int n) {
+  std::vector<Tri> t;
+  const Vec3 e0(-L / 2, 0, 0), e1(L / 2, 0, 0);
+  for (int k = 0; k < n; ++k) {
+    const double a0 = 2 * M_PI * k / n, a1 = 2 * M_PI * ((k + 1) % n) / n;  // the last corner is the first, exactly
+    const Vec3 q0(0, r * std::cos(a0), r * std::sin(a0)), q1(0, r * std::cos(a1), r * std::sin(a1));
+    t.push_back({e0 + q0, e0 + q1, e1 + q1});
+    t.push_back({e0 + q0, e1 + q1, e1 + q0});
+    t.push_back({e0, e0 + q1, e0 + q0});
+    t.push_back({e1, e1 + q0, e1 + q1});
+  }
+  return t;
+}
+
+const char* kMaterials = R"([[materials]]
+name = "g"
+kn = 2e4
+kt = 1.5e4
+friction = 0.5
+rolling_friction = 0.1
+restitution = 0.4
+)";
+
+// Spheres and poly-superellipsoids at rest in the lower half of a drum (r 0.1, L 0.1)
+// turning about its axis (x) at `wx` rad/s.
+std::string drum_scene(double wx, int steps) {
+  std::ostringstream o;
+  o << "[domain]\nmin = [-0.2, -0.2, -0.2]\nmax = [0.2, 0.2, 0.2]\n[time]\ndt = 1e-4\n" << kMaterials
+    << "[[walls]]\ntype = \"mesh\"\nname = \"drum\"\nfile = \"drum.stl\"\nangular_velocity = [" << wx << ", 0, 0]\n"
+    << "[[particles]]\nplacement = \"lattice\"\nlattice = [2, 3, 2]\n"
+       "region = { min = [-0.04, -0.06, -0.07], max = [0.04, 0.06, -0.01] }\n"
+       "shape = { kind = \"sphere\", radius = [0.012, 0.015] }\n"
+       "[[particles]]\nplacement = \"lattice\"\nlattice = [1, 2, 1]\n"
+       "region = { min = [-0.02, -0.04, 0.0], max = [0.02, 0.04, 0.03] }\n"
+       "shape = { kind = \"poly_superellipsoid\", e1 = 0.8, e2 = 1.2, lx = 0.03, ly = 0.022, lz = 0.02, ex = 0.4, ey = 0.6, ez = 0.5 }\n"
+       "[[effects]]\ntype = \"gravity\"\n[[stages]]\nstop = { steps = "
+    << steps << " }\n";
+  return o.str();
+}
+
+// Angular momentum of the grains about the drum's axis (x through the origin).
+double axial_momentum(const World& w) {
+  double L = 0;
+  for (std::size_t k = 0; k < w.p.size(); ++k) {
+    const Vec3& x = w.p.x[k];
+    L += w.p.mass[k] * (x.y() * w.p.v[k].z() - x.z() * w.p.v[k].y());
+    L += (w.p.q[k].toRotationMatrix() * w.p.inertia[k].asDiagonal() * w.p.q[k].toRotationMatrix().transpose() * w.p.w[k]).x();
+  }
+  return L;
+}
+
+}  // namespace
+
+TEST(DemMeshMotion, FacetsFollowTheAnalyticRigidMotion) {
+  const fs::path d = temp_dir("mesh_motion_analytic");
+  write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 16));
+  // A general axis, a pivot off the box centre and a translation; one grain far away.
+  const Vec3 w(0.7, 0.2, -0.4), v(0.01, -0.02, 0.005), c0(0.3, 0.05, -0.1), t0(0.2, 0, 0);
+  std::ostringstream o;
+  o.precision(17);
+  o << "[domain]\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n[time]\ndt = 1e-4\n" << kMaterials
+    << "[[walls]]\ntype = \"mesh\"\nfile = \"drum.stl\"\ntranslate = [" << t0.x() << ", " << t0.y() << ", " << t0.z()
+    << "]\nvelocity = [" << v.x() << ", " << v.y() << ", " << v.z() << "]\nangular_velocity = [" << w.x() << ", " << w.y()
+    << ", " << w.z() << "]\ncentre = [" << c0.x() << ", " << c0.y() << ", " << c0.z() << "]\n"
+    << "[[particles]]\ncount = 1\nregion = { min = [0.8, 0.8, 0.8], max = [0.9, 0.9, 0.9] }\n"
+       "shape = { kind = \"sphere\", radius = 0.02 }\n[[stages]]\nstop = { steps = 20000 }\n";
+  Scene sc = load_scene_text(o.str(), "motion.toml", d.string());
+  const World& before = sc.sim.world;
+  const Wall W0 = before.walls[0];
+  std::vector<Vec3> start;
+  for (const Vec3& m : W0.mesh->v) start.push_back(W0.to_world(m));
+  sc.sim.run();
+  const World& after = sc.sim.world;
+  const Wall& W = after.walls[0];
+  const double t = 20000 * 1e-4;
+  const Eigen::AngleAxisd rot(w.norm() * t, w.normalized());
+  double worst = 0, size = 0;
+  for (std::size_t i = 0; i < start.size(); ++i) {
+    const Vec3 expect = c0 + v * t + rot * (start[i] - c0);
+    worst = std::max(worst, (W.to_world(W.mesh->v[i]) - expect).norm());
+    size = std::max(size, (start[i] - c0).norm());
+  }
+  std::cout << "after " << w.norm() * t << " rad: worst vertex error " << worst << " m of " << size << " m\n";
+  EXPECT_GT(w.norm() * t, 1.5);  // a large turn, not a small-angle check
+  EXPECT_LT(worst, 1e-12 * size) << "worst " << worst << " of " << size;
+  // The wall's velocity at a facet corner is the rigid motion's.
+  const Vec3 x = W.to_world(W.mesh->v[0]);
+  EXPECT_LT((W.velocity_at(x) - (v + w.cross(x - (c0 + v * t)))).norm(), 1e-12);
+  EXPECT_EQ(after.stats.wall_contacts, 0);
+}
+
+TEST(DemMeshMotion, FrictionSeesTheWallVelocityAtTheContactPoint) {
+  // A sphere at rest on a flat facet pair spinning about z through the origin: at (0.3, 0)
+  // the facets move along +y at 0.3 w, so friction pulls the sphere along +y. (With the
+  // wall's translation velocity only, zero here, there would be no tangential force.)
+  const fs::path d = temp_dir("mesh_motion_friction");
+  const double h = 1;
+  write_stl((d / "sq.stl").string(), {{Vec3(-h, -h, 0), Vec3(h, -h, 0), Vec3(h, h, 0)}, {Vec3(-h, -h, 0), Vec3(h, h, 0), Vec3(-h, h, 0)}});
+  const double R = 0.05, depth = 0.002, wz = 2, rho = 0.3, dt = 1e-5;
+  std::ostringstream o;
+  o.precision(17);
+  o << "[domain]\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n[time]\ndt = " << dt << "\n" << kMaterials
+    << "[[walls]]\ntype = \"mesh\"\nfile = \"sq.stl\"\nangular_velocity = [0, 0, " << wz << "]\ncentre = [0, 0, 0]\n"
+    << "[[particles]]\ncount = 1\nplacement = \"lattice\"\nlattice = [1, 1, 1]\n"
+       "region = { min = [0.29, -0.01, 0.1], max = [0.31, 0.01, 0.12] }\nshape = { kind = \"sphere\", radius = 0.05 }\n"
+       "[[stages]]\nstop = { steps = 1 }\n";
+  Scene sc = load_scene_text(o.str(), "spin.toml", d.string());
+  World& w = sc.sim.world;
+  w.p.x[0] = Vec3(rho, 0, R - depth);
+  w.initialise();
+  sc.sim.run();  // the first force evaluation, then one step
+  ASSERT_EQ(w.stats.wall_contacts, 1);
+  // One step of the incremental spring (two force evaluations: at t = 0 the spring starts
+  // from zero and takes kt vrel dt at each): about 2 kt (rho w) dt along +y, far below
+  // the Coulomb cap.
+  const double expect = 2 * 1.5e4 * rho * wz * dt;
+  const Vec3 F = w.mesh_contacts.cur[0].force;
+  std::cout << "friction force " << F.transpose() << " N, expected about " << expect << " N along +y\n";
+  EXPECT_GT(F.y(), 0.5 * expect) << F.transpose();
+  EXPECT_LT(F.y(), 1.5 * expect) << F.transpose();
+  EXPECT_LT(std::abs(F.x()), 0.05 * F.y()) << F.transpose();
+}
+
+TEST(DemMeshMotion, GridMissesNoContactOfATurningDrum) {
+  // Every facet a brute-force search over all facets finds touching a grain must be among
+  // the grid's candidates for that grain (the lookup in mesh coordinates), at many poses.
+  const fs::path d = temp_dir("mesh_motion_grid");
+  write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
+  Scene sc = load_scene_text(drum_scene(6.0, 6000), "drum.toml", d.string());
+  struct Check : Observer {
+    std::int64_t touching = 0, missed = 0, checks = 0;
+    void stepped(const World& w, const Stage&, int, std::int64_t k) override {
+      if (k % 100 != 0) return;
+      ++checks;
+      const Wall& W = w.walls[0];
+      const FacetMesh& M = *W.mesh;
+      for (std::size_t i = 0; i < w.p.size(); ++i) {
+        const double R = w.p.radius[i];
+        std::set<std::uint32_t> cand;
+        const Vec3 c = W.to_mesh(w.p.x[i]);
+        M.for_each_candidate(c - Vec3::Constant(R), c + Vec3::Constant(R), [&](std::uint32_t t) { cand.insert(t); });
+        for (std::uint32_t t = 0; t < M.tri.size(); ++t) {
+          const auto& f = M.tri[t];
+          const grains::contact::Result r = grains::contact::collide_triangle(
+              w.posed(i), W.to_world(M.v[f[0]]), W.to_world(M.v[f[1]]), W.to_world(M.v[f[2]]), w.opt.detector, nullptr,
+              &w.shape_of(i).bound);
+          if (!r.touching || !(r.depth > 0)) continue;
+          ++touching;
+          missed += cand.count(t) == 0;
+        }
+      }
+    }
+  } check;
+  sc.sim.run(&check);
+  EXPECT_EQ(check.checks, 60);
+  EXPECT_GT(check.touching, 200);  // the grains lie on the turning wall most of the time
+  EXPECT_EQ(check.missed, 0) << "of " << check.touching;
+}
+
+TEST(DemMeshMotion, RotatingDrumCarriesGrainsUpItsWall) {
+  // 14 grains fall onto the bottom of a drum turning at +-4 rad/s; friction at the wall,
+  // moving at w x (x - axis), drags the bed up the side in the drum's sense (the bed then
+  // slumps back now and then: at this fill the drum slumps rather than rolls).
+  const fs::path d = temp_dir("mesh_motion_drum");
+  const double r = 0.1, L = 0.1;
+  const int n = 24;
+  write_stl((d / "drum.stl").string(), closed_drum(r, L, n));
+  for (double wx : {4.0, -4.0}) {
+    Scene sc = load_scene_text(drum_scene(wx, 4000), "drum.toml", d.string());
+    struct Trace : Observer {
+      std::vector<double> L;  // every 100 steps
+      void stepped(const World& w, const Stage&, int, std::int64_t k) override {
+        if (k % 100 == 0) L.push_back(axial_momentum(w));
+      }
+    } trace;
+    sc.sim.run(&trace);
+    const World& w = sc.sim.world;
+    ASSERT_EQ(w.p.size(), 14u);
+    double mean_y = 0;
+    for (std::size_t k = 0; k < w.p.size(); ++k) {
+      ASSERT_TRUE(w.p.x[k].allFinite() && w.p.v[k].allFinite() && w.p.w[k].allFinite()) << k;
+      EXPECT_LT(std::hypot(w.p.x[k].y(), w.p.x[k].z()), r * std::cos(M_PI / n)) << k;  // inside the n-gon
+      EXPECT_LT(std::abs(w.p.x[k].x()), L / 2) << k;
+      mean_y += w.p.x[k].y() / w.p.size();
+    }
+    const double s = wx > 0 ? 1 : -1;
+    ASSERT_EQ(trace.L.size(), 40u);
+    // Landed by step 1000 (0.1 s); from then on the grains' angular momentum about the axis
+    // has the drum's sense and grows while the bed is carried up (to step 3000).
+    for (int k = 9; k < 30; ++k) EXPECT_GT(s * trace.L[k], 0) << wx << " step " << 100 * (k + 1);
+    EXPECT_GT(s * trace.L[24], 1.5 * s * trace.L[9]) << wx;
+    // The wall at the bottom moves along w x (0, 0, -r): +y for wx > 0; the bed went that way.
+    std::cout << "wx " << wx << ": L(1000) " << trace.L[9] << ", L(2500) " << trace.L[24] << " kg m^2/s, mean y " << mean_y
+              << " m\n";
+    EXPECT_GT(s * mean_y, 0.03) << wx;
+    EXPECT_EQ(w.mesh_contacts.dropped, 0);
+    EXPECT_GT(w.walls[0].contacts, 5);
+  }
+}
+
+TEST(DemMeshMotion, TurningMeshCheckpointResumesBitIdentically) {
+  const fs::path d = temp_dir("mesh_motion_ckpt");
+  write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
+  const std::string text = drum_scene(5.0, 3000);
+  Scene straight = load_scene_text(text, "drum.toml", d.string());
+  straight.sim.run();
+  Scene first = load_scene_text(text, "drum.toml", d.string());
+  struct StopAt : Observer {
+    Simulation& sim;
+    explicit StopAt(Simulation& s) : sim(s) {}
+    void stepped(const World&, const Stage&, int, std::int64_t k) override {
+      if (k == 2100) sim.stop_requested = true;  // on the wall, turning
+    }
+  } stop(first.sim);
+  first.sim.run(&stop);
+  ASSERT_GT(first.sim.world.walls[0].contacts, 0);
+  ASSERT_NE(first.sim.world.walls[0].orientation.coeffs(), grains::Quat::Identity().coeffs());
+  save_checkpoint((d / "c.bin").string(), first.sim, first.hash);
+  Scene second = load_scene_text(text, "drum.toml", d.string());
+  load_checkpoint((d / "c.bin").string(), second.sim, second.hash);
+  EXPECT_EQ(second.sim.world.walls[0].orientation.coeffs(), first.sim.world.walls[0].orientation.coeffs());
+  second.sim.run();
+  const World &a = straight.sim.world, &b = second.sim.world;
+  ASSERT_EQ(a.step_count, b.step_count);
+  EXPECT_EQ(a.walls[0].orientation.coeffs(), b.walls[0].orientation.coeffs());
+  EXPECT_EQ(a.walls[0].rot, b.walls[0].rot);
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
+    EXPECT_EQ(a.p.v[k], b.p.v[k]) << k;
+    EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
+  }
+}
+
+TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {
+  const fs::path d = temp_dir("mesh_inside");
+  const double r = 0.1, L = 0.1;
+  const int n = 24;
+  write_stl((d / "drum.stl").string(), closed_drum(r, L, n));
+  {
+    FacetMesh m = FacetMesh::build(closed_drum(r, L, n));
+    EXPECT_EQ(m.open_edges(), 0u);
+    // On the axis, at vertex heights and in the caps' planes' neighbourhood: rays through
+    // edges and vertices are outvoted.
+    for (const Vec3& x : {Vec3(0, 0, 0), Vec3(0.049, 0, 0), Vec3(0, 0.09, 0), Vec3(0.01, 0, -0.0999 * std::cos(M_PI / n))})
+      EXPECT_TRUE(m.contains(x)) << x.transpose();
+    for (const Vec3& x : {Vec3(0.051, 0, 0), Vec3(0, 0.11, 0), Vec3(0, 0.1, 0.1), Vec3(-0.2, 0, 0)})
+      EXPECT_FALSE(m.contains(x)) << x.transpose();
+  }
+  // The drum's bounding box as the region: its corners lie outside the drum, far enough
+  // from it for small grains not to touch it.
+  auto scene = [&](const std::string& inside) {
+    return std::string("[domain]\nmin = [-0.2, -0.2, -0.2]\nmax = [0.2, 0.2, 0.2]\n") + kMaterials +
+           "[[walls]]\ntype = \"mesh\"\nname = \"drum\"\nfile = \"drum.stl\"\n"
+           "[[particles]]\ncount = 100\nregion = { min = [-0.05, -0.1, -0.1], max = [0.05, 0.1, 0.1] }\n" + inside +
+           "shape = { kind = \"sphere\", radius = 0.008 }\n[[stages]]\nstop = { steps = 1 }\n";
+  };
+  auto out_of_drum = [&](const World& w) {
+    int out = 0;
+    for (std::size_t k = 0; k < w.p.size(); ++k) out += std::hypot(w.p.x[k].y(), w.p.x[k].z()) > r * std::cos(M_PI / n);
+    return out;
+  };
+  // Without `inside` (facet contact rejected only) some grains start outside the drum.
+  EXPECT_GT(out_of_drum(load_scene_text(scene(""), "drum.toml", d.string()).sim.world), 2);
+  Scene sc = load_scene_text(scene("inside = \"drum\"\n"), "drum.toml", d.string());
+  World& w = sc.sim.world;
+  ASSERT_EQ(w.p.size(), 100u);
+  EXPECT_EQ(out_of_drum(w), 0);
+  w.compute_forces(PhaseLists{});
+  EXPECT_EQ(w.stats.wall_contacts, 0);
+  // Errors: no such wall, and a mesh that is not closed.
+  auto error_of = [&](const std::string& text) -> std::string {
+    try {
+      load_scene_text(text, "scene.toml", d.string());
+    } catch (const SceneError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string e1 = error_of(scene("inside = \"drum2\"\n"));
+  EXPECT_NE(e1.find("scene.toml:18"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("particles[0].inside"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("no mesh wall named 'drum2'"), std::string::npos) << e1;
+  auto open = closed_drum(r, L, n);
+  open.pop_back();
+  write_stl((d / "drum.stl").string(), open);
+  const std::string e2 = error_of(scene("inside = \"drum\"\n"));
+  EXPECT_NE(e2.find("particles[0].inside"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("not closed (3 facet edges"), std::string::npos) << e2;
+}
