@@ -4,7 +4,9 @@
 // a rotating closed drum are carried up its wall in the drum's sense, and a run with a
 // turning mesh resumes from a checkpoint bit-identically.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
@@ -321,4 +323,66 @@ TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {
   const std::string e2 = error_of(scene("inside = \"drum\"\n"));
   EXPECT_NE(e2.find("particles[0].inside"), std::string::npos) << e2;
   EXPECT_NE(e2.find("not closed (3 facet edges"), std::string::npos) << e2;
+}
+
+TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
+  // A version-3 file is a version-4 one without the per-wall pose record (angular velocity,
+  // centre, orientation: 10 doubles after each wall's contact count); no mesh turned then.
+  const fs::path d = temp_dir("mesh_motion_v3");
+  write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
+  std::string text = drum_scene(0.0, 2000);
+  text.insert(text.find("file = \"drum.stl\"\n") + 18, "translate = [0.000123, -0.000456, 0.000789]\n");
+  Scene straight = load_scene_text(text, "drum.toml", d.string());
+  straight.sim.run();
+  Scene first = load_scene_text(text, "drum.toml", d.string());
+  struct StopAt : Observer {
+    Simulation& sim;
+    explicit StopAt(Simulation& s) : sim(s) {}
+    void stepped(const World&, const Stage&, int, std::int64_t k) override {
+      if (k == 1200) sim.stop_requested = true;
+    }
+  } stop(first.sim);
+  first.sim.run(&stop);
+  ASSERT_GT(first.sim.world.walls[0].contacts, 0);
+  save_checkpoint((d / "c4.bin").string(), first.sim, first.hash);
+  std::string bytes;
+  {
+    std::ifstream is(d / "c4.bin", std::ios::binary);
+    std::ostringstream ss;
+    ss << is.rdbuf();
+    bytes = ss.str();
+  }
+  const Wall& W = first.sim.world.walls[0];
+  std::string key(48, '\0');
+  std::memcpy(key.data(), W.point.data(), 24);
+  std::memcpy(key.data() + 24, W.normal.data(), 24);
+  const std::size_t at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(bytes.find(key, at + 1), std::string::npos);  // the wall record, once
+  const std::size_t record = 4 * 24 + 8 + 4;              // point, normal, velocity, force, stiffness, contacts
+  bytes.erase(at + record, 80);
+  const std::uint32_t v3 = 3;
+  std::memcpy(bytes.data() + 8, &v3, 4);
+  std::ofstream(d / "c3.bin", std::ios::binary) << bytes;
+  Scene second = load_scene_text(text, "drum.toml", d.string());
+  load_checkpoint((d / "c3.bin").string(), second.sim, second.hash);
+  EXPECT_EQ(second.sim.world.walls[0].orientation.coeffs(), grains::Quat::Identity().coeffs());
+  second.sim.run();
+  const World &a = straight.sim.world, &b = second.sim.world;
+  ASSERT_EQ(a.step_count, b.step_count);
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
+    EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
+  }
+  // A newer version than this build knows is refused with its number.
+  const std::uint32_t v5 = 5;
+  std::memcpy(bytes.data() + 8, &v5, 4);
+  std::ofstream(d / "c5.bin", std::ios::binary) << bytes;
+  Scene third = load_scene_text(text, "drum.toml", d.string());
+  try {
+    load_checkpoint((d / "c5.bin").string(), third.sim, third.hash);
+    ADD_FAILURE() << "version 5 loaded";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("version 5, this build reads 1 to 4"), std::string::npos) << e.what();
+  }
 }
