@@ -386,3 +386,27 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
     EXPECT_NE(std::string(e.what()).find("version 5, this build reads 1 to 4"), std::string::npos) << e.what();
   }
 }
+
+TEST(DemMeshMotion, ShippedDrumSceneStartsInsideAndTumbles) {
+  // data/scenes/drum_stl.toml with fewer grains for 0.5 s (the full run is ~40 s).
+  const std::string path = std::string(GRAINS_SOURCE_DIR) + "/data/scenes/drum_stl.toml";
+  Scene sc = load_scene(path, {"particles[0].count=40", "particles[1].count=20", "stages[0].stop.time=0.5"});
+  World& w = sc.sim.world;
+  ASSERT_EQ(w.p.size(), 60u);
+  const double R = 0.15 * std::cos(M_PI / 48), L = 0.08;
+  auto inside = [&](std::size_t k) {
+    return std::hypot(w.p.x[k].y(), w.p.x[k].z()) < R && std::abs(w.p.x[k].x()) < L / 2 && w.p.x[k].allFinite();
+  };
+  for (std::size_t k = 0; k < w.p.size(); ++k) EXPECT_TRUE(inside(k)) << k;
+  w.compute_forces(PhaseLists{});
+  EXPECT_EQ(w.stats.wall_contacts, 0);  // no grain starts on the facets
+  sc.sim.run();
+  double mean_y = 0;
+  for (std::size_t k = 0; k < w.p.size(); ++k) {
+    EXPECT_TRUE(inside(k)) << k;
+    mean_y += w.p.x[k].y() / w.p.size();
+  }
+  EXPECT_GT(mean_y, 0.01);  // carried up the +y side (w = +3 rad/s about x)
+  EXPECT_GT(w.walls[0].contacts, 10);
+  EXPECT_EQ(w.mesh_contacts.dropped, 0);
+}
