@@ -189,6 +189,8 @@ TEST(DemMeshMotion, GridMissesNoContactOfATurningDrum) {
     }
   } check;
   sc.sim.run(&check);
+  std::cout << check.checks << " poses: " << check.touching << " touching (grain, facet) pairs by brute force, " << check.missed
+            << " not among the grid's candidates\n";
   EXPECT_EQ(check.checks, 60);
   EXPECT_GT(check.touching, 200);  // the grains lie on the turning wall most of the time
   EXPECT_EQ(check.missed, 0) << "of " << check.touching;
