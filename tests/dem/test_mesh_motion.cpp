@@ -412,3 +412,30 @@ TEST(DemMeshMotion, ShippedDrumSceneStartsInsideAndTumbles) {
   EXPECT_GT(w.walls[0].contacts, 10);
   EXPECT_EQ(w.mesh_contacts.dropped, 0);
 }
+
+TEST(DemMeshMotion, RollingResistanceIsRelativeToTheTurningWall) {
+  // A sphere on the axis of a facet pair spinning about z, spinning with it: it does not
+  // roll on the wall, so no rolling torque (against its absolute spin there would be
+  // mu_r R Fn); spinning the other way it gets the full torque against the relative spin.
+  const fs::path d = temp_dir("mesh_motion_rolling");
+  write_stl((d / "sq.stl").string(), {{Vec3(-1, -1, 0), Vec3(1, -1, 0), Vec3(1, 1, 0)}, {Vec3(-1, -1, 0), Vec3(1, 1, 0), Vec3(-1, 1, 0)}});
+  const double R = 0.05, depth = 0.002, wz = 2;
+  for (const double spin : {wz, -wz}) {
+    std::ostringstream o;
+    o << "[domain]\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n[time]\ndt = 1e-5\n" << kMaterials
+      << "[[walls]]\ntype = \"mesh\"\nfile = \"sq.stl\"\nangular_velocity = [0, 0, " << wz << "]\ncentre = [0, 0, 0]\n"
+      << "[[particles]]\ncount = 1\nplacement = \"lattice\"\nlattice = [1, 1, 1]\n"
+         "region = { min = [-0.01, -0.01, 0.1], max = [0.01, 0.01, 0.12] }\nshape = { kind = \"sphere\", radius = 0.05 }\n"
+         "[[stages]]\nstop = { steps = 1 }\n";
+    Scene sc = load_scene_text(o.str(), "roll.toml", d.string());
+    World& w = sc.sim.world;
+    w.p.x[0] = Vec3(0, 0, R - depth);
+    w.initialise();
+    w.p.w[0] = Vec3(0, 0, spin);
+    w.compute_forces(PhaseLists{});
+    ASSERT_EQ(w.stats.wall_contacts, 1);
+    const double full = 0.1 * R * 2e4 * depth;  // mu_r R Fn
+    if (spin == wz) EXPECT_LT(w.p.t[0].norm(), 1e-12 * full) << w.p.t[0].transpose();
+    else EXPECT_NEAR(w.p.t[0].z(), full, 1e-3 * full) << w.p.t[0].transpose();
+  }
+}

@@ -439,8 +439,16 @@ void World::mesh_phase() {
         F += law_out.force;
         T += r.cross(law_out.force);
         if (pp.rolling > 0) {
-          const double wn = p.w[k].norm();
-          if (wn > 0) T -= (pp.rolling * R * law_out.fn / wn) * p.w[k];
+          // Against the rolling relative to the wall: a grain turning with a turning mesh
+          // (carried along, w = the mesh's) does not roll on it.
+          if (turning) {
+            const Vec3 wr = p.w[k] - W.angular_velocity;
+            const double wn = wr.norm();
+            if (wn > 0) T -= (pp.rolling * R * law_out.fn / wn) * wr;
+          } else {
+            const double wn = p.w[k].norm();
+            if (wn > 0) T -= (pp.rolling * R * law_out.fn / wn) * p.w[k];
+          }
         }
       }
       mesh_contacts.count[base] = static_cast<std::uint8_t>(nout);
