@@ -17,6 +17,7 @@
 #include "grains/contact/contact.h"
 #include "grains/dem/checkpoint.h"
 #include "grains/dem/mesh_wall.h"
+#include "grains/dem/run_output.h"
 #include "grains/dem/scene.h"
 
 namespace fs = std::filesystem;
@@ -232,6 +233,10 @@ TEST(DemMeshMotion, RotatingDrumCarriesGrainsUpItsWall) {
     std::cout << "wx " << wx << ": L(1000) " << trace.L[9] << ", L(2500) " << trace.L[24] << " kg m^2/s, mean y " << mean_y
               << " m\n";
     EXPECT_GT(s * mean_y, 0.03) << wx;
+    // The lifted bed's weight acts on the +y side (for wx > 0): its torque on the drum about
+    // the axis resists the rotation; series.csv reports it for a turning mesh.
+    EXPECT_LT(s * w.mesh_torque(0).x(), 0) << wx << " " << w.mesh_torque(0).transpose();
+    EXPECT_NE(RunOutput::csv_header(w).find(",wall_drum_torque"), std::string::npos);
     EXPECT_EQ(w.mesh_contacts.dropped, 0);
     EXPECT_GT(w.walls[0].contacts, 5);
   }

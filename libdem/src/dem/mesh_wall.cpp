@@ -478,4 +478,21 @@ void World::mesh_phase() {
   }
 }
 
+Vec3 World::mesh_torque(std::size_t wall) const {
+  constexpr int S = MeshContacts::kSlots;
+  const std::size_t n = p.size();
+  Vec3 T = Vec3::Zero();
+  for (std::size_t mi = 0; mi < mesh_contacts.size(); ++mi) {
+    if (static_cast<std::size_t>(mesh_contacts.wall[mi]) != wall) continue;
+    const Wall& W = walls[wall];
+    const Vec3 pivot = W.point + W.centre;
+    for (std::size_t k = 0; k < n; ++k)
+      for (int s = 0; s < mesh_contacts.count[mi * n + k]; ++s) {
+        const MeshContacts::Slot& o = mesh_contacts.cur[(mi * n + k) * S + s];
+        T -= (o.point - pivot).cross(o.force);  // o.force acts on the grain
+      }
+  }
+  return T;
+}
+
 }  // namespace grains::dem

@@ -144,8 +144,14 @@ std::string RunOutput::csv_header(const World& w) {
   // A facet wall has no area or normal of its own: its translation along z and the force
   // the grains put on it (along z: a silo's load on its walls, cf. Janssen).
   for (const Wall& W : w.walls)
-    if (W.kind == Wall::Kind::Mesh) o << ",wall_" << W.name << "_position,wall_" << W.name << "_force_z";
-    else o << ",wall_" << W.name << "_position,wall_" << W.name << "_stress";
+    if (W.kind == Wall::Kind::Mesh) {
+      o << ",wall_" << W.name << "_position,wall_" << W.name << "_force_z";
+      // A turning mesh (a drum): also the grains' torque on it about its axis (pivot, along
+      // angular_velocity), N m; negative when the load resists the rotation.
+      if (W.angular_velocity != Vec3::Zero()) o << ",wall_" << W.name << "_torque";
+    } else {
+      o << ",wall_" << W.name << "_position,wall_" << W.name << "_stress";
+    }
   return o.str();
 }
 
@@ -171,7 +177,10 @@ std::string RunOutput::csv_row(const World& w, int stage, const std::vector<Effe
     << w.stats.touching_pairs << "," << w.stats.wall_contacts << "," << pr << "," << q;
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const Wall& W = w.walls[k];
-    if (W.kind == Wall::Kind::Mesh) o << "," << W.point.z() << "," << W.force.z();
+    if (W.kind == Wall::Kind::Mesh) {
+      o << "," << W.point.z() << "," << W.force.z();
+      if (W.angular_velocity != Vec3::Zero()) o << "," << w.mesh_torque(k).dot(W.angular_velocity.normalized());
+    }
     else o << "," << W.point.dot(W.normal.cwiseAbs()) << "," << ServoWalls::wall_stress(w, static_cast<int>(k));
   }
   return o.str();

@@ -169,6 +169,9 @@ class World {
   // Love-Weber stress tensor of the particle contacts over volume V (seed eq. 39), plus
   // wall contacts taken at their contact points.
   Mat3 contact_stress(double volume) const;
+  // Torque the grains exert on mesh wall `wall` about its pivot (point + centre), from the
+  // last force evaluation's facet contacts (mesh_wall.cpp): a turning drum's load torque.
+  Vec3 mesh_torque(std::size_t wall) const;
 
   // Neighbour list rebuild (public for benches and tests).
   void rebuild_neighbours();
