@@ -311,6 +311,14 @@ TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {
   EXPECT_EQ(out_of_drum(w), 0);
   w.compute_forces(PhaseLists{});
   EXPECT_EQ(w.stats.wall_contacts, 0);
+  {
+    // A lattice over the bounding box: the sites outside the drum (its corners) are skipped.
+    std::string lat = scene("inside = \"drum\"\nplacement = \"lattice\"\nlattice = [2, 7, 7]\n");
+    lat.replace(lat.find("count = 100"), 11, "count = 60");
+    Scene sl = load_scene_text(lat, "drum.toml", d.string());
+    ASSERT_EQ(sl.sim.world.p.size(), 60u);
+    EXPECT_EQ(out_of_drum(sl.sim.world), 0);
+  }
   // Errors: no such wall, and a mesh that is not closed.
   auto error_of = [&](const std::string& text) -> std::string {
     try {
