@@ -103,6 +103,7 @@ struct CheckpointIO {
     o.vec(c.force); o.vec(c.point); o.vec(c.fn); o.vec(c.kn); o.vec(c.spring); o.vec(c.touching);
     const MeshContacts& mc = w.mesh_contacts;
     o.vec(mc.cur); o.vec(mc.count); o.pod(mc.dropped);
+    o.vec(s.gap);
     o.vec(w.x_at_build_); o.vec(w.wall_at_build_); o.vec(w.radius_at_build_); o.vec(w.off_); o.vec(w.ref_);
     o.pod(w.rebuilds_since_sort_);
     o.pod(w.skin_);
@@ -201,6 +202,10 @@ struct CheckpointIO {
       mc.cur.swap(slots);
       mc.count.swap(count);
     }
+    // Before v5 no gap was proven: every pair is checked on the first step.
+    if (version >= 5) in.vec(s.gap);
+    else s.gap.assign(s.i.size(), 0.0);
+    if (s.gap.size() != s.i.size()) throw CheckpointError(in.path + ": pair gaps do not match the pair list");
     in.vec(w.x_at_build_); in.vec(w.wall_at_build_); in.vec(w.radius_at_build_); in.vec(w.off_); in.vec(w.ref_);
     in.pod(w.rebuilds_since_sort_);
     in.pod(w.skin_);

@@ -98,6 +98,7 @@ void World::contact_phase() {
     };
     if (dist2 >= rr * rr) {
       if (pairs.touching[k]) clear();
+      pairs.gap[k] = 0;  // the motion is not tracked while the bounding spheres are apart
       continue;
     }
     const ShapeEntry& A = shapes[p.shape[i]];
@@ -110,13 +111,28 @@ void World::contact_phase() {
       depth = rr - dist;
       cp = p.x[i] + (p.radius[i] - 0.5 * depth) * n;
     } else {
+      // A pair proven apart by more than both grains have moved since cannot touch: in a
+      // settled packing about half the neighbour pairs, each of which cost a support call
+      // (or the prefilter) every step.
+      double& gap = pairs.gap[k];
+      if (gap > 0) {
+        gap -= p.motion[i] + p.motion[j];
+        if (gap > 0) continue;
+        gap = 0;
+      }
       Vec3 warm = pairs.normal[k];
-      const contact::Result res = contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
+      const contact::Result res = pairs.touching[k]
+                                      ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm)
+                                      : contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
       ++calls;
       supp += res.support_calls;
       pairs.normal[k] = warm;
       if (!res.touching || !(res.depth > 0)) {
         if (pairs.touching[k]) clear();
+        // Separated results carry minus a lower bound of the distance (prefilter: bounding
+        // spheres or box axes; solver: a separating axis' gap); a relative 1e-9 is left
+        // for the rounding in it.
+        if (!res.touching && res.depth < 0) gap = -res.depth * (1 - 1e-9);
         continue;
       }
       n = res.normal;

@@ -64,6 +64,7 @@ void Particles::resize(std::size_t n) {
   material.resize(n, 0);
   id.resize(n, 0);
   fixed.resize(n, 0);
+  motion.resize(n, 0);
 }
 
 std::size_t Particles::add(std::uint32_t shape_id, std::uint32_t material_id, const Vec3& pos, const Quat& orientation) {
@@ -91,6 +92,7 @@ void Particles::permute(const std::vector<std::uint32_t>& perm) {
   apply(q, perm); apply(rot, perm); apply(mass, perm); apply(inv_mass, perm);
   apply(inertia, perm); apply(radius, perm); apply(shape, perm); apply(material, perm);
   apply(id, perm); apply(fixed, perm);
+  if (motion.size() == perm.size()) apply(motion, perm);
 }
 
 }  // namespace grains::dem

@@ -39,6 +39,7 @@ void PairStore::resize(std::size_t n, bool with_spring) {
   point.resize(n, Vec3::Zero());
   depth.resize(n, 0);
   fn.resize(n, 0);
+  gap.resize(n, 0);
 }
 
 bool WorldOptions::is_valid(std::string* why) const {
@@ -176,9 +177,18 @@ inline void rotate_about(int a, double h, const Vec3& inv_I, Vec3& pi, Quat& q) 
 
 void World::drift(double h) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  // The motion bound behind the pairs' proven gaps (contact_phase): translation plus, for
+  // a rotation taking q to q', at most 2 |q' - q| times the bounding radius (a point at
+  // distance r moves 2 sin(t/2) r <= 4 sin(t/4) r = 2 |q' - q| r for a turn by t).
+  const bool track = !all_spheres_;
+  if (track && p.motion.size() != p.size()) p.motion.assign(p.size(), 0.0);
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    if (p.fixed[k]) continue;
+    if (p.fixed[k]) {
+      if (track) p.motion[k] = 0;
+      continue;
+    }
+    const Quat q_old = p.q[k];
     p.x[k] += h * p.v[k];
     const Vec3& I = p.inertia[k];
     if (I.x() == I.y() && I.y() == I.z()) {
@@ -223,6 +233,7 @@ void World::drift(double h) {
       p.q[k] = q;
       p.w[k] = q.toRotationMatrix() * pi.cwiseProduct(inv_I);
     }
+    if (track) p.motion[k] = h * p.v[k].norm() + 2 * (p.q[k].coeffs() - q_old.coeffs()).norm() * p.radius[k];
   }
   for (Wall& w : walls) w.move(h);  // translation (bit-identical to point += h v), rotation of meshes
   refresh_rotation_cache();

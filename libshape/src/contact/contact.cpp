@@ -243,6 +243,10 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec
     Result pre;
     if (prefilter_rejects(a, b, ba, bb, &pre)) return pre;
   }
+  return collide_unfiltered(a, b, opt, warm_normal);
+}
+
+Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal) {
   const Vec3 rel = b.position - a.position;
   const double dist = rel.norm();
   // A length scale for the solvers' tolerances, not a bound: the O(1) radii, as before the

@@ -18,7 +18,8 @@ namespace grains::dem {
 // 3: adds the facet walls' contact slots (mesh_wall.h) after the plane contacts.
 // 4: adds per wall its angular velocity, pivot and orientation (turning mesh walls); a
 //    version 1-3 file loads with the identity orientation (no mesh turned before 4).
-inline constexpr std::uint32_t kCheckpointVersion = 4;
+// 5: adds the pairs' proven gaps (PairStore::gap) after the mesh contact slots.
+inline constexpr std::uint32_t kCheckpointVersion = 5;
 
 class CheckpointError : public std::runtime_error {
  public:

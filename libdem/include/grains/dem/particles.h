@@ -73,6 +73,9 @@ struct Particles {
   std::vector<std::uint32_t> shape, material;
   std::vector<std::int64_t> id;        // stable over spatial sorting
   std::vector<std::uint8_t> fixed;     // 1: not integrated (boundary grains)
+  // Upper bound of how far any point of the grain moved in the last drift (worlds with
+  // non-spherical grains only; not saved: every step's drift rewrites it before use).
+  std::vector<double> motion;
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);

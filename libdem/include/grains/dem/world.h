@@ -19,6 +19,7 @@
 
 #include <array>
 #include <chrono>
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -51,6 +52,10 @@ struct PairStore {
   std::vector<Vec3> point;     // contact point (midway between the surface points)
   std::vector<double> depth;   // overlap
   std::vector<double> fn;      // normal force magnitude
+  // Non-sphere pairs: a proven lower bound of the shapes' distance (m), less the motion of
+  // both grains since it was proven (Particles::motion). While > 0 the pair cannot touch
+  // and the narrow phase is skipped; 0: unknown (checked). Only separated results set it.
+  std::vector<double> gap;
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n, bool with_spring);
   // Copies pair `from`'s contact state (everything but i, j) into slot `to`: the one place that
@@ -65,6 +70,7 @@ struct PairStore {
     point[to] = src.point[from];
     depth[to] = src.depth[from];
     fn[to] = src.fn[from];
+    gap[to] = src.gap[from];
   }
 };
 
@@ -172,6 +178,10 @@ class World {
   // Torque the grains exert on mesh wall `wall` about its pivot (point + centre), from the
   // last force evaluation's facet contacts (mesh_wall.cpp): a turning drum's load torque.
   Vec3 mesh_torque(std::size_t wall) const;
+
+  // Shapes changed size or pose outside the drift (radius expansion): every proven gap
+  // between pairs is void.
+  void forget_gaps() { std::fill(pairs.gap.begin(), pairs.gap.end(), 0.0); }
 
   // Neighbour list rebuild (public for benches and tests).
   void rebuild_neighbours();

@@ -33,6 +33,7 @@ void RadiusExpansion::before_step(World& w) {
   const double next = s < t ? std::min(t, s + step) : std::max(t, s - step);
   for (ShapeEntry& e : w.shapes.entries) e.set_scale(next);
   w.refresh_mass();
+  w.forget_gaps();
 }
 
 bool RadiusExpansion::converged(const World& w) const {

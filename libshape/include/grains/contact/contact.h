@@ -109,6 +109,13 @@ inline Bound bound(const PosedShape& p) { return bound(*p.shape, p.mass_centre);
 Result collide(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr,
                const Bound* bound_a = nullptr, const Bound* bound_b = nullptr);
 
+// collide() without its prefilter: for a pair that touched a step ago (a DEM's persistent
+// contacts), where the prefilter almost never rejects and its 15-axis test was the largest
+// single cost of a settled packing's step. The same result as collide() where the
+// prefilter would pass the pair; where it would reject it, the solver finds a separating
+// axis itself (Separated; depth = minus a lower bound of the distance, as there).
+Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr);
+
 // Particle against an infinite plane through `point` with outward unit normal `n` (the side
 // particles live on). One support call; analytic for spheres.
 Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n);
