@@ -341,7 +341,7 @@ TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {
 }
 
 TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
-  // A version-3 file is a version-4 one without the per-wall pose record (angular velocity,
+  // A version-3 file is a current one without the per-wall pose record (angular velocity,
   // centre, orientation: 10 doubles after each wall's contact count); no mesh turned then.
   const fs::path d = temp_dir("mesh_motion_v3");
   write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
@@ -376,6 +376,20 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   ASSERT_EQ(bytes.find(key, at + 1), std::string::npos);  // the wall record, once
   const std::size_t record = 4 * 24 + 8 + 4;              // point, normal, velocity, force, stiffness, contacts
   bytes.erase(at + record, 80);
+  // Version 5 added the pairs' proven gaps after the facet contact slots, just before the
+  // neighbour list's build positions (one per particle): cut them as well.
+  {
+    const auto& gap = first.sim.world.pairs.gap;
+    std::string block(8 + 8 * gap.size() + 8, '\0');
+    const std::uint64_t n = gap.size(), np = first.sim.world.p.size();
+    std::memcpy(block.data(), &n, 8);
+    if (n) std::memcpy(block.data() + 8, gap.data(), 8 * n);
+    std::memcpy(block.data() + 8 + 8 * n, &np, 8);
+    const std::size_t g = bytes.find(block, at);
+    ASSERT_NE(g, std::string::npos);
+    ASSERT_EQ(bytes.find(block, g + 1), std::string::npos);
+    bytes.erase(g, 8 + 8 * n);
+  }
   const std::uint32_t v3 = 3;
   std::memcpy(bytes.data() + 8, &v3, 4);
   std::ofstream(d / "c3.bin", std::ios::binary) << bytes;
@@ -390,15 +404,16 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
     EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
   }
   // A newer version than this build knows is refused with its number.
-  const std::uint32_t v5 = 5;
-  std::memcpy(bytes.data() + 8, &v5, 4);
-  std::ofstream(d / "c5.bin", std::ios::binary) << bytes;
+  const std::uint32_t v6 = kCheckpointVersion + 1;
+  std::memcpy(bytes.data() + 8, &v6, 4);
+  std::ofstream(d / "c6.bin", std::ios::binary) << bytes;
   Scene third = load_scene_text(text, "drum.toml", d.string());
   try {
-    load_checkpoint((d / "c5.bin").string(), third.sim, third.hash);
-    ADD_FAILURE() << "version 5 loaded";
+    load_checkpoint((d / "c6.bin").string(), third.sim, third.hash);
+    ADD_FAILURE() << "version " << v6 << " loaded";
   } catch (const CheckpointError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 5, this build reads 1 to 4"), std::string::npos) << e.what();
+    const std::string want = "version " + std::to_string(v6) + ", this build reads 1 to " + std::to_string(kCheckpointVersion);
+    EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
   }
 }
 
