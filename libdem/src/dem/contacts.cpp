@@ -80,6 +80,7 @@ void World::contact_phase() {
   const bool tdamp = law.tangential_damping;
   const bool rolling = materials.any_rolling;
   const double dt = opt.dt;
+  const bool track_gaps = !all_spheres_;  // sphere-only worlds never set a gap
   long long calls = 0, supp = 0, touching = 0;
 #pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching) if (np > kParallelMinPairs)
   for (std::ptrdiff_t k = 0; k < np; ++k) {
@@ -98,7 +99,7 @@ void World::contact_phase() {
     };
     if (dist2 >= rr * rr) {
       if (pairs.touching[k]) clear();
-      pairs.gap[k] = 0;  // the motion is not tracked while the bounding spheres are apart
+      if (track_gaps) pairs.gap[k] = 0;  // the motion is not tracked while the bounding spheres are apart
       continue;
     }
     const ShapeEntry& A = shapes[p.shape[i]];
