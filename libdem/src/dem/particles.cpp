@@ -20,6 +20,7 @@ ShapeEntry::ShapeEntry(const PolySuperellipsoid& s) : base(s), shape(s), unit(ma
   base_bound = contact::bound(s, unit.mass_centre);
   if (sphere) base_bound.radius = s.radius(RxPos);  // exact: the analytic sphere path's radius
   bound = base_bound;
+  unit_equivalent_radius_ = std::cbrt(3 * unit.volume / (4 * M_PI));
   refresh_equivalent_radius();
 }
 

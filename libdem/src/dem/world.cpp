@@ -64,8 +64,10 @@ PosedShape World::posed(std::size_t k) const {
 }
 
 void World::refresh_mass() {
-  const std::size_t n = p.size();
-  for (std::size_t k = 0; k < n; ++k) {
+  // Every step of a radius expansion: parallel like the other per-particle loops.
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
     const ShapeEntry& e = shapes[p.shape[k]];
     const double rho = materials.materials[p.material[k]].density;
     p.mass[k] = rho * e.volume();

@@ -39,7 +39,11 @@ struct ShapeEntry {
   double volume() const { return unit.volume * scale * scale * scale; }
   Vec3 mass_centre() const { return unit.mass_centre * scale; }  // shape frame
   // Principal moments per unit density at the current scale (length^5).
-  Vec3 moments_per_density() const { return unit.principal_moments * std::pow(scale, 5); }
+  // (s^5 as products: pow() per particle per step was a tenth of a radius-expansion step)
+  Vec3 moments_per_density() const {
+    const double s2 = scale * scale;
+    return unit.principal_moments * (s2 * s2 * scale);
+  }
   double bounding_radius() const { return bound.radius; }
   // Radius of the sphere of equal volume (Hertz contact radius of non-spherical grains).
   // Cached (set by the constructor and set_scale): the contact loop needs it per contact,
@@ -47,7 +51,10 @@ struct ShapeEntry {
   double equivalent_radius() const { return equivalent_radius_; }
 
  private:
-  void refresh_equivalent_radius() { equivalent_radius_ = std::cbrt(3 * volume() / (4 * M_PI)); }
+  // The unit shape's cube root once; set_scale multiplies (a cbrt per shape per step of
+  // radius growth was another tenth of the step).
+  void refresh_equivalent_radius() { equivalent_radius_ = unit_equivalent_radius_ * scale; }
+  double unit_equivalent_radius_ = 0;
   double equivalent_radius_ = 0;
 };
 

@@ -31,7 +31,10 @@ void RadiusExpansion::before_step(World& w) {
   if (s == t) return;
   const double step = rate_ * w.opt.dt;
   const double next = s < t ? std::min(t, s + step) : std::max(t, s - step);
-  for (ShapeEntry& e : w.shapes.entries) e.set_scale(next);
+  auto& entries = w.shapes.entries;
+  const std::ptrdiff_t ns = static_cast<std::ptrdiff_t>(entries.size());
+#pragma omp parallel for schedule(static) if (ns > kParallelMin)
+  for (std::ptrdiff_t k = 0; k < ns; ++k) entries[k].set_scale(next);
   w.refresh_mass();
   w.forget_gaps();
 }
