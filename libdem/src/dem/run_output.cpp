@@ -45,37 +45,6 @@ OutputsRecord parse_record(const std::string& text) {
   return r;
 }
 
-// Keeps the header line and the first data rows of a CSV for which `keep(row_index, line)`
-// holds (stopping at the first that does not), rewriting the file atomically when anything
-// is cut. Returns the number of data rows kept.
-template <class Keep>
-std::int64_t cut_csv(const std::string& path, Keep keep, std::string* last_row = nullptr) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return 0;
-  std::string line, kept;
-  std::int64_t rows = 0;
-  bool header = true, cut = false;
-  while (std::getline(in, line)) {
-    if (in.eof()) {  // a last line without its newline: half-written by a killed run
-      cut = true;
-      break;
-    }
-    if (header) {
-      header = false;
-    } else if (!keep(rows, line)) {
-      cut = true;
-      break;
-    } else {
-      ++rows;
-      if (last_row) *last_row = line;
-    }
-    kept += line;
-    kept += '\n';
-  }
-  in.close();
-  if (cut) output::write_text_atomically(path, kept);
-  return rows;
-}
 
 }  // namespace
 
@@ -91,10 +60,10 @@ RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool pro
     // Cut the outputs back to the checkpoint: an interrupted run wrote rows after it that the
     // resumed run writes again.
     if (rec.series_rows >= 0) {
-      csv_rows_ = cut_csv(csv, [&](std::int64_t k, const std::string&) { return k < rec.series_rows; }, &last_row);
+      csv_rows_ = output::cut_csv(csv, [&](std::int64_t k, const std::string&) { return k < rec.series_rows; }, &last_row);
     } else {
       const std::int64_t step = scene.sim.world.step_count;
-      csv_rows_ = cut_csv(csv, [&](std::int64_t, const std::string& l) {
+      csv_rows_ = output::cut_csv(csv, [&](std::int64_t, const std::string& l) {
         const auto a = l.find(',');  // the second column is the step
         return a != std::string::npos && std::strtoll(l.c_str() + a + 1, nullptr, 10) <= step;
       }, &last_row);
@@ -109,7 +78,7 @@ RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool pro
       }
     }
     const std::int64_t keep_coord = rec.coordination_rows;
-    coordination_rows_ = cut_csv(coord, [&](std::int64_t k, const std::string&) { return keep_coord < 0 || k < keep_coord; });
+    coordination_rows_ = output::cut_csv(coord, [&](std::int64_t k, const std::string&) { return keep_coord < 0 || k < keep_coord; });
     if (rec.stage_end && rec.stage == scene.sim.stage_index) ended_stage_ = rec.stage;
   } else {
     std::error_code ec;

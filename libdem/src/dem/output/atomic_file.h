@@ -2,7 +2,9 @@
 // half-written file: rename() within one folder replaces the target atomically on POSIX.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace grains::dem::output {
@@ -24,5 +26,39 @@ class AtomicPath {
 
 // Writes `text` to `path` atomically.
 void write_text_atomically(const std::filesystem::path& path, const std::string& text);
+
+// What a resumed run does to each CSV it appends to: keeps the header line and the first
+// data rows for which `keep(row_index, line)` holds (stopping at the first that does not,
+// and at a last line without its newline: half written by a killed run), rewriting the
+// file atomically when anything is cut. Returns the number of data rows kept; *last_row
+// (if given) is the last one kept.
+template <class Keep>
+std::int64_t cut_csv(const std::filesystem::path& path, Keep keep, std::string* last_row = nullptr) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return 0;
+  std::string line, kept;
+  std::int64_t rows = 0;
+  bool header = true, cut = false;
+  while (std::getline(in, line)) {
+    if (in.eof()) {
+      cut = true;
+      break;
+    }
+    if (header) {
+      header = false;
+    } else if (!keep(rows, line)) {
+      cut = true;
+      break;
+    } else {
+      ++rows;
+      if (last_row) *last_row = line;
+    }
+    kept += line;
+    kept += '\n';
+  }
+  in.close();
+  if (cut) write_text_atomically(path, kept);
+  return rows;
+}
 
 }  // namespace grains::dem::output

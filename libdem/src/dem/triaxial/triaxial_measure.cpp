@@ -25,30 +25,6 @@ void invariants(const Mat3& s, double& p, double& q) {
   q = std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
 }
 
-// Cuts a triaxial.csv back to its header and the data rows that `keep(row_index, line)`
-// accepts (stopping at the first it does not, and at a last line without its newline: half
-// written by a killed run). Rewrites the file atomically, only when something is cut.
-template <class Keep>
-std::int64_t cut_rows(const std::filesystem::path& path, Keep keep) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return 0;
-  std::string line, kept;
-  std::int64_t rows = 0;
-  bool header = true, cut = false;
-  while (std::getline(in, line)) {
-    if (in.eof() || (!header && !keep(rows, line))) {
-      cut = true;
-      break;
-    }
-    if (!header) ++rows;
-    header = false;
-    kept += line;
-    kept += '\n';
-  }
-  in.close();
-  if (cut) output::write_text_atomically(path, kept);
-  return rows;
-}
 }  // namespace
 
 TriaxialSample measure_triaxial(const World& w, double h0, double v0, double strain_rate, double mean_diameter,
@@ -158,10 +134,10 @@ void TriaxialMeasure::record(const World& w) {
       // the row count (older build) cuts after the checkpoint's step instead.
       if (rows_ >= 0) {
         const std::int64_t want = rows_;
-        rows_ = cut_rows(path, [want](std::int64_t k, const std::string&) { return k < want; });
+        rows_ = output::cut_csv(path, [want](std::int64_t k, const std::string&) { return k < want; });
       } else {
         const std::int64_t step = attach_step_;
-        rows_ = cut_rows(path, [step](std::int64_t, const std::string& l) {
+        rows_ = output::cut_csv(path, [step](std::int64_t, const std::string& l) {
           const auto a = l.find(',');  // the second column is the step
           return a != std::string::npos && std::strtoll(l.c_str() + a + 1, nullptr, 10) <= step;
         });
