@@ -80,3 +80,58 @@ TEST(DemParallel, TwoThreadsMatchOneBitForBit) {
   }
   EXPECT_EQ(a.walls.back().force, b.walls.back().force);
 }
+
+TEST(DemParallel, NonSphericalTwoThreadsMatchOneBitForBit) {
+  // The general path: 2197 blocky, eccentric poly-superellipsoids (one shape, random
+  // orientations) packed tightly on a lattice, so the warm-started solver, the prefilter,
+  // the proven gaps and the motion bounds all run in the parallel loops.
+  const std::string text = R"([domain]
+min = [0, 0, 0]
+max = [0.4, 0.4, 0.5]
+[time]
+dt = 2e-5
+[[materials]]
+name = "g"
+kn = 2e4
+kt = 1.5e4
+friction = 0.3
+restitution = 0.5
+[[walls]]
+type = "box"
+min = [0, 0, 0]
+max = [0.4, 0.4, 0.5]
+[[particles]]
+placement = "lattice"
+lattice = [13, 13, 13]
+overlap = true
+orientation = "random"
+seed = 3
+region = { min = [0, 0, 0], max = [0.4, 0.4, 0.4] }
+shape = { kind = "poly_superellipsoid", e1 = 0.6, e2 = 1.3, lx = 0.034, ly = 0.026, lz = 0.03, ex = 0.4, ey = 0.6, ez = 0.45 }
+[[effects]]
+type = "gravity"
+[[stages]]
+stop = { steps = 40 }
+)";
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  Scene one = load_scene_text(text, "poly.toml", ".");
+  one.sim.run();
+  omp_set_num_threads(2);
+  Scene two = load_scene_text(text, "poly.toml", ".");
+  two.sim.run();
+  omp_set_num_threads(before);
+  const World &a = one.sim.world, &b = two.sim.world;
+  ASSERT_GT(a.p.size(), static_cast<std::size_t>(kParallelMin));
+  ASSERT_GT(a.pairs.size(), static_cast<std::size_t>(kParallelMinPairs));
+  EXPECT_GT(a.stats.touching_pairs, 500);
+  std::size_t gaps = 0;
+  for (std::size_t k = 0; k < a.pairs.size(); ++k) gaps += a.pairs.gap[k] > 0;
+  EXPECT_GT(gaps, 100u) << "proven gaps in use";
+  ASSERT_EQ(a.pairs.size(), b.pairs.size());
+  for (std::size_t k = 0; k < a.pairs.size(); ++k) ASSERT_EQ(a.pairs.gap[k], b.pairs.gap[k]) << k;
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
+    ASSERT_EQ(a.p.w[k], b.p.w[k]) << k;
+  }
+}
