@@ -1,6 +1,6 @@
 // OpenMP: a step with 2 threads gives bit-identical results to 1 thread (forces per contact,
 // summed per particle in a fixed order), with particle pairs, plane and facet walls all
-// above the parallel thresholds (kParallelMin particles). Also the scene the ThreadSanitizer
+// above the parallel thresholds (World::par_min() particles). Also the scene the ThreadSanitizer
 // run (bench/dem.md) uses to exercise every parallel loop.
 #include <omp.h>
 
@@ -70,8 +70,8 @@ TEST(DemParallel, TwoThreadsMatchOneBitForBit) {
   two.sim.run();
   omp_set_num_threads(before);
   const World &a = one.sim.world, &b = two.sim.world;
-  ASSERT_GT(a.p.size(), static_cast<std::size_t>(kParallelMin));
-  ASSERT_GT(a.pairs.size(), static_cast<std::size_t>(kParallelMinPairs));
+  ASSERT_GT(a.p.size(), static_cast<std::size_t>(a.par_min()));
+  ASSERT_GT(a.pairs.size(), static_cast<std::size_t>(a.par_min_pairs()));
   EXPECT_GT(a.stats.touching_pairs, 1000);
   EXPECT_GT(a.walls.back().contacts, 100);  // the facet floor carries the lowest layer
   for (std::size_t k = 0; k < a.p.size(); ++k) {
@@ -122,8 +122,8 @@ stop = { steps = 40 }
   two.sim.run();
   omp_set_num_threads(before);
   const World &a = one.sim.world, &b = two.sim.world;
-  ASSERT_GT(a.p.size(), static_cast<std::size_t>(kParallelMin));
-  ASSERT_GT(a.pairs.size(), static_cast<std::size_t>(kParallelMinPairs));
+  ASSERT_GT(a.p.size(), static_cast<std::size_t>(a.par_min()));
+  ASSERT_GT(a.pairs.size(), static_cast<std::size_t>(a.par_min_pairs()));
   EXPECT_GT(a.stats.touching_pairs, 500);
   std::size_t gaps = 0;
   for (std::size_t k = 0; k < a.pairs.size(); ++k) gaps += a.pairs.gap[k] > 0;

@@ -22,7 +22,7 @@ bool World::need_rebuild() const {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   if (x_at_build_.size() != p.size()) return true;
   double d2 = 0, grow = 0;
-#pragma omp parallel for schedule(static) reduction(max : d2, grow) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) reduction(max : d2, grow) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     d2 = std::max(d2, (p.x[k] - x_at_build_[k]).squaredNorm());
     grow = std::max(grow, p.radius[k] - radius_at_build_[k]);

@@ -82,7 +82,7 @@ void World::contact_phase() {
   const double dt = opt.dt;
   const bool track_gaps = !all_spheres_;  // sphere-only worlds never set a gap
   long long calls = 0, supp = 0, touching = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching) if (np > kParallelMinPairs)
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching) if (np > par_min_pairs())
   for (std::ptrdiff_t k = 0; k < np; ++k) {
     const std::uint32_t i = pairs.i[k], j = pairs.j[k];
     const Vec3 d = p.x[j] - p.x[i];
@@ -173,7 +173,7 @@ void World::contact_phase() {
 
 void World::reduce() {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (std::uint32_t e = off_[k]; e < off_[k + 1]; ++e) {
@@ -204,7 +204,7 @@ void World::plane_phase() {
   // One thread: the per-wall sums are taken in the particle loop itself, in the same
   // particle order as the separate pass below (bit-identical): that pass reads every
   // (wall, particle) entry and was a tenth of a settled sphere step.
-  const bool parallel = static_cast<std::ptrdiff_t>(n) > kParallelMin;
+  const bool parallel = static_cast<std::ptrdiff_t>(n) > par_min();
   if (!parallel)
     for (Wall& W : walls) {
       W.force.setZero();

@@ -359,7 +359,7 @@ void World::mesh_phase() {
       }
       return false;
     }();
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : touching, dropped, supp) if (static_cast<std::ptrdiff_t>(n) > kParallelMin)
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : touching, dropped, supp) if (static_cast<std::ptrdiff_t>(n) > par_min())
     for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
       const std::size_t k = static_cast<std::size_t>(kk), base = mi * n + k;
       MeshContacts::Slot* out = &mesh_contacts.cur[base * S];

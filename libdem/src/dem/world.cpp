@@ -66,7 +66,7 @@ PosedShape World::posed(std::size_t k) const {
 void World::refresh_mass() {
   // Every step of a radius expansion: parallel like the other per-particle loops.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const ShapeEntry& e = shapes[p.shape[k]];
     const double rho = materials.materials[p.material[k]].density;
@@ -80,7 +80,7 @@ void World::refresh_mass() {
 void World::refresh_rotation_cache() {
   if (all_spheres_) return;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const ShapeEntry& e = shapes[p.shape[k]];
     if (!e.sphere) p.rot[k] = p.q[k].toRotationMatrix() * e.principal_to_shape.transpose();
@@ -125,7 +125,7 @@ void World::initialise() {
 
 void World::kick(double h) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     if (p.inv_mass[k] == 0) continue;
     p.v[k] += (h * p.inv_mass[k]) * p.f[k];
@@ -184,7 +184,7 @@ void World::drift(double h) {
   // distance r moves 2 sin(t/2) r <= 4 sin(t/4) r = 2 |q' - q| r for a turn by t).
   const bool track = !all_spheres_;
   if (track && p.motion.size() != p.size()) p.motion.assign(p.size(), 0.0);
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     if (p.fixed[k]) {
       if (track) p.motion[k] = 0;

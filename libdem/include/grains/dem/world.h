@@ -35,9 +35,16 @@
 namespace grains::dem {
 
 // Below these sizes a loop runs on one thread: a parallel region costs more than it saves
-// (and much more on an oversubscribed machine).
-inline constexpr std::ptrdiff_t kParallelMin = 2000;
+// (and much more on an oversubscribed machine). A non-spherical contact costs ~1 us, so
+// its world's loops pay from a few hundred items (1000 settled poly-superellipsoids, 2
+// threads: particle loops from 2000 -> 500, 7.7e5 -> 8.6e5 particle-steps/s); a sphere
+// contact costs a few ns, and 1000 settled spheres ran slower on 2 threads than on 1
+// (5.5e6 vs 7.1e6) with the contact loop parallel, so sphere-only worlds wait for more.
+// World::par_min() / par_min_pairs() pick by the world's kind.
+inline constexpr std::ptrdiff_t kParallelMin = 500;
 inline constexpr std::ptrdiff_t kParallelMinPairs = 256;
+inline constexpr std::ptrdiff_t kParallelMinSpheres = 2000;
+inline constexpr std::ptrdiff_t kParallelMinSpherePairs = 6000;
 
 // Particle-particle candidate pairs (the neighbour list) with their persistent contact
 // state. Sorted by (i, j), i < j. `spring` exists only when some pair has friction.
@@ -181,6 +188,9 @@ class World {
 
   // Shapes changed size or pose outside the drift (radius expansion): every proven gap
   // between pairs is void.
+  std::ptrdiff_t par_min() const { return all_spheres_ ? kParallelMinSpheres : kParallelMin; }
+  std::ptrdiff_t par_min_pairs() const { return all_spheres_ ? kParallelMinSpherePairs : kParallelMinPairs; }
+
   void forget_gaps() { std::fill(pairs.gap.begin(), pairs.gap.end(), 0.0); }
 
   // Neighbour list rebuild (public for benches and tests).

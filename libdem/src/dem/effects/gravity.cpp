@@ -6,7 +6,7 @@ namespace grains::dem {
 void Gravity::force(World& w) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.p.size());
   const Vec3 g = o_.g;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k)
     if (w.p.inv_mass[k] != 0) w.p.f[k] += w.p.mass[k] * g;
 }

@@ -19,7 +19,7 @@ void LocalDamping::damping(World& w) {
     for (int c = 0; c < 3; ++c)
       if (v[c] != 0) f[c] -= a * std::abs(f[c]) * (v[c] > 0 ? 1.0 : -1.0);
   };
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     damp(w.p.f[k], w.p.v[k]);
     damp(w.p.t[k], w.p.w[k]);
@@ -35,7 +35,7 @@ bool ViscousDamping::Options::is_valid(std::string* why) const {
 void ViscousDamping::damping(World& w) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.p.size());
   const double c = o_.coefficient;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     w.p.f[k] -= (c * w.p.mass[k]) * w.p.v[k];
     const Vec3 wb = w.p.q[k].conjugate() * w.p.w[k];
