@@ -19,6 +19,7 @@
 #include "grains/dem/mesh_wall.h"
 #include "grains/dem/run_output.h"
 #include "grains/dem/scene.h"
+#include "support/dem_scratch.h"
 
 namespace fs = std::filesystem;
 using namespace grains::dem;
@@ -27,12 +28,7 @@ using Tri = std::array<Vec3, 3>;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::path(GRAINS_BINARY_DIR) / "test_output" / "dem" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using grains::testdem::scratch_dir;
 
 // A closed drum: an n-gon cylinder of radius r along x from -L/2 to L/2, with end caps
 // (fans about the axis).
@@ -90,7 +86,7 @@ double axial_momentum(const World& w) {
 }  // namespace
 
 TEST(DemMeshMotion, FacetsFollowTheAnalyticRigidMotion) {
-  const fs::path d = temp_dir("mesh_motion_analytic");
+  const fs::path d = scratch_dir("mesh_motion_analytic");
   write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 16));
   // A general axis, a pivot off the box centre and a translation; one grain far away.
   const Vec3 w(0.7, 0.2, -0.4), v(0.01, -0.02, 0.005), c0(0.3, 0.05, -0.1), t0(0.2, 0, 0);
@@ -131,7 +127,7 @@ TEST(DemMeshMotion, FrictionSeesTheWallVelocityAtTheContactPoint) {
   // A sphere at rest on a flat facet pair spinning about z through the origin: at (0.3, 0)
   // the facets move along +y at 0.3 w, so friction pulls the sphere along +y. (With the
   // wall's translation velocity only, zero here, there would be no tangential force.)
-  const fs::path d = temp_dir("mesh_motion_friction");
+  const fs::path d = scratch_dir("mesh_motion_friction");
   const double h = 1;
   write_stl((d / "sq.stl").string(), {{Vec3(-h, -h, 0), Vec3(h, -h, 0), Vec3(h, h, 0)}, {Vec3(-h, -h, 0), Vec3(h, h, 0), Vec3(-h, h, 0)}});
   const double R = 0.05, depth = 0.002, wz = 2, rho = 0.3, dt = 1e-5;
@@ -162,7 +158,7 @@ TEST(DemMeshMotion, FrictionSeesTheWallVelocityAtTheContactPoint) {
 TEST(DemMeshMotion, GridMissesNoContactOfATurningDrum) {
   // Every facet a brute-force search over all facets finds touching a grain must be among
   // the grid's candidates for that grain (the lookup in mesh coordinates), at many poses.
-  const fs::path d = temp_dir("mesh_motion_grid");
+  const fs::path d = scratch_dir("mesh_motion_grid");
   write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
   Scene sc = load_scene_text(drum_scene(6.0, 6000), "drum.toml", d.string());
   struct Check : Observer {
@@ -201,7 +197,7 @@ TEST(DemMeshMotion, RotatingDrumCarriesGrainsUpItsWall) {
   // 14 grains fall onto the bottom of a drum turning at +-4 rad/s; friction at the wall,
   // moving at w x (x - axis), drags the bed up the side in the drum's sense (the bed then
   // slumps back now and then: at this fill the drum slumps rather than rolls).
-  const fs::path d = temp_dir("mesh_motion_drum");
+  const fs::path d = scratch_dir("mesh_motion_drum");
   const double r = 0.1, L = 0.1;
   const int n = 24;
   write_stl((d / "drum.stl").string(), closed_drum(r, L, n));
@@ -243,7 +239,7 @@ TEST(DemMeshMotion, RotatingDrumCarriesGrainsUpItsWall) {
 }
 
 TEST(DemMeshMotion, TurningMeshCheckpointResumesBitIdentically) {
-  const fs::path d = temp_dir("mesh_motion_ckpt");
+  const fs::path d = scratch_dir("mesh_motion_ckpt");
   write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
   const std::string text = drum_scene(5.0, 3000);
   Scene straight = load_scene_text(text, "drum.toml", d.string());
@@ -276,7 +272,7 @@ TEST(DemMeshMotion, TurningMeshCheckpointResumesBitIdentically) {
 }
 
 TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {
-  const fs::path d = temp_dir("mesh_inside");
+  const fs::path d = scratch_dir("mesh_inside");
   const double r = 0.1, L = 0.1;
   const int n = 24;
   write_stl((d / "drum.stl").string(), closed_drum(r, L, n));
@@ -343,7 +339,7 @@ TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {
 TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   // A version-3 file is a current one without the per-wall pose record (angular velocity,
   // centre, orientation: 10 doubles after each wall's contact count); no mesh turned then.
-  const fs::path d = temp_dir("mesh_motion_v3");
+  const fs::path d = scratch_dir("mesh_motion_v3");
   write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
   std::string text = drum_scene(0.0, 2000);
   text.insert(text.find("file = \"drum.stl\"\n") + 18, "translate = [0.000123, -0.000456, 0.000789]\n");
@@ -445,7 +441,7 @@ TEST(DemMeshMotion, RollingResistanceIsRelativeToTheTurningWall) {
   // A sphere on the axis of a facet pair spinning about z, spinning with it: it does not
   // roll on the wall, so no rolling torque (against its absolute spin there would be
   // mu_r R Fn); spinning the other way it gets the full torque against the relative spin.
-  const fs::path d = temp_dir("mesh_motion_rolling");
+  const fs::path d = scratch_dir("mesh_motion_rolling");
   write_stl((d / "sq.stl").string(), {{Vec3(-1, -1, 0), Vec3(1, -1, 0), Vec3(1, 1, 0)}, {Vec3(-1, -1, 0), Vec3(1, 1, 0), Vec3(-1, 1, 0)}});
   const double R = 0.05, depth = 0.002, wz = 2;
   for (const double spin : {wz, -wz}) {
@@ -503,7 +499,7 @@ void drum_run(const fs::path& dir, std::int64_t kill_at, bool resume) {
 }  // namespace
 
 TEST(DemMeshMotion, TurningDrumResumedRunWritesTheSameSeries) {
-  const fs::path a = temp_dir("mesh_motion_resume_a"), b = temp_dir("mesh_motion_resume_b");
+  const fs::path a = scratch_dir("mesh_motion_resume_a"), b = scratch_dir("mesh_motion_resume_b");
   for (const fs::path& d : {a, b}) write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
   drum_run(a, -1, false);
   drum_run(b, 1900, false);  // killed after the checkpoint at 1600; rows 1650..1900 are extra

@@ -14,6 +14,7 @@
 #include "grains/dem/checkpoint.h"
 #include "grains/dem/mesh_wall.h"
 #include "grains/dem/scene.h"
+#include "support/dem_scratch.h"
 
 namespace fs = std::filesystem;
 using namespace grains::dem;
@@ -22,12 +23,7 @@ using Tri = std::array<Vec3, 3>;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::path(GRAINS_BINARY_DIR) / "test_output" / "dem" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using grains::testdem::scratch_dir;
 
 void write_binary_stl(const fs::path& path, const std::vector<Tri>& tris) {
   std::ofstream os(path, std::ios::binary);
@@ -87,7 +83,7 @@ std::string error_of(const std::string& text, const fs::path& dir) {
 }  // namespace
 
 TEST(DemMeshWall, ReadsAsciiAndBinaryStlAndWelds) {
-  const fs::path d = temp_dir("stl_read");
+  const fs::path d = scratch_dir("stl_read");
   const auto sq = tilted_square(1, 0.2);
   write_stl((d / "a.stl").string(), sq);
   write_binary_stl(d / "b.stl", sq);
@@ -109,7 +105,7 @@ TEST(DemMeshWall, ReadsAsciiAndBinaryStlAndWelds) {
 }
 
 TEST(DemMeshWall, SceneErrorsNameFileLineAndKey) {
-  const fs::path d = temp_dir("stl_errors");
+  const fs::path d = scratch_dir("stl_errors");
   write_stl((d / "ok.stl").string(), tilted_square(1, 0));
   std::ofstream(d / "bad.stl") << "garbage garbage garbage garbage garbage garbage garbage garbage garbage";
   std::ofstream(d / "empty.stl") << "solid e\nendsolid e\n";
@@ -170,7 +166,7 @@ Scene on_tilted_plane(bool mesh, const std::string& shape, const fs::path& dir, 
 }
 
 void expect_same_motion(const std::string& shape, const std::string& name, double x0, double y0, bool rolls) {
-  const fs::path d = temp_dir(name);
+  const fs::path d = scratch_dir(name);
   const Scene a = on_tilted_plane(false, shape, d, 4000, x0, y0), b = on_tilted_plane(true, shape, d, 4000, x0, y0);
   const World &wa = a.sim.world, &wb = b.sim.world;
   ASSERT_TRUE(wb.p.x[0].allFinite());
@@ -223,7 +219,7 @@ World touch(const std::vector<Tri>& tris, const Vec3& centre, const fs::path& di
 }  // namespace
 
 TEST(DemMeshWall, EdgeVertexRidgeAndSeamContactsHaveTheRightNormal) {
-  const fs::path d = temp_dir("features");
+  const fs::path d = scratch_dir("features");
   const double R = 0.05, depth = 0.002, kn = 2e4;
   const std::vector<Tri> one = {{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)}};
   // Beyond the open edge y = 0 (at x = 0.3), below-and-out at 45 degrees.
@@ -301,7 +297,7 @@ std::string cylinder_scene() {
 }  // namespace
 
 TEST(DemMeshWall, GrainsSettleInsideAnStlCylinder) {
-  const fs::path d = temp_dir("cylinder");
+  const fs::path d = scratch_dir("cylinder");
   const double r = 0.15, H = 0.4;
   write_stl((d / "cyl.stl").string(), cylinder(r, H, 24));
   const std::string text = cylinder_scene();
@@ -324,7 +320,7 @@ TEST(DemMeshWall, GrainsSettleInsideAnStlCylinder) {
 }
 
 TEST(DemMeshWall, CheckpointWithFacetContactsResumesBitIdentically) {
-  const fs::path d = temp_dir("cylinder_ckpt");
+  const fs::path d = scratch_dir("cylinder_ckpt");
   write_stl((d / "cyl.stl").string(), cylinder(0.15, 0.4, 24));
   std::string text = cylinder_scene();
   const std::string settle = "steps = 30000, kinetic_energy_below = 1e-5";
@@ -375,7 +371,7 @@ const char* kCylinderWall = "[[walls]]\ntype = \"mesh\"\nname = \"silo\"\nfile =
 }  // namespace
 
 TEST(DemMeshWall, PlacementKeepsGrainsOffTheFacets) {
-  const fs::path d = temp_dir("cylinder_place");
+  const fs::path d = scratch_dir("cylinder_place");
   const auto tris = cylinder(0.15, 0.4, 24);
   write_stl((d / "cyl.stl").string(), tris);
   // Placed ignoring the mesh (the scene without it: the old placement), the same regions put
