@@ -13,6 +13,7 @@
 #include "grains/dem/run_output.h"
 #include "grains/dem/scene.h"
 #include "grains/dem/vtk_output.h"
+#include "support/dem_scratch.h"
 
 namespace fs = std::filesystem;
 using namespace grains::dem;
@@ -59,23 +60,9 @@ checkpoint_every = 40
 progress = false
 )";
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path d = fs::path(GRAINS_BINARY_DIR) / "test_output" / "demio" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Killed : std::runtime_error {
-  Killed() : std::runtime_error("killed") {}
-};
+using grains::testdem::Killed;
+using grains::testdem::slurp;
+fs::path fresh_dir(const std::string& name) { return grains::testdem::scratch_dir(name, "demio"); }
 
 // Forwards to RunOutput; "kills" the run (no stage end, no final checkpoint) once the world
 // reaches step `kill_at`, or requests a stop (Ctrl-C) at step `stop_at`.

@@ -14,6 +14,7 @@
 #include "grains/dem/checkpoint.h"
 #include "grains/dem/run_output.h"
 #include "grains/dem/scene.h"
+#include "support/dem_scratch.h"
 
 namespace grains::dem {
 namespace {
@@ -35,23 +36,9 @@ std::vector<std::string> overrides() {
           "output.progress = false"};
 }
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path d = fs::path(GRAINS_BINARY_DIR) / "test_output" / "triaxial" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Killed : std::runtime_error {
-  Killed() : std::runtime_error("killed") {}
-};
+using grains::testdem::Killed;
+using grains::testdem::slurp;
+fs::path fresh_dir(const std::string& name) { return grains::testdem::scratch_dir(name, "triaxial"); }
 
 // Forwards to RunOutput; "kills" the run (no stage end, no final checkpoint) at the first
 // shear step whose stage step is >= kill_after and 70 past a checkpoint (step % 100 == 70),
