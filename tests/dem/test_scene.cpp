@@ -69,6 +69,10 @@ TEST(DemScene, ImpossibleValuesAreRefused) {
   t = kBase;
   t.replace(t.find("count = 10"), 10, "count = 100000");
   EXPECT_NE(error_of(t).find("could not place"), std::string::npos);
+  // A contact tolerance out of range names its key (and line), before anything runs.
+  const std::string e = error_of(std::string(kBase) + "[contact]\neps_t = 2\n");
+  EXPECT_NE(e.find("contact.eps_t"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0, 1)"), std::string::npos) << e;
 }
 
 TEST(DemScene, MissingFilesAndSectionsAreNamed) {

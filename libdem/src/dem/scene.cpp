@@ -950,6 +950,7 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
     w.opt.detector.eps_m = c->positive("eps_m", w.opt.detector.eps_m);
     w.opt.detector.eps_c = c->positive("eps_c", w.opt.detector.eps_c);
     w.opt.detector.eps_t = c->nonneg("eps_t", w.opt.detector.eps_t);
+    if (!(w.opt.detector.eps_t < 1)) c->bad("eps_t", "must lie in [0, 1) (a fraction of the pair's size)");
     c->finish();
   }
   if (w.law.normal == NormalModel::Hertz)
