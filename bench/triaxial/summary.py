@@ -1,15 +1,58 @@
 #!/usr/bin/env python3
 """Summary table of triaxial runs (bench/triaxial/run_groups.sh output) as Markdown.
    python3 bench/triaxial/summary.py bench/results/triaxial/reduced
+   python3 bench/triaxial/summary.py bench/results/triaxial/critical_state --critical [WINDOW_PERCENT]
 Per group: void ratio and coordination at the start of shearing, peak q/p and its axial
 strain, final q/p and volumetric strain, the servo's worst lateral error and the worst
 wall/contact disagreement during shearing (from series.csv and triaxial.csv), the run's wall
 time and, labelled as an extrapolation, the time of the paper's full run (5000 grains,
 4e6 shear steps) at the measured CPU cost per particle-step (cpu_seconds of times.csv;
 the wall time where a times.csv has none)."""
-import csv, os, re, sys
+import csv, os, re, statistics, sys
+
+
+def critical(root, window):
+    """--critical: every run of OUT/times.csv (bench/triaxial/critical_state.sh), in its
+    order, with the critical-state columns: q/p averaged over the last WINDOW of axial
+    strain (mean, standard deviation, min-max; the walls' q/p next to it), the dilatancy
+    d eps_v / d eps_a over that window (-> 0 at the critical state), and the state at the
+    end (eps_v, e, Z, mean normal force)."""
+    print(f"| run | e0 | Z0 | peak q/p at eps_a | end eps_a | q/p last {100*window:.0f} % (walls) | std | min-max |"
+          " d eps_v/d eps_a last window | eps_v end | e end | Z end | mean f_n end (N) | I max |"
+          " servo max err | max abs(p/p_wall-1) | CPU time | status |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for t in csv.DictReader(open(os.path.join(root, "times.csv"))):
+        d = os.path.join(root, t["group"])
+        f = os.path.join(d, "triaxial.csv")
+        if not os.path.exists(f):
+            continue
+        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(f))]
+        pk = max(rows, key=lambda r: r["q_over_p"])
+        last = rows[-1]
+        end = last["axial_strain"]
+        win = [r for r in rows if r["axial_strain"] >= end - window]
+        qp = [r["q_over_p"] for r in win]
+        qpw = statistics.mean(r["q_over_p_wall"] for r in win)
+        dil = (last["volumetric_strain"] - win[0]["volumetric_strain"]) / max(end - win[0]["axial_strain"], 1e-12)
+        late = [r for r in rows if r["axial_strain"] > 0.002]
+        agree = max(abs(r["p"] / r["p_wall"] - 1) for r in late)
+        imax = max(r["inertial_number"] for r in late)
+        ser = list(csv.DictReader(open(os.path.join(d, "series.csv"))))
+        shear = [r for r in ser if r["stage"] == "2"][1:]
+        err = max(abs(float(r[f"wall_{w}_stress"]) / 1e5 - 1) for r in shear for w in ["x-", "x+", "y-", "y+"])
+        cpu = float(t["cpu_seconds"]) if t.get("cpu_seconds") else float(t["seconds"])
+        print(f"| {t['group']} | {rows[0]['void_ratio']:.3f} | {rows[0]['coordination_number']:.2f} |"
+              f" {pk['q_over_p']:.3f} at {100*pk['axial_strain']:.1f} % | {100*end:.1f} % |"
+              f" {statistics.mean(qp):.3f} ({qpw:.3f}) | {statistics.pstdev(qp):.3f} | {min(qp):.3f}-{max(qp):.3f} |"
+              f" {dil:+.3f} | {100*last['volumetric_strain']:.2f} % | {last['void_ratio']:.3f} |"
+              f" {last['coordination_number']:.2f} | {last['mean_normal_force']:.4f} | {imax:.1e} |"
+              f" {100*err:.2f} % | {100*agree:.2f} % | {cpu:.0f} s | {t.get('status', '')} |")
+
 
 root = sys.argv[1]
+if len(sys.argv) > 2 and sys.argv[2] == "--critical":
+    critical(root, float(sys.argv[3]) / 100 if len(sys.argv) > 3 else 0.10)
+    sys.exit(0)
 paper_e = {"spheres": 0.633, "ellipsoids": 0.583, "superellipsoids": 0.481, "poly": 0.502}
 times = {r["group"]: r for r in csv.DictReader(open(os.path.join(root, "times.csv")))}
 print("| group | e at shear start (paper) | Z0 | peak q/p at eps_a | final q/p | final eps_v | final Z |"
