@@ -76,4 +76,9 @@ for g in spheres ellipsoids superellipsoids poly; do [ -f "$OUT/$g/triaxial.csv"
 checks=()
 for t in spheres spheres_dt1e-5 spheres_rate0.05 spheres_loose; do [ -f "$OUT/$t/triaxial.csv" ] && checks+=("$OUT/$t"); done
 [ ${#checks[@]} -lt 2 ] || "$GRAINS" plot "${checks[@]}" -o "$OUT/plots_spheres_checks"
+# The paper's critical-state comparison (poly against superellipsoids) with the other
+# specimens of both groups: another seed, and poly consolidated denser (friction 0.02).
+ps=()
+for t in poly poly_seed63 poly_cf0.02 superellipsoids superellipsoids_seed63; do [ -f "$OUT/$t/triaxial.csv" ] && ps+=("$OUT/$t"); done
+[ ${#ps[@]} -lt 3 ] || "$GRAINS" plot "${ps[@]}" -o "$OUT/plots_poly_super"
 echo "outputs in $OUT"

@@ -10,17 +10,20 @@ time and, labelled as an extrapolation, the time of the paper's full run (5000 g
 the wall time where a times.csv has none)."""
 import csv, os, re, statistics, sys
 
+paper_e = {"spheres": 0.633, "ellipsoids": 0.583, "superellipsoids": 0.481, "poly": 0.502}
+
 
 def critical(root, window):
     """--critical: every run of OUT/times.csv (bench/triaxial/critical_state.sh), in its
     order, with the critical-state columns: q/p averaged over the last WINDOW of axial
     strain (mean, standard deviation, min-max; the walls' q/p next to it), the dilatancy
     d eps_v / d eps_a over that window (-> 0 at the critical state), and the state at the
-    end (eps_v, e, Z, mean normal force)."""
+    end (eps_v, e, Z and mean normal force, these two also averaged over the window)."""
     print(f"| run | e0 | Z0 | peak q/p at eps_a | end eps_a | q/p last {100*window:.0f} % (walls) | std | min-max |"
-          " d eps_v/d eps_a last window | eps_v end | e end | Z end | mean f_n end (N) | I max |"
+          " d eps_v/d eps_a last window | eps_v end | e end | Z end (window mean) | mean f_n end (window mean), N | I max |"
           " servo max err | max abs(p/p_wall-1) | CPU time | status |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    compact = []  # the four groups' shipped specimens, for the second table
     for t in csv.DictReader(open(os.path.join(root, "times.csv"))):
         d = os.path.join(root, t["group"])
         f = os.path.join(d, "triaxial.csv")
@@ -45,8 +48,21 @@ def critical(root, window):
               f" {pk['q_over_p']:.3f} at {100*pk['axial_strain']:.1f} % | {100*end:.1f} % |"
               f" {statistics.mean(qp):.3f} ({qpw:.3f}) | {statistics.pstdev(qp):.3f} | {min(qp):.3f}-{max(qp):.3f} |"
               f" {dil:+.3f} | {100*last['volumetric_strain']:.2f} % | {last['void_ratio']:.3f} |"
-              f" {last['coordination_number']:.2f} | {last['mean_normal_force']:.4f} | {imax:.1e} |"
+              f" {last['coordination_number']:.2f} ({statistics.mean(r['coordination_number'] for r in win):.2f}) |"
+              f" {last['mean_normal_force']:.4f} ({statistics.mean(r['mean_normal_force'] for r in win):.4f}) | {imax:.1e} |"
               f" {100*err:.2f} % | {100*agree:.2f} % | {cpu:.0f} s | {t.get('status', '')} |")
+        if t["group"] in paper_e:
+            compact.append(f"| {t['group']} | {rows[0]['void_ratio']:.3f} ({paper_e[t['group']]}) |"
+                           f" {rows[0]['coordination_number']:.2f} | {pk['q_over_p']:.2f} at {100*pk['axial_strain']:.1f} % |"
+                           f" {statistics.mean(qp):.3f} ± {statistics.pstdev(qp):.3f} | {100*last['volumetric_strain']:.1f} % |"
+                           f" {last['void_ratio']:.3f} | {statistics.mean(r['coordination_number'] for r in win):.2f} |"
+                           f" {statistics.mean(r['mean_normal_force'] for r in win):.4f} |")
+    order = list(paper_e)
+    compact.sort(key=lambda line: order.index(line.split(" | ")[0][2:]))
+    print(f"\n| group | e0 (paper) | Z0 | peak q/p at eps_a | q/p last {100*window:.0f} % (± std) | eps_v at end |"
+          f" e at end | Z last {100*window:.0f} % | mean f_n last {100*window:.0f} % (N) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n".join(compact))
 
 
 root = sys.argv[1]

@@ -18,14 +18,16 @@ set ylabel 'q/p'
 unset logscale y
 set format y '% h'
 plot '../spheres/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'spheres', \
-     '../spheres_loose/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'spheres_loose', \
-     '../spheres_rate0.05/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'spheres_rate0.05'
+     '../spheres_dt1e-5/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'spheres_dt1e-5', \
+     '../spheres_rate0.05/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'spheres_rate0.05', \
+     '../spheres_loose/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'spheres_loose'
 set xlabel 'axial strain ε_a (%)'
 set ylabel 'volumetric strain ε_v (%)'
 unset logscale y
 set format y '% h'
 plot '../spheres/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'spheres', \
-     '../spheres_loose/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'spheres_loose', \
-     '../spheres_rate0.05/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'spheres_rate0.05'
+     '../spheres_dt1e-5/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'spheres_dt1e-5', \
+     '../spheres_rate0.05/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'spheres_rate0.05', \
+     '../spheres_loose/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'spheres_loose'
 unset multiplot
 set output

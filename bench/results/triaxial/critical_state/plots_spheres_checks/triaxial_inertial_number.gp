@@ -18,6 +18,7 @@ set ylabel 'inertial_number' noenhanced
 unset logscale y
 set format y '% h'
 plot '../spheres/triaxial.csv' skip 1 using 1:($24) with lines lw 2 title 'spheres: inertial_number', \
-     '../spheres_loose/triaxial.csv' skip 1 using 1:($24) with lines lw 2 title 'spheres_loose: inertial_number', \
-     '../spheres_rate0.05/triaxial.csv' skip 1 using 1:($24) with lines lw 2 title 'spheres_rate0.05: inertial_number'
+     '../spheres_dt1e-5/triaxial.csv' skip 1 using 1:($24) with lines lw 2 title 'spheres_dt1e-5: inertial_number', \
+     '../spheres_rate0.05/triaxial.csv' skip 1 using 1:($24) with lines lw 2 title 'spheres_rate0.05: inertial_number', \
+     '../spheres_loose/triaxial.csv' skip 1 using 1:($24) with lines lw 2 title 'spheres_loose: inertial_number'
 set output

@@ -18,6 +18,7 @@ set ylabel 'void ratio / porosity' noenhanced
 unset logscale y
 set format y '% h'
 plot '../spheres/triaxial.csv' skip 1 using 1:($5) with lines lw 2 title 'spheres: void_ratio', \
-     '../spheres_loose/triaxial.csv' skip 1 using 1:($5) with lines lw 2 title 'spheres_loose: void_ratio', \
-     '../spheres_rate0.05/triaxial.csv' skip 1 using 1:($5) with lines lw 2 title 'spheres_rate0.05: void_ratio'
+     '../spheres_dt1e-5/triaxial.csv' skip 1 using 1:($5) with lines lw 2 title 'spheres_dt1e-5: void_ratio', \
+     '../spheres_rate0.05/triaxial.csv' skip 1 using 1:($5) with lines lw 2 title 'spheres_rate0.05: void_ratio', \
+     '../spheres_loose/triaxial.csv' skip 1 using 1:($5) with lines lw 2 title 'spheres_loose: void_ratio'
 set output

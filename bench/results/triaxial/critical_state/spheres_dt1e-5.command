@@ -1,0 +1,1 @@
+grains run data/scenes/triaxial_spheres_reduced.toml -o spheres_dt1e-5 --threads 1 --no-progress --set stages[2].dt=1e-5 --set stages[2].effects[0].strain_rate=0.01 --set stages[2].effects[0].target_strain=0.40 --set stages[2].stop.time=40.8 --set stages[2].effects[1].every=10000 --set output.csv_every=20000
