@@ -51,6 +51,7 @@ bool Options::is_valid(std::string* why) const {
   if (!(eps_m > 0 && eps_m < 1)) return bad("eps_m", eps_m, "must lie in (0, 1) rad");
   if (!(eps_c > 0 && eps_c < 1)) return bad("eps_c", eps_c, "must lie in (0, 1)");
   if (!(eps_t >= 0 && eps_t < 1)) return bad("eps_t", eps_t, "must lie in [0, 1)");
+  if (!(reuse_tol >= 0 && reuse_tol < 1)) return bad("reuse_tol", reuse_tol, "must lie in [0, 1) (a fraction of the depth)");
   if (max_iterations < 1 || max_iterations > 10000) return bad("max_iterations", max_iterations, "must lie in [1, 10000]");
   if (max_gjk_iterations < 4 || max_gjk_iterations > 10000)
     return bad("max_gjk_iterations", max_gjk_iterations, "must lie in [4, 10000]");
@@ -246,23 +247,13 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec
   return collide_unfiltered(a, b, opt, warm_normal);
 }
 
-Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal) {
-  const Vec3 rel = b.position - a.position;
-  const double dist = rel.norm();
-  // A length scale for the solvers' tolerances, not a bound: the O(1) radii, as before the
-  // prefilter became exact, so the detection's numerics did not change with it.
-  const double scale = cheap_bounding_radius(a) + cheap_bounding_radius(b);
-  if (a.shape->kind() == ShapeKind::Sphere && b.shape->kind() == ShapeKind::Sphere) {
-    Result r = sphere_sphere(a, b);
-    if (warm_normal) *warm_normal = r.normal;
-    return r;
-  }
+namespace {
 
-  detail::PairMap map{LocalSupport(a, a.position), LocalSupport(b, a.position)};
-  const bool warm = warm_normal && warm_normal->allFinite() && warm_normal->squaredNorm() > 0.25;
-  const bool coincident = !(dist > 1e-12 * scale);
-  const Vec3 centre_dir = coincident ? Vec3(a.rotation.col(2)) : Vec3(rel / dist);
-  const Vec3 c0 = warm ? Vec3(warm_normal->normalized()) : centre_dir;
+// The pair's solve (hybrid, LM or GJK per Options), on either pair map.
+template <class Map>
+Solution solve_pair(Map& map, const PosedShape& a, const PosedShape& b, const Options& opt, bool warm,
+                    const Vec3& c0, const Vec3& centre_dir, bool coincident, double scale, Method* method_out,
+                    int* grown_out) {
   int grown = 0;
   Solution s;
   Method method = Method::LM;
@@ -339,11 +330,89 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
       break;
     }
   }
+  *grown_out += grown;
+  *method_out = method;
+  return s;
+}
+
+// Error coefficient of a shape's support reuse, as a length: the first-order Taylor
+// expansion of the support map at a unit direction u0, used at u with every component
+// within a relative rho of u0's, is off by at most coef x rho^2. Measured over random
+// directions and radii 0.5-2 (bench/contact.md, "Support reuse"): max error / (rho^2 x mean
+// radius) = 0.05, 0.24, 0.73, 2.9, 10, 120 for e = 0.1, 0.5, 1, 1.4, 1.7, 1.9, which
+// 0.5 (1 + k)^2 with k = e / (2 - e) (the map's largest power) bounds by 1.7-10x; the
+// largest radius instead of the mean adds margin for elongated shapes.
+double support_reuse_coefficient(const PolySuperellipsoid& s) {
+  const double e = std::max(s.e1(), s.e2());
+  const double k = e / (2.0 - e);
+  return 0.5 * (1.0 + k) * (1.0 + k) * s.max_radius();
+}
+
+}  // namespace
+
+Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal,
+                          SupportCache* cache) {
+  const Vec3 rel = b.position - a.position;
+  const double dist = rel.norm();
+  // A length scale for the solvers' tolerances, not a bound: the O(1) radii, as before the
+  // prefilter became exact, so the detection's numerics did not change with it.
+  const double scale = cheap_bounding_radius(a) + cheap_bounding_radius(b);
+  if (a.shape->kind() == ShapeKind::Sphere && b.shape->kind() == ShapeKind::Sphere) {
+    Result r = sphere_sphere(a, b);
+    if (warm_normal) *warm_normal = r.normal;
+    return r;
+  }
+
+  const bool warm = warm_normal && warm_normal->allFinite() && warm_normal->squaredNorm() > 0.25;
+  const bool coincident = !(dist > 1e-12 * scale);
+  const Vec3 centre_dir = coincident ? Vec3(a.rotation.col(2)) : Vec3(rel / dist);
+  const Vec3 c0 = warm ? Vec3(warm_normal->normalized()) : centre_dir;
+  int grown = 0;
+  Solution s;
+  Method method = Method::LM;
+  int calls = 0, reused = 0;
+  // Shapes whose support has powers (the others cost less than the reuse's bookkeeping).
+  auto powered = [](const PolySuperellipsoid& sh) {
+    return sh.kind() != ShapeKind::Sphere && sh.kind() != ShapeKind::Ellipsoid && sh.kind() != ShapeKind::PolyEllipsoid;
+  };
+  if (cache && opt.reuse_tol > 0 && (powered(*a.shape) || powered(*b.shape))) {
+    detail::CachedPairMap map{{LocalSupport(a, a.position)}, {LocalSupport(b, a.position)}};
+    map.A.err_coef = support_reuse_coefficient(*a.shape);
+    map.B.err_coef = support_reuse_coefficient(*b.shape);
+    if (powered(*a.shape)) map.A.side = &cache->a;
+    if (powered(*b.shape)) map.B.side = &cache->b;
+    // Windows from the last depth: each side's bound err_coef x rho^2 at most half of
+    // reuse_tol x depth. A new contact (depth 0) gets none.
+    const double allow = 0.5 * opt.reuse_tol * std::max(cache->depth, 0.0);
+    map.A.window = allow > 0 ? std::sqrt(allow / map.A.err_coef) : -1.0;
+    map.B.window = allow > 0 ? std::sqrt(allow / map.B.err_coef) : -1.0;
+    s = solve_pair(map, a, b, opt, warm, c0, centre_dir, coincident, scale, &method, &grown);
+    // The bound holds against the depth found, and separated answers are exact (a proven
+    // gap): otherwise solve again with every evaluation exact (which refreshes the cache).
+    const bool exact_needed = map.reused > 0 && (s.status == Status::Separated || !(s.h >= 0) ||
+                                                 map.max_err > opt.reuse_tol * s.h);
+    calls = map.calls, reused = map.reused;
+    if (exact_needed) {
+      map.A.window = map.B.window = -1.0;
+      map.calls = map.reused = 0;
+      map.max_err = 0;
+      s = solve_pair(map, a, b, opt, warm, c0, centre_dir, coincident, scale, &method, &grown);
+      calls += map.calls;
+      reused = 0;
+    }
+    cache->depth = s.status != Status::Separated && s.h > 0 ? s.h : 0.0;
+  } else {
+    detail::PairMap map{LocalSupport(a, a.position), LocalSupport(b, a.position)};
+    s = solve_pair(map, a, b, opt, warm, c0, centre_dir, coincident, scale, &method, &grown);
+    calls = map.calls;
+  }
   if (grown) counters().erosion_grown.fetch_add(grown, std::memory_order_relaxed);
   if (s.status == Status::NotConverged && detail::count_not_converged())
     detail::log_not_converged("particle-particle contact", pair_json(a, b));
   if (warm_normal) *warm_normal = s.c;
-  return from_solution(s, a.position, method, map.calls);
+  Result r = from_solution(s, a.position, method, calls);
+  r.reused = reused;
+  return r;
 }
 
 Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n_in) {

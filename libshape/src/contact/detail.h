@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
 #include "grains/contact/contact.h"
@@ -28,6 +29,76 @@ struct PairMap {
     *pa = A.point(c, &JA);
     *pb = B.point(-c, &JB);
     *J = JA + JB;  // d/dc of -S_B(-c) is +J_B(-c)
+    return *pa - *pb;
+  }
+};
+
+// One shape's support with reuse from its SupportCache::Side (Options::reuse_tol). Within
+// `window` (the largest relative change of any component of the unit local direction since
+// the cached exact evaluation) the point is x0 + J0 (u - u0) and the derivative J0: the
+// expansion's error is below err_coef x rho^2 (rho: that relative change; err_coef from
+// support_reuse_coefficient). Outside it, or without a side, the evaluation is exact and
+// becomes the new cache entry.
+struct CachedSide {
+  LocalSupport s;
+  SupportCache::Side* side = nullptr;  // null: always exact, nothing kept
+  double window = 0;                   // < 0: always exact (but still kept)
+  double err_coef = 0;
+  double last_err = 0;                 // error bound of the last evaluation (0: exact)
+  bool last_reused = false;
+  Vec3 point(const Vec3& n) const { return s.point(n); }
+  Vec3 point(const Vec3& n, Mat3* J) {
+    last_err = 0;
+    last_reused = false;
+    if (!side) return s.point(n, J);
+    const Vec3 m = s.R.transpose() * n;
+    const double len = m.norm();
+    if (!(len > 0)) return s.point(n, J);
+    const Vec3 u = m / len;
+    const Vec3 du = u - side->u;
+    Vec3 x;
+    Mat3 Js;
+    const bool hit = window >= 0 && side->u.squaredNorm() > 0 &&
+                     (du.cwiseAbs().array() <= window * side->u.cwiseAbs().array()).all();
+    if (hit) {
+      double rho = 0;
+      for (int i = 0; i < 3; ++i)
+        if (du[i] != 0) rho = std::max(rho, std::abs(du[i]) / std::abs(side->u[i]));
+      x = side->x + side->J * du;
+      Js = side->J / len;  // dS/dn is homogeneous of degree -1 in n
+      last_err = err_coef * rho * rho;
+      last_reused = true;
+    } else {
+      support_with_jacobian(*s.shape, u, &x, &Js);
+      side->u = u, side->x = x, side->J = Js;
+      Js /= len;
+    }
+    *J = s.R * Js * s.R.transpose();
+    return s.offset + s.R * x;
+  }
+};
+
+// PairMap with support reuse. Tracks the largest error bound of any evaluation made (the
+// caller re-solves exactly when that bound is too large for the depth found) and counts
+// the shape points reused.
+struct CachedPairMap {
+  CachedSide A, B;
+  int calls = 0, reused = 0;
+  double max_err = 0;  // largest error bound of |S_C| over the evaluations made
+  Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb) {
+    ++calls;
+    *pa = A.point(c);
+    *pb = B.point(-c);
+    return *pa - *pb;
+  }
+  Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb, Mat3* J) {
+    ++calls;
+    Mat3 JA, JB;
+    *pa = A.point(c, &JA);
+    *pb = B.point(-c, &JB);
+    reused += int(A.last_reused) + int(B.last_reused);
+    max_err = std::max(max_err, A.last_err + B.last_err);
+    *J = JA + JB;
     return *pa - *pb;
   }
 };

@@ -59,6 +59,18 @@ struct Options {
   double eps_t = 2e-3;
   // GJK stop (seed eq. 34): |v|^2 - v.w < eps_c |v|^2.
   double eps_c = 1e-6;
+  // Support reuse (collide_unfiltered with a SupportCache): a shape's support point and
+  // derivative at a local direction within a small window of the one last evaluated
+  // exactly for this pair are taken from the first-order Taylor expansion instead of
+  // evaluated (the transcendental calls are half a settled step). The window is sized so
+  // that the expansion's error bound changes the depth by at most reuse_tol x depth; the
+  // bound is checked again at the answer and the pair re-solved exactly if it fails, and
+  // separated answers are always exact (proven gaps stay proofs). 0: never reuse.
+  // Only callers that keep a cache per pair (a DEM) are affected. The default bounds the
+  // reuse's depth error 1e-4 x depth; on a settled packing it measured a median of 7e-9 and
+  // a 99th percentile of 6e-7 of the depth (the detector's own spread reaches 6e-4 there)
+  // for 1.7x the throughput. docs/contact.md ("Support reuse"), bench/contact.md.
+  double reuse_tol = 1e-4;
   int max_iterations = 30;  // LM iterations before the hybrid hands over to GJK
   int max_gjk_iterations = 64;
   // Returns false and fills *why for an impossible value (Ceres' Options::IsValid style).
@@ -73,6 +85,7 @@ struct Result {
   Vec3 point_b = Vec3::Zero();
   int iterations = 0;     // LM iterations (trial steps) + GJK iterations
   int support_calls = 0;  // evaluations of the pair's support map (one point of each shape)
+  int reused = 0;         // of those, shape points taken from a SupportCache (0, 1 or 2 per evaluation)
   Method method = Method::None;
   Status status = Status::Separated;
   Feature feature = Feature::None;  // facets only
@@ -114,7 +127,24 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt = {}
 // single cost of a settled packing's step. The same result as collide() where the
 // prefilter would pass the pair; where it would reject it, the solver finds a separating
 // axis itself (Separated; depth = minus a lower bound of the distance, as there).
-Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr);
+// cache: this pair's SupportCache (Options::reuse_tol > 0), or nullptr.
+struct SupportCache;
+Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr,
+                          SupportCache* cache = nullptr);
+
+// A pair's last exact support evaluations, one per shape, in the shape's own frame (so they
+// stay valid however the grains move; a change of the SHAPE, e.g. its scale, voids them:
+// clear()). Kept by the caller per pair, like the warm normal; plain data (checkpointable).
+struct SupportCache {
+  struct Side {
+    Vec3 u = Vec3::Zero();  // unit local direction evaluated; zero: empty
+    Vec3 x = Vec3::Zero();  // support point there
+    Mat3 J = Mat3::Zero();  // dS/dn there (for |n| = 1)
+  };
+  Side a, b;
+  double depth = 0;  // the pair's depth at the last call (sizes the next call's windows)
+  void clear() { *this = SupportCache{}; }
+};
 
 // Particle against an infinite plane through `point` with outward unit normal `n` (the side
 // particles live on). One support call; analytic for spheres.

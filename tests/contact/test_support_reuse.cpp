@@ -1,0 +1,151 @@
+// Support reuse (Options::reuse_tol with a SupportCache): a pair followed over many small
+// steps, as in a settled DEM packing, against the exact detector at every step. The depth
+// may differ by at most reuse_tol x depth; separated answers and tolerance 0 are exact;
+// blocky, sharp and mixed shapes, tiny and deep overlaps.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "grains/contact/contact.h"
+#include "grains/contact/validation.h"
+
+using namespace grains;
+using namespace grains::contact;
+
+namespace {
+
+struct Walk {
+  long steps = 0, reused = 0, calls = 0, over = 0, nan = 0, status_mismatch = 0;
+  double worst = 0;  // largest |d - d_exact| / (reuse_tol d_exact)
+};
+
+// n pairs of shapes with exponents in [e_lo, e_hi], depth d_rel x size, each walked `steps`
+// steps: A turns by `turn` rad per step about a random axis, B drifts along the normal by
+// `push` x d per step (the depth changes too); B turns as much about another axis.
+Walk walk(double e_lo, double e_hi, double d_rel, double turn, double push, double tol, int n = 30, int steps = 40) {
+  std::mt19937_64 rng(11);
+  validation::ShapeRanges r;
+  r.e_lo = e_lo, r.e_hi = e_hi;
+  r.l_lo = 1.0, r.l_hi = 3.0;
+  r.ecc_lo = 0.25, r.ecc_hi = 0.75;
+  Options reuse;
+  reuse.reuse_tol = tol;
+  const Options exact;
+  Walk w;
+  for (int i = 0; i < n; ++i) {
+    const PolySuperellipsoid A = validation::random_shape(r, rng), B = validation::random_shape(r, rng);
+    const double size = A.mean_radius() + B.mean_radius();
+    auto k = validation::make_case(A, B, validation::random_unit(rng), d_rel * size, validation::random_rotation(rng));
+    const Vec3 axis = validation::random_unit(rng);
+    const Quat dq(Eigen::AngleAxisd(turn, axis));
+    const Quat dq_b(Eigen::AngleAxisd(turn, validation::random_unit(rng)));
+    const Vec3 dx = (push * k.depth) * k.normal;
+    Vec3 warm_r = k.normal, warm_e = k.normal;
+    SupportCache cache;
+    for (int s = 0; s < steps; ++s) {
+      k.q_a = (dq * k.q_a).normalized();
+      k.q_b = (dq_b * k.q_b).normalized();
+      k.position_b += dx;
+      const Result a = collide_unfiltered(k.a(), k.b(), reuse, &warm_r, &cache);
+      const Result e = collide_unfiltered(k.a(), k.b(), exact, &warm_e);
+      ++w.steps;
+      w.reused += a.reused;
+      w.calls += a.support_calls;
+      if (!std::isfinite(a.depth) || !a.normal.allFinite()) ++w.nan;
+      if (a.touching != e.touching) ++w.status_mismatch;
+      if (!e.touching) {
+        // Separated answers are exact: no reused point, and the gap is the exact support
+        // planes' distance along the axis reported (the two runs' axes may differ: any
+        // separating axis proves a gap).
+        EXPECT_EQ(a.reused, 0) << "pair " << i << " step " << s;
+        const PosedShape pa = k.a(), pb = k.b();
+        const Vec3 c = a.normal;
+        const double h = c.dot((pa.position + pa.support_local(c)) - (pb.position + pb.support_local(-c)));
+        EXPECT_NEAR(a.depth, h, 1e-12 * size) << "pair " << i << " step " << s;
+        continue;
+      }
+      const double err = std::abs(a.depth - e.depth);
+      // Rounding of the two solves (both converged to eps_m) on top of the tolerance.
+      const double allowed = tol * e.depth + 1e-13 * size;
+      if (err > allowed) ++w.over;
+      if (tol > 0) w.worst = std::max(w.worst, err / (tol * e.depth));
+    }
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST(SupportReuse, IsValidRefusesImpossibleTolerances) {
+  Options o;
+  std::string why;
+  o.reuse_tol = 1;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("reuse_tol"), std::string::npos) << why;
+  o.reuse_tol = -1e-3;
+  EXPECT_FALSE(o.is_valid(&why));
+  o.reuse_tol = 1e-3;
+  EXPECT_TRUE(o.is_valid(&why)) << why;
+}
+
+// The settled-packing case: grains turning 1e-6 rad per step, overlaps 1e-3 of the size.
+// Most shape points come from the cache, and every depth is within the tolerance.
+TEST(SupportReuse, SlowlyTurningPairsStayWithinTolerance) {
+  for (const auto& [lo, hi] : {std::pair{0.5, 0.5}, std::pair{0.1, 0.2}, std::pair{1.7, 1.9}, std::pair{0.3, 1.6}}) {
+    const Walk w = walk(lo, hi, 1e-3, 1e-6, 1e-3, 1e-3);
+    SCOPED_TRACE(testing::Message() << "e in [" << lo << ", " << hi << "]");
+    EXPECT_EQ(w.nan, 0);
+    EXPECT_EQ(w.over, 0) << "worst error / (tol x depth) " << w.worst;
+    EXPECT_EQ(w.status_mismatch, 0);
+    // Reuse must actually happen (else this test proves nothing): the steps after a pair's
+    // first take most of their points from the cache (sharp shapes, whose windows are the
+    // smallest and whose LM takes several steps, about 60 %; the others over 90 %).
+    EXPECT_GT(double(w.reused), (hi > 1.8 ? 0.5 : 0.9) * 2.0 * double(w.calls)) << w.reused << " of " << 2 * w.calls;
+  }
+}
+
+// Deep (5 % of the size) and tiny (1e-7) overlaps: the windows scale with the depth, so a
+// tiny overlap is (nearly) always solved exactly and a deep one reuses more.
+TEST(SupportReuse, TinyAndDeepOverlapsStayWithinTolerance) {
+  for (const double d : {1e-7, 5e-2}) {
+    const Walk w = walk(0.3, 1.7, d, 1e-6, 1e-4, 1e-3);
+    SCOPED_TRACE(testing::Message() << "depth " << d << " of the size");
+    EXPECT_EQ(w.nan, 0);
+    EXPECT_EQ(w.over, 0) << "worst error / (tol x depth) " << w.worst;
+    EXPECT_EQ(w.status_mismatch, 0);
+  }
+}
+
+// Fast-turning grains (1e-2 rad per step) leave their windows at every step: each call
+// starts exact (only the LM's last, tiny steps within one call may reuse), within tolerance.
+TEST(SupportReuse, FastTurningPairsStayWithinTolerance) {
+  const Walk w = walk(0.4, 1.6, 1e-3, 1e-2, 0, 1e-3);
+  EXPECT_EQ(w.nan, 0);
+  EXPECT_EQ(w.over, 0) << "worst error / (tol x depth) " << w.worst;
+  EXPECT_EQ(w.status_mismatch, 0);
+}
+
+// Pulled apart: once separated every answer is exact (a DEM keeps it as a proven gap).
+TEST(SupportReuse, SeparatingPairsGetExactGaps) {
+  // push -0.2 x depth per step: apart after ~5 of the 40 steps.
+  const Walk w = walk(0.3, 1.7, 1e-3, 1e-6, -0.2, 1e-3);
+  EXPECT_EQ(w.nan, 0);
+  EXPECT_EQ(w.status_mismatch, 0);
+  EXPECT_EQ(w.over, 0);
+}
+
+// Tolerance 0 with a cache: the same answer to the bit as no cache.
+TEST(SupportReuse, ZeroToleranceIsTheExactPath) {
+  const auto cases = validation::random_cases(validation::Group::PolySuperellipsoid, 50, 1e-4, 1e-2, 5);
+  Options o;
+  o.reuse_tol = 0;
+  SupportCache cache;
+  for (const auto& k : cases) {
+    Vec3 w1 = k.normal, w2 = k.normal;
+    const Result a = collide_unfiltered(k.a(), k.b(), o, &w1, &cache);
+    const Result b = collide_unfiltered(k.a(), k.b(), o, &w2);
+    EXPECT_EQ(a.depth, b.depth);
+    EXPECT_EQ(a.normal, b.normal);
+    EXPECT_EQ(a.reused, 0);
+  }
+}
