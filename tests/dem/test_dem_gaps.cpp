@@ -9,6 +9,7 @@
 
 #include "grains/contact/contact.h"
 #include "grains/dem/scene.h"
+#include "support/dem_scratch.h"
 
 using namespace grains;
 using namespace grains::dem;
@@ -16,31 +17,7 @@ using namespace grains::dem;
 namespace {
 
 std::string scene(const std::string& extra_stage_effects, double initial_scale = 0.8, bool gravity = true) {
-  std::string t = R"([domain]
-min = [0, 0, 0]
-max = [0.12, 0.12, 0.3]
-[time]
-dt = 5e-5
-[[materials]]
-name = "g"
-density = 2650
-kn = 1e5
-kt = 7e4
-friction = 0.3
-restitution = 0.5
-[[walls]]
-type = "box"
-min = [0, 0, 0]
-max = [0.12, 0.12, 0.3]
-[[particles]]
-count = 60
-placement = "random"
-seed = 5
-orientation = "random"
-region = { min = [0.01, 0.01, 0.01], max = [0.11, 0.11, 0.29] }
-shape = { kind = "poly_superellipsoid", e1 = [0.3, 1.7], e2 = [0.3, 1.7], lx = 0.02, ly = [0.008, 0.02], lz = [0.008, 0.02], ex = [0.2, 0.8], ey = [0.2, 0.8], ez = [0.2, 0.8] }
-)";
-  t += "initial_scale = " + std::to_string(initial_scale) + "\n";
+  std::string t = testdem::dropped_grains_scene(5, initial_scale);
   t += gravity ? "[[effects]]\ntype = \"gravity\"\n" : "[[effects]]\ntype = \"local_damping\"\n";
   t += "[[stages]]\nstop = { steps = 12000 }\n" + extra_stage_effects;
   return t;

@@ -13,6 +13,7 @@
 #include "grains/dem/effects.h"
 #include "grains/dem/run_output.h"
 #include "grains/dem/scene.h"
+#include "support/dem_scratch.h"
 
 using namespace grains;
 using namespace grains::dem;
@@ -129,13 +130,7 @@ TEST(DemWorld, CheckpointResumesBitIdentically) {
   straight.sim.run();
 
   Scene first = load_scene_text(text, "t.toml");
-  struct StopAt : Observer {
-    Simulation& sim;
-    explicit StopAt(Simulation& s) : sim(s) {}
-    void stepped(const World&, const Stage&, int, std::int64_t k) override {
-      if (k == 173) sim.stop_requested = true;
-    }
-  } stop(first.sim);
+  testdem::StopAt stop(first.sim, 173);
   first.sim.run(&stop);
   ASSERT_EQ(first.sim.stage_step, 173);
   const std::string path = dir + "/c.bin";

@@ -1,7 +1,9 @@
 // Small pieces the DEM tests share: a fresh, empty scratch folder under the build tree
 // (build/test_output/AREA/NAME, so tests do not collide and a failing test's files stay
 // for inspection), a whole file as bytes (byte-identity checks of resumed outputs), and
-// the exception the resume tests throw from an observer to "kill" a run mid-stage.
+// the exception the resume tests throw from an observer to "kill" a run mid-stage, an
+// observer that stops a run after a given stage step (to checkpoint it there), and the
+// small box of dropped blocky-to-sharp grains the gap and support-cache tests share.
 #pragma once
 
 #include <filesystem>
@@ -9,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "grains/dem/stage.h"
 
 namespace grains::testdem {
 
@@ -29,5 +33,45 @@ inline std::string slurp(const std::filesystem::path& p) {
 struct Killed : std::runtime_error {
   Killed() : std::runtime_error("killed") {}
 };
+
+// Requests a stop after stage step `at` (the run returns there, ready to checkpoint).
+struct StopAt : dem::Observer {
+  dem::Simulation& sim;
+  std::int64_t at;
+  StopAt(dem::Simulation& s, std::int64_t k) : sim(s), at(k) {}
+  void stepped(const dem::World&, const dem::Stage&, int, std::int64_t k) override {
+    if (k == at) sim.stop_requested = true;
+  }
+};
+
+// 60 random blocky-to-sharp (e 0.3-1.7), elongated, eccentric poly-superellipsoids in a
+// 0.12 x 0.12 x 0.3 m box, randomly placed and oriented (the `seed`), at `initial_scale`:
+// the scene up to and including [[particles]]; the caller adds effects and stages.
+inline std::string dropped_grains_scene(int seed, double initial_scale) {
+  return R"([domain]
+min = [0, 0, 0]
+max = [0.12, 0.12, 0.3]
+[time]
+dt = 5e-5
+[[materials]]
+name = "g"
+density = 2650
+kn = 1e5
+kt = 7e4
+friction = 0.3
+restitution = 0.5
+[[walls]]
+type = "box"
+min = [0, 0, 0]
+max = [0.12, 0.12, 0.3]
+[[particles]]
+count = 60
+placement = "random"
+seed = )" + std::to_string(seed) + R"(
+orientation = "random"
+region = { min = [0.01, 0.01, 0.01], max = [0.11, 0.11, 0.29] }
+shape = { kind = "poly_superellipsoid", e1 = [0.3, 1.7], e2 = [0.3, 1.7], lx = 0.02, ly = [0.008, 0.02], lz = [0.008, 0.02], ex = [0.2, 0.8], ey = [0.2, 0.8], ez = [0.2, 0.8] }
+initial_scale = )" + std::to_string(initial_scale) + "\n";
+}
 
 }  // namespace grains::testdem
