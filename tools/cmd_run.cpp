@@ -92,6 +92,10 @@ void run(const RunArgs& a) {
     std::cout << "  support calls per narrow-phase call " << double(w.stats.total_support_calls) / double(w.stats.total_narrow_calls)
               << ", per touching contact per step " << double(w.stats.total_support_calls) / double(w.stats.total_touching)
               << "; neighbour-list rebuilds " << w.stats.rebuilds << ", spatial sorts " << w.stats.sorts << "\n";
+  if (w.stats.total_reused > 0)
+    std::cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
+              << w.opt.detector.reuse_tol << "): "
+              << 100.0 * double(w.stats.total_reused) / (2.0 * double(w.stats.total_support_calls)) << " %\n";
   if (a.profile) {
     double total = 0;
     for (double s : w.profile.seconds) total += s;

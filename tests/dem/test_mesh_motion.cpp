@@ -372,19 +372,36 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   ASSERT_EQ(bytes.find(key, at + 1), std::string::npos);  // the wall record, once
   const std::size_t record = 4 * 24 + 8 + 4;              // point, normal, velocity, force, stiffness, contacts
   bytes.erase(at + record, 80);
-  // Version 5 added the pairs' proven gaps after the facet contact slots, just before the
-  // neighbour list's build positions (one per particle): cut them as well.
+  // Version 5 added the pairs' proven gaps after the facet contact slots, version 6 the
+  // pairs' support caches after them, just before the neighbour list's build positions (one
+  // per particle): cut both.
   {
     const auto& gap = first.sim.world.pairs.gap;
-    std::string block(8 + 8 * gap.size() + 8, '\0');
-    const std::uint64_t n = gap.size(), np = first.sim.world.p.size();
+    const auto& cache = first.sim.world.pairs.cache;
+    const std::uint64_t n = gap.size(), nc = cache.size(), np = first.sim.world.p.size();
+    const std::size_t cache_bytes = sizeof(grains::contact::SupportCache) * nc;
+    std::string block(8 + 8 * n + 8 + cache_bytes + 8, '\0');
     std::memcpy(block.data(), &n, 8);
     if (n) std::memcpy(block.data() + 8, gap.data(), 8 * n);
-    std::memcpy(block.data() + 8 + 8 * n, &np, 8);
+    std::memcpy(block.data() + 8 + 8 * n, &nc, 8);
+    if (nc) std::memcpy(block.data() + 16 + 8 * n, cache.data(), cache_bytes);
+    std::memcpy(block.data() + 16 + 8 * n + cache_bytes, &np, 8);
     const std::size_t g = bytes.find(block, at);
     ASSERT_NE(g, std::string::npos);
     ASSERT_EQ(bytes.find(block, g + 1), std::string::npos);
-    bytes.erase(g, 8 + 8 * n);
+    bytes.erase(g, 16 + 8 * n + cache_bytes);
+  }
+  // Version 6 also added two reuse counters to the step statistics (the fifth and the last
+  // of twelve 64-bit fields): write them in the version-5 layout.
+  {
+    const StepStats& st = first.sim.world.stats;
+    static_assert(sizeof(StepStats) == 12 * 8);
+    std::string now(sizeof st, '\0');
+    std::memcpy(now.data(), &st, sizeof st);
+    const std::size_t k = bytes.find(now, at);
+    ASSERT_NE(k, std::string::npos);
+    std::string v5 = now.substr(0, 4 * 8) + now.substr(5 * 8, 6 * 8);
+    bytes.replace(k, sizeof st, v5);
   }
   const std::uint32_t v3 = 3;
   std::memcpy(bytes.data() + 8, &v3, 4);

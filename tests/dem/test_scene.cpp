@@ -2,6 +2,8 @@
 // parse; `stop` conditions and stage material overrides work.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 
@@ -73,6 +75,13 @@ TEST(DemScene, ImpossibleValuesAreRefused) {
   const std::string e = error_of(std::string(kBase) + "[contact]\neps_t = 2\n");
   EXPECT_NE(e.find("contact.eps_t"), std::string::npos) << e;
   EXPECT_NE(e.find("[0, 1)"), std::string::npos) << e;
+  const std::string base(kBase);
+  const std::string line = ":" + std::to_string(std::count(base.begin(), base.end(), '\n') + 2) + ":";
+  for (const char* v : {"1", "-1e-4"}) {
+    const std::string r = error_of(base + "[contact]\nreuse_tol = " + v + "\n");
+    EXPECT_NE(r.find("contact.reuse_tol"), std::string::npos) << r;
+    EXPECT_NE(r.find(line), std::string::npos) << "names line " << line << ": " << r;
+  }
 }
 
 TEST(DemScene, MissingFilesAndSectionsAreNamed) {

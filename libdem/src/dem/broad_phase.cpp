@@ -190,6 +190,7 @@ void World::spatial_sort() {
       if (!pairs.spring.empty()) pairs.spring[k] = -pairs.spring[k];
       pairs.force[k] = -pairs.force[k];
       std::swap(pairs.torque_i[k], pairs.torque_j[k]);
+      if (!pairs.cache.empty()) std::swap(pairs.cache[k].a, pairs.cache[k].b);
     }
     pairs.i[k] = a;
     pairs.j[k] = b;
@@ -198,7 +199,7 @@ void World::spatial_sort() {
   }
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys2[a] < keys2[b]; });
   PairStore sorted;
-  sorted.resize(np, !pairs.spring.empty());
+  sorted.resize(np, !pairs.spring.empty(), !pairs.cache.empty());
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint32_t o = order[k];
     sorted.i[k] = pairs.i[o]; sorted.j[k] = pairs.j[o];
@@ -222,7 +223,7 @@ void World::rebuild_neighbours() {
   else build_sap_pairs(ni, nj);
   const bool fric = materials.any_friction;
   PairStore next;
-  next.resize(ni.size(), fric);
+  next.resize(ni.size(), fric, uses_support_cache());
   next.i = std::move(ni);
   next.j = std::move(nj);
   // Carry the state of pairs that stay candidates (both lists sorted by (i, j)).

@@ -104,6 +104,7 @@ struct CheckpointIO {
     const MeshContacts& mc = w.mesh_contacts;
     o.vec(mc.cur); o.vec(mc.count); o.pod(mc.dropped);
     o.vec(s.gap);
+    o.vec(s.cache);
     o.vec(w.x_at_build_); o.vec(w.wall_at_build_); o.vec(w.radius_at_build_); o.vec(w.off_); o.vec(w.ref_);
     o.pod(w.rebuilds_since_sort_);
     o.pod(w.skin_);
@@ -206,11 +207,31 @@ struct CheckpointIO {
     if (version >= 5) in.vec(s.gap);
     else s.gap.assign(s.i.size(), 0.0);
     if (s.gap.size() != s.i.size()) throw CheckpointError(in.path + ": pair gaps do not match the pair list");
+    // Before v6 no support was reused: the caches start empty (and fill on the first step).
+    if (version >= 6) in.vec(s.cache);
+    else s.cache.clear();
+    w.all_spheres_ = w.shapes.all_spheres();
+    if (w.uses_support_cache() && s.cache.size() != s.i.size()) s.cache.assign(s.i.size(), contact::SupportCache{});
+    if (!w.uses_support_cache()) s.cache.clear();
     in.vec(w.x_at_build_); in.vec(w.wall_at_build_); in.vec(w.radius_at_build_); in.vec(w.off_); in.vec(w.ref_);
     in.pod(w.rebuilds_since_sort_);
     in.pod(w.skin_);
-    in.pod(w.stats);
-    w.all_spheres_ = w.shapes.all_spheres();
+    if (version >= 6) {
+      in.pod(w.stats);
+    } else {
+      // The counters before v6: the same fields without the reuse ones.
+      struct {
+        std::int64_t touching_pairs, wall_contacts, narrow_calls, support_calls, rebuilds, sorts;
+        std::int64_t total_narrow_calls, total_support_calls, total_touching, steps;
+      } v5{};
+      in.pod(v5);
+      w.stats = StepStats{};
+      w.stats.touching_pairs = v5.touching_pairs, w.stats.wall_contacts = v5.wall_contacts;
+      w.stats.narrow_calls = v5.narrow_calls, w.stats.support_calls = v5.support_calls;
+      w.stats.rebuilds = v5.rebuilds, w.stats.sorts = v5.sorts;
+      w.stats.total_narrow_calls = v5.total_narrow_calls, w.stats.total_support_calls = v5.total_support_calls;
+      w.stats.total_touching = v5.total_touching, w.stats.steps = v5.steps;
+    }
     // The stage's effects attach, then read their own state back.
     sim.begin_stage(sim.stage_index);
     w.opt.dt = dt;

@@ -81,8 +81,8 @@ void World::contact_phase() {
   const bool rolling = materials.any_rolling;
   const double dt = opt.dt;
   const bool track_gaps = !all_spheres_;  // sphere-only worlds never set a gap
-  long long calls = 0, supp = 0, touching = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching) if (np > par_min_pairs())
+  long long calls = 0, supp = 0, touching = 0, reused = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching, reused) if (np > par_min_pairs())
   for (std::ptrdiff_t k = 0; k < np; ++k) {
     const std::uint32_t i = pairs.i[k], j = pairs.j[k];
     const Vec3 d = p.x[j] - p.x[i];
@@ -96,6 +96,7 @@ void World::contact_phase() {
       pairs.fn[k] = 0;
       pairs.depth[k] = 0;
       if (fric) pairs.spring[k].setZero();
+      if (!pairs.cache.empty()) pairs.cache[k].depth = 0;  // a new touch starts with no reuse window
     };
     if (dist2 >= rr * rr) {
       if (pairs.touching[k]) clear();
@@ -122,11 +123,13 @@ void World::contact_phase() {
         gap = 0;
       }
       Vec3 warm = pairs.normal[k];
-      const contact::Result res = pairs.touching[k]
-                                      ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm)
-                                      : contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
+      contact::SupportCache* cache = pairs.cache.empty() ? nullptr : &pairs.cache[k];
+      const contact::Result res =
+          pairs.touching[k] ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm, cache)
+                            : contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
       ++calls;
       supp += res.support_calls;
+      reused += res.reused;
       pairs.normal[k] = warm;
       if (!res.touching || !(res.depth > 0)) {
         if (pairs.touching[k]) clear();
@@ -168,6 +171,7 @@ void World::contact_phase() {
   }
   stats.narrow_calls = calls;
   stats.support_calls = supp;
+  stats.reused_supports = reused;
   stats.touching_pairs = touching;
 }
 

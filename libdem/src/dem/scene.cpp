@@ -951,6 +951,8 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
     w.opt.detector.eps_c = c->positive("eps_c", w.opt.detector.eps_c);
     w.opt.detector.eps_t = c->nonneg("eps_t", w.opt.detector.eps_t);
     if (!(w.opt.detector.eps_t < 1)) c->bad("eps_t", "must lie in [0, 1) (a fraction of the pair's size)");
+    w.opt.detector.reuse_tol = c->nonneg("reuse_tol", w.opt.detector.reuse_tol);
+    if (!(w.opt.detector.reuse_tol < 1)) c->bad("reuse_tol", "must lie in [0, 1) (a fraction of the contact's depth)");
     c->finish();
   }
   if (w.law.normal == NormalModel::Hertz)

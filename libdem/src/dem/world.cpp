@@ -28,7 +28,7 @@ void PhaseLists::build(const std::vector<Effect*>& effects) {
       if (e->phases() & (1u << k)) list[k].push_back(e);
 }
 
-void PairStore::resize(std::size_t n, bool with_spring) {
+void PairStore::resize(std::size_t n, bool with_spring, bool with_cache) {
   i.resize(n); j.resize(n);
   normal.resize(n, Vec3::Zero());
   if (with_spring) spring.resize(n, Vec3::Zero()); else spring.clear();
@@ -40,6 +40,7 @@ void PairStore::resize(std::size_t n, bool with_spring) {
   depth.resize(n, 0);
   fn.resize(n, 0);
   gap.resize(n, 0);
+  if (with_cache) cache.resize(n); else cache.clear();
 }
 
 bool WorldOptions::is_valid(std::string* why) const {
@@ -321,6 +322,7 @@ void World::step(const PhaseLists& fx) {
   ++stats.steps;
   stats.total_narrow_calls += stats.narrow_calls;
   stats.total_support_calls += stats.support_calls;
+  stats.total_reused += stats.reused_supports;
   stats.total_touching += stats.touching_pairs;
   {
     Timer t(profile, Profile::AfterStepFx);

@@ -19,7 +19,9 @@ namespace grains::dem {
 // 4: adds per wall its angular velocity, pivot and orientation (turning mesh walls); a
 //    version 1-3 file loads with the identity orientation (no mesh turned before 4).
 // 5: adds the pairs' proven gaps (PairStore::gap) after the mesh contact slots.
-inline constexpr std::uint32_t kCheckpointVersion = 5;
+// 6: adds the pairs' support caches (PairStore::cache, empty unless reuse is on) after the
+//    gaps, and the step counters' reuse fields.
+inline constexpr std::uint32_t kCheckpointVersion = 6;
 
 class CheckpointError : public std::runtime_error {
  public:

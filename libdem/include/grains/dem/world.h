@@ -63,8 +63,11 @@ struct PairStore {
   // both grains since it was proven (Particles::motion). While > 0 the pair cannot touch
   // and the narrow phase is skipped; 0: unknown (checked). Only separated results set it.
   std::vector<double> gap;
+  // Non-sphere pairs, only with contact::Options::reuse_tol > 0: the last exact support
+  // evaluations of both shapes (contact::SupportCache), reused while the grains barely turn.
+  std::vector<contact::SupportCache> cache;
   std::size_t size() const { return i.size(); }
-  void resize(std::size_t n, bool with_spring);
+  void resize(std::size_t n, bool with_spring, bool with_cache = false);
   // Copies pair `from`'s contact state (everything but i, j) into slot `to`: the one place that
   // lists the state, so the neighbour rebuild and the spatial sort cannot drift apart.
   void copy_state(std::size_t to, const PairStore& src, std::size_t from) {
@@ -78,6 +81,7 @@ struct PairStore {
     depth[to] = src.depth[from];
     fn[to] = src.fn[from];
     gap[to] = src.gap[from];
+    if (!cache.empty() && !src.cache.empty()) cache[to] = src.cache[from];
   }
 };
 
@@ -114,9 +118,10 @@ struct Profile {
 
 // Counters of the last step and cumulative ones (for support calls per contact per step).
 struct StepStats {
-  std::int64_t touching_pairs = 0, wall_contacts = 0, narrow_calls = 0, support_calls = 0;
+  std::int64_t touching_pairs = 0, wall_contacts = 0, narrow_calls = 0, support_calls = 0, reused_supports = 0;
   std::int64_t rebuilds = 0, sorts = 0;
   std::int64_t total_narrow_calls = 0, total_support_calls = 0, total_touching = 0, steps = 0;
+  std::int64_t total_reused = 0;  // shape points taken from support caches (two per pair evaluation at most)
 };
 
 // The effects of the current stage, one list per phase (built once per stage).
@@ -192,6 +197,13 @@ class World {
   std::ptrdiff_t par_min_pairs() const { return all_spheres_ ? kParallelMinSpherePairs : kParallelMinPairs; }
 
   void forget_gaps() { std::fill(pairs.gap.begin(), pairs.gap.end(), 0.0); }
+  // Shapes changed size (radius expansion): proven gaps and cached support points are void.
+  void shapes_rescaled() {
+    forget_gaps();
+    for (contact::SupportCache& c : pairs.cache) c.clear();
+  }
+  // Whether pairs keep support caches: non-sphere worlds with reuse on.
+  bool uses_support_cache() const { return !all_spheres_ && opt.detector.reuse_tol > 0; }
 
   // Neighbour list rebuild (public for benches and tests).
   void rebuild_neighbours();

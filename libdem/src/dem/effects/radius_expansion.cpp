@@ -36,7 +36,7 @@ void RadiusExpansion::before_step(World& w) {
 #pragma omp parallel for schedule(static) if (ns > w.par_min())
   for (std::ptrdiff_t k = 0; k < ns; ++k) entries[k].set_scale(next);
   w.refresh_mass();
-  w.forget_gaps();
+  w.shapes_rescaled();
 }
 
 bool RadiusExpansion::converged(const World& w) const {

@@ -1,0 +1,117 @@
+// The pairs' support caches in the DEM (PairStore::cache, contact reuse_tol): saved in
+// checkpoints (a resumed run stays bit-identical), carried through neighbour rebuilds and
+// spatial sorts, and voided when the shapes change size (radius expansion), where a cached
+// point of the smaller shape would give the wrong depth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "grains/contact/contact.h"
+#include "grains/dem/checkpoint.h"
+#include "grains/dem/scene.h"
+#include "support/dem_scratch.h"
+
+using namespace grains;
+using namespace grains::dem;
+using testdem::scratch_dir;
+
+namespace {
+
+// The gap test's dropped grains (another seed), with a spatial sort at every second
+// neighbour rebuild so that the caches are carried through many re-orderings.
+std::string scene(const std::string& stage) {
+  return testdem::dropped_grains_scene(9, 1.0) + "[contact]\nsort_every = 2\n[[effects]]\ntype = \"gravity\"\n" +
+         "[[effects]]\ntype = \"local_damping\"\n" + stage;
+}
+
+// After every step, every touching pair's depth against the exact depth along the same
+// normal (the support planes' overlap along it, from exact support points): what the reuse
+// changed, apart from the detector's own spread (a re-solve may stop at another normal). A
+// reused point may move it by reuse_tol x depth; a stale cache (a shape that grew since) by
+// the growth itself, many times the depth. Without reuse it is rounding.
+struct DepthCheck : Observer {
+  double tol = 0;
+  long checked = 0, bad = 0;
+  double worst = 0;  // largest |d - d_exact| / d
+  void stepped(const World& w, const Stage&, int, std::int64_t) override {
+    for (std::size_t k = 0; k < w.pairs.size(); ++k) {
+      if (!w.pairs.touching[k]) continue;
+      const PosedShape a = w.posed(w.pairs.i[k]), b = w.posed(w.pairs.j[k]);
+      const Vec3& c = w.pairs.normal[k];
+      const double h = c.dot((a.position + a.support_local(c)) - (b.position + b.support_local(-c)));
+      const double d = w.pairs.depth[k];
+      const double size = a.shape->max_radius() + b.shape->max_radius();
+      ++checked;
+      const double e = std::abs(d - h);
+      worst = std::max(worst, e / d);
+      if (!(e <= tol * d + 1e-12 * size)) ++bad;
+    }
+  }
+};
+
+}  // namespace
+
+TEST(DemSupportCache, ResumeIsBitIdenticalWithReusedSupports) {
+  const auto dir = scratch_dir("support_cache", "dem");
+  const std::string text = scene("[[stages]]\nstop = { steps = 7000 }\n");
+  Scene straight = load_scene_text(text, "t.toml");
+  straight.sim.run();
+  Scene first = load_scene_text(text, "t.toml");
+  testdem::StopAt stop(first.sim, 5000);
+  first.sim.run(&stop);
+  // The checkpoint must hold live caches, or this proves nothing.
+  ASSERT_EQ(first.sim.world.pairs.cache.size(), first.sim.world.pairs.size());
+  ASSERT_GT(first.sim.world.stats.total_reused, 1000);
+  const std::string path = (dir / "c.bin").string();
+  save_checkpoint(path, first.sim, first.hash);
+  Scene second = load_scene_text(text, "t.toml");
+  load_checkpoint(path, second.sim, second.hash);
+  second.sim.run();
+  const World &a = straight.sim.world, &b = second.sim.world;
+  ASSERT_EQ(a.step_count, b.step_count);
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
+    EXPECT_EQ(a.p.q[k].coeffs(), b.p.q[k].coeffs()) << k;
+  }
+  EXPECT_EQ(a.stats.total_reused, b.stats.total_reused);
+}
+
+TEST(DemSupportCache, ReuseOffKeepsNoCaches) {
+  Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 10 }\n"), "t.toml", ".", {"contact.reuse_tol=0"});
+  sc.sim.run();
+  EXPECT_TRUE(sc.sim.world.pairs.cache.empty());
+  EXPECT_EQ(sc.sim.world.stats.total_reused, 0);
+}
+
+TEST(DemSupportCache, DepthsStayExactWhileGrainsSettle) {
+  Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 5000 }\n"), "t.toml");
+  DepthCheck ck;
+  ck.tol = sc.sim.world.opt.detector.reuse_tol;
+  sc.sim.run(&ck);
+  EXPECT_GT(sc.sim.world.stats.total_reused, 1000);
+  EXPECT_GT(ck.checked, 1000);
+  EXPECT_EQ(ck.bad, 0) << "worst relative depth error " << ck.worst;
+}
+
+TEST(DemSupportCache, RadiusGrowthVoidsTheCaches) {
+  // The grains settle (caches fill and are reused), then grow by 10 % in 0.05 s: a cached
+  // support point of the smaller shape would be off by the growth since, far more than
+  // the depth. The check runs through both stages.
+  Scene sc = load_scene_text(scene(R"([[stages]]
+stop = { steps = 4000 }
+[[stages]]
+stop = { steps = 1500 }
+[[stages.effects]]
+type = "radius_expansion"
+target_scale = 1.1
+duration = 0.05
+)"),
+                             "t.toml");
+  DepthCheck ck;
+  ck.tol = sc.sim.world.opt.detector.reuse_tol;
+  sc.sim.run(&ck);
+  EXPECT_GT(sc.sim.world.stats.total_reused, 1000);
+  EXPECT_GT(ck.checked, 1000);
+  EXPECT_EQ(ck.bad, 0) << "worst relative depth error " << ck.worst;
+}
