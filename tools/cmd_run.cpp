@@ -95,7 +95,8 @@ void run(const RunArgs& a) {
   if (w.stats.total_reused > 0)
     std::cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
               << w.opt.detector.reuse_tol << "): "
-              << 100.0 * double(w.stats.total_reused) / (2.0 * double(w.stats.total_support_calls)) << " %\n";
+              << 100.0 * double(w.stats.total_reused) / (2.0 * double(w.stats.total_support_calls))
+              << " %; pairs solved again exactly in this process: " << contact::counters().reuse_resolves.load() << "\n";
   if (a.profile) {
     double total = 0;
     for (double s : w.profile.seconds) total += s;

@@ -65,6 +65,7 @@ Counters& counters() {
 void reset_counters() {
   auto& c = counters();
   c.not_converged = 0, c.gjk_fallbacks = 0, c.erosion_grown = 0, c.lm_restarts = 0, c.second_starts = 0;
+  c.reuse_resolves = 0;
 }
 
 namespace {
@@ -393,6 +394,7 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
                                                  map.max_err > opt.reuse_tol * s.h);
     calls = map.calls, reused = map.reused;
     if (exact_needed) {
+      counters().reuse_resolves.fetch_add(1, std::memory_order_relaxed);
       map.A.window = map.B.window = -1.0;
       map.calls = map.reused = 0;
       map.max_err = 0;

@@ -176,6 +176,7 @@ struct Counters {
   std::atomic<long> erosion_grown{0};   // GJK: eroded cores still overlapped, erosion grown
   std::atomic<long> lm_restarts{0};     // LM restarted from the centre-joining direction
   std::atomic<long> second_starts{0};   // a second start looking for a shallower solution
+  std::atomic<long> reuse_resolves{0};  // support reuse: pairs solved again exactly (bound too large, or separated)
 };
 Counters& counters();
 void reset_counters();
