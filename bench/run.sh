@@ -11,7 +11,11 @@ for b in "$BUILD"/bin/bench_*; do
   [ -x "$b" ] || continue
   found=1
   echo "== $(basename "$b")"
-  "$b"
+  case "$(basename "$b")" in
+    # Needs settled packings: its script settles them (once) and plots.
+    bench_support_reuse) bash "$(dirname "$0")/reuse/run.sh" ;;
+    *) "$b" ;;
+  esac
 done
 [ "$found" = 1 ] || echo "no bench_* executables in $BUILD/bin (build target 'benchmarks' first)"
 # The side-by-side comparison with LIGGGHTS and YADE is slow and installs packages: opt in.
