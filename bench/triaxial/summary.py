@@ -23,7 +23,7 @@ def critical(root, window):
           " d eps_v/d eps_a last window | eps_v end | e end | Z end (window mean) | mean f_n end (window mean), N | I max |"
           " servo max err | max abs(p/p_wall-1) | CPU time | status |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    compact = []  # the four groups' shipped specimens, for the second table
+    compact = []  # the four groups' specimens (shipped, other seeds, other consolidation friction)
     for t in csv.DictReader(open(os.path.join(root, "times.csv"))):
         d = os.path.join(root, t["group"])
         f = os.path.join(d, "triaxial.csv")
@@ -51,15 +51,16 @@ def critical(root, window):
               f" {last['coordination_number']:.2f} ({statistics.mean(r['coordination_number'] for r in win):.2f}) |"
               f" {last['mean_normal_force']:.4f} ({statistics.mean(r['mean_normal_force'] for r in win):.4f}) | {imax:.1e} |"
               f" {100*err:.2f} % | {100*agree:.2f} % | {cpu:.0f} s | {t.get('status', '')} |")
-        if t["group"] in paper_e:
-            compact.append(f"| {t['group']} | {rows[0]['void_ratio']:.3f} ({paper_e[t['group']]}) |"
+        g = t["group"].split("_")[0]
+        if t["group"] in paper_e or re.fullmatch(r"[a-z]+_(seed[0-9]+|cf[0-9.]+)", t["group"]):
+            compact.append(f"| {t['group']} | {rows[0]['void_ratio']:.3f} ({paper_e[g]}) |"
                            f" {rows[0]['coordination_number']:.2f} | {pk['q_over_p']:.2f} at {100*pk['axial_strain']:.1f} % |"
                            f" {statistics.mean(qp):.3f} ± {statistics.pstdev(qp):.3f} | {100*last['volumetric_strain']:.1f} % |"
                            f" {last['void_ratio']:.3f} | {statistics.mean(r['coordination_number'] for r in win):.2f} |"
                            f" {statistics.mean(r['mean_normal_force'] for r in win):.4f} |")
     order = list(paper_e)
-    compact.sort(key=lambda line: order.index(line.split(" | ")[0][2:]))
-    print(f"\n| group | e0 (paper) | Z0 | peak q/p at eps_a | q/p last {100*window:.0f} % (± std) | eps_v at end |"
+    compact.sort(key=lambda line: order.index(line.split(" | ")[0][2:].split("_")[0]))  # stable: by group
+    print(f"\n| specimen | e0 (paper) | Z0 | peak q/p at eps_a | q/p last {100*window:.0f} % (± std) | eps_v at end |"
           f" e at end | Z last {100*window:.0f} % | mean f_n last {100*window:.0f} % (N) |")
     print("|---|---|---|---|---|---|---|---|---|")
     print("\n".join(compact))

@@ -1,0 +1,1 @@
+grains run data/scenes/triaxial_poly_reduced.toml -o poly_cf0.02 --threads 1 --no-progress --set stages[1].materials[0].friction=0.02 --set stages[2].dt=1e-4 --set stages[2].effects[0].strain_rate=0.01 --set stages[2].effects[0].target_strain=0.40 --set stages[2].stop.time=40.8 --set stages[2].effects[1].every=1000 --set output.csv_every=2000
