@@ -409,26 +409,37 @@ void series_figures(const std::string& stem, const std::vector<const Csv*>& csvs
 void run_plot(const std::vector<std::string>& runs, std::string out_dir, const std::vector<std::string>& only) {
   if (runs.empty()) throw Exit(BadInput, "no run folder given");
   std::vector<std::vector<Csv>> all;
+  // Legend names: each run's folder name (or a CSV's stem). Runs that share one (a/spheres,
+  // b/spheres: the same scene run twice) are told apart by their parent folder's name
+  // ("a/spheres", "b/spheres"); only if that too is shared does a number follow (#2, ...).
+  std::vector<std::string> leaf(runs.size()), parent(runs.size());
+  std::map<std::string, int> uses;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const fs::path p(runs[i]);
+    fs::path norm = fs::absolute(p).lexically_normal();
+    if (norm.filename().empty()) norm = norm.parent_path();
+    const bool csv_file = !fs::is_directory(p) && p.extension() == ".csv";
+    leaf[i] = csv_file ? p.stem().string() : norm.filename().string();
+    parent[i] = norm.parent_path().filename().string();
+    ++uses[leaf[i]];
+  }
   std::set<std::string> names;
-  for (const auto& r : runs) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const std::string& r = runs[i];
     const fs::path p(r);
     if (!fs::exists(p)) throw Exit(BadInput, r + ": no such run folder");
     std::vector<fs::path> files;
-    std::string name;
     if (fs::is_directory(p)) {
       for (const auto& e : fs::directory_iterator(p))
         if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path());
-      name = fs::absolute(p).lexically_normal().filename().string();
-      if (name.empty()) name = fs::absolute(p).lexically_normal().parent_path().filename().string();
     } else if (p.extension() == ".csv") {
       files.push_back(p);
-      name = p.stem().string();
     } else {
       throw Exit(BadInput, r + ": not a run folder or a .csv file");
     }
     if (files.empty()) throw Exit(BadInput, r + ": no .csv time series in this folder");
     std::sort(files.begin(), files.end());
-    // Two runs with the same folder name (a/run, b/run) would share a legend entry.
+    const std::string name = uses[leaf[i]] > 1 && !parent[i].empty() ? parent[i] + "/" + leaf[i] : leaf[i];
     std::string unique = name;
     for (int k = 2; names.count(unique); ++k) unique = name + "#" + std::to_string(k);
     names.insert(unique);

@@ -108,6 +108,25 @@ TEST(Plot, TwoRunsGiveTriaxialAndSeriesFigures) {
   EXPECT_TRUE(is_png(again));
 }
 
+TEST(Plot, RunsOfTheSameNameAreLabelledByTheirParentFolder) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const fs::path d = fresh("plot_same_names");
+  write_run(d / "before" / "spheres", 1.0);
+  write_run(d / "after" / "spheres", 0.7);
+  write_run(d / "after" / "poly", 0.8);
+  const fs::path out = d / "figs";
+  const Result r = run(q(d / "before" / "spheres") + " " + q(d / "after" / "spheres") + " " + q(d / "after" / "poly") +
+                       " -o " + q(out));
+  ASSERT_EQ(r.rc, 0) << r.out;
+  std::ifstream gp(out / "fig25_stress_ratio_volumetric_strain.gp");
+  std::stringstream s;
+  s << gp.rdbuf();
+  EXPECT_NE(s.str().find("title 'before/spheres'"), std::string::npos) << s.str();
+  EXPECT_NE(s.str().find("title 'after/spheres'"), std::string::npos) << s.str();
+  EXPECT_NE(s.str().find("title 'poly'"), std::string::npos) << s.str();  // unique: its own name
+  EXPECT_EQ(s.str().find("#2"), std::string::npos) << s.str();
+}
+
 TEST(Plot, OneRunDefaultsToItsPlotsFolderAndSelectedColumns) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
   const fs::path d = fresh("plot_one");
