@@ -245,13 +245,8 @@ TEST(DemMeshMotion, TurningMeshCheckpointResumesBitIdentically) {
   Scene straight = load_scene_text(text, "drum.toml", d.string());
   straight.sim.run();
   Scene first = load_scene_text(text, "drum.toml", d.string());
-  struct StopAt : Observer {
-    Simulation& sim;
-    explicit StopAt(Simulation& s) : sim(s) {}
-    void stepped(const World&, const Stage&, int, std::int64_t k) override {
-      if (k == 2100) sim.stop_requested = true;  // on the wall, turning
-    }
-  } stop(first.sim);
+  // stopped while the grains lie on the turning wall
+  grains::testdem::StopAt stop(first.sim, 2100);
   first.sim.run(&stop);
   ASSERT_GT(first.sim.world.walls[0].contacts, 0);
   ASSERT_NE(first.sim.world.walls[0].orientation.coeffs(), grains::Quat::Identity().coeffs());
@@ -346,13 +341,7 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   Scene straight = load_scene_text(text, "drum.toml", d.string());
   straight.sim.run();
   Scene first = load_scene_text(text, "drum.toml", d.string());
-  struct StopAt : Observer {
-    Simulation& sim;
-    explicit StopAt(Simulation& s) : sim(s) {}
-    void stepped(const World&, const Stage&, int, std::int64_t k) override {
-      if (k == 1200) sim.stop_requested = true;
-    }
-  } stop(first.sim);
+  grains::testdem::StopAt stop(first.sim, 1200);
   first.sim.run(&stop);
   ASSERT_GT(first.sim.world.walls[0].contacts, 0);
   save_checkpoint((d / "c4.bin").string(), first.sim, first.hash);

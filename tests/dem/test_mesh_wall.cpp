@@ -328,13 +328,8 @@ TEST(DemMeshWall, CheckpointWithFacetContactsResumesBitIdentically) {
   Scene straight = load_scene_text(text, "cyl.toml", d.string());
   straight.sim.run();
   Scene first = load_scene_text(text, "cyl.toml", d.string());
-  struct StopAt : Observer {
-    Simulation& sim;
-    explicit StopAt(Simulation& s) : sim(s) {}
-    void stepped(const World&, const Stage&, int, std::int64_t k) override {
-      if (k == 1900) sim.stop_requested = true;  // grains on the floor and the side by now
-    }
-  } stop(first.sim);
+  // stopped once grains lie on the floor and the side
+  grains::testdem::StopAt stop(first.sim, 1900);
   first.sim.run(&stop);
   ASSERT_GT(first.sim.world.walls[0].contacts, 0);
   save_checkpoint((d / "c.bin").string(), first.sim, first.hash);

@@ -191,11 +191,11 @@ class World {
   // last force evaluation's facet contacts (mesh_wall.cpp): a turning drum's load torque.
   Vec3 mesh_torque(std::size_t wall) const;
 
-  // Shapes changed size or pose outside the drift (radius expansion): every proven gap
-  // between pairs is void.
+  // Loop sizes from which this world's loops run in parallel (kParallelMin* above).
   std::ptrdiff_t par_min() const { return all_spheres_ ? kParallelMinSpheres : kParallelMin; }
   std::ptrdiff_t par_min_pairs() const { return all_spheres_ ? kParallelMinSpherePairs : kParallelMinPairs; }
 
+  // Every proven gap between pairs is void (shapes changed size or pose outside the drift).
   void forget_gaps() { std::fill(pairs.gap.begin(), pairs.gap.end(), 0.0); }
   // Shapes changed size (radius expansion): proven gaps and cached support points are void.
   void shapes_rescaled() {
