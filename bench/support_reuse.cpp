@@ -19,10 +19,13 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
+#include <exception>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -97,24 +100,44 @@ double quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * double(v.size())))];
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: %s SCENE.toml CHECKPOINT [steps] [tol ...]\n", argv[0]);
     return 2;
   }
   const std::string scene = argv[1], ckpt = argv[2];
   const std::int64_t steps = argc > 3 ? std::atoll(argv[3]) : 3000;
+  if (steps < 1) {
+    std::fprintf(stderr, "bench_support_reuse: steps '%s' must be a positive integer\n", argv[3]);
+    return 2;
+  }
   std::vector<double> tols;
-  for (int k = 4; k < argc; ++k) tols.push_back(std::atof(argv[k]));
+  for (int k = 4; k < argc; ++k) {
+    char* end = nullptr;
+    const double t = std::strtod(argv[k], &end);
+    if (end == argv[k] || *end || !(t >= 0 && t < 1)) {
+      std::fprintf(stderr, "bench_support_reuse: tolerance '%s' must be a number in [0, 1)\n", argv[k]);
+      return 2;
+    }
+    tols.push_back(t);
+  }
   if (tols.empty()) tols = {0, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2};
   omp_set_num_threads(1);
   const int repeats = std::getenv("REPEAT") ? std::max(1, std::atoi(std::getenv("REPEAT"))) : 3;
+  // The CSV is written to a temporary beside $CSV and renamed at the end: an interrupted
+  // bench leaves the previous file.
+  const char* csv_path = std::getenv("CSV");
+  const std::string csv_tmp = csv_path ? std::string(csv_path) + ".tmp" : std::string();
   std::FILE* csv = nullptr;
-  if (const char* p = std::getenv("CSV")) {
-    csv = std::fopen(p, "w");
-    if (csv) std::fprintf(csv, "reuse_tol,steps,particles,cpu_us_per_particle_step,reused_fraction,depth_err_median,depth_err_p99,depth_err_max,normal_err_max_rad,checked,over_tol,phantom\n");
+  if (csv_path) {
+    csv = std::fopen(csv_tmp.c_str(), "w");
+    if (!csv) {
+      std::fprintf(stderr, "bench_support_reuse: cannot write %s: %s\n", csv_tmp.c_str(), std::strerror(errno));
+      return 1;
+    }
+    std::fprintf(csv, "reuse_tol,steps,particles,cpu_us_per_particle_step,reused_fraction,resolved_fraction,"
+                      "reuse_err_median,reuse_err_p99,reuse_err_max,resolve_err_median,resolve_err_p99,"
+                      "resolve_err_max,normal_err_max_rad,checked,over_tol,phantom\n");
   }
   std::printf("%9s %9s %9s %7s %7s | %9s %9s %9s %5s | %9s %9s %9s %9s | %9s %7s\n", "reuse_tol", "p-steps/s",
               "us/p-step", "reused", "again", "reuse med", "reuse p99", "reuse max", "over", "resol med", "resol p99", "resol max", "n_err max",
@@ -158,6 +181,24 @@ int main(int argc, char** argv) {
                    static_cast<long long>(steps), np, us, reused, resolved, umed, up99, umax, med, p99, mx, err.max_angle,
                    err.checked, err.over, err.phantom);
   }
-  if (csv) std::fclose(csv);
+  if (csv) {
+    const bool ok = std::fclose(csv) == 0;
+    if (!ok || std::rename(csv_tmp.c_str(), csv_path) != 0) {
+      std::fprintf(stderr, "bench_support_reuse: cannot write %s: %s\n", csv_path, std::strerror(errno));
+      return 1;
+    }
+  }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    // Scene and checkpoint errors name their file (and line or key).
+    std::fprintf(stderr, "bench_support_reuse: %s\n", e.what());
+    return 2;
+  }
 }
