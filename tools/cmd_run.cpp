@@ -76,6 +76,9 @@ void run(const RunArgs& a) {
     }
   } obs(out, stop, sim);
   const std::int64_t step0 = sim.world.step_count;
+  // The totals ride in checkpoints (a resumed run continues them); the lines below report
+  // this process's share, not the history of the run it resumed.
+  const dem::StepStats stats0 = sim.world.stats;
   const auto t0 = std::chrono::steady_clock::now();
   sim.run(&obs);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -88,15 +91,18 @@ void run(const RunArgs& a) {
             << omp_get_max_threads() << " thread(s)), dt " << w.opt.dt << "\n";
   std::cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()
             << ", void ratio " << w.void_ratio() << "\n";
-  if (w.stats.total_touching > 0 && w.stats.total_narrow_calls > 0)
-    std::cout << "  support calls per narrow-phase call " << double(w.stats.total_support_calls) / double(w.stats.total_narrow_calls)
-              << ", per touching contact per step " << double(w.stats.total_support_calls) / double(w.stats.total_touching)
-              << "; neighbour-list rebuilds " << w.stats.rebuilds << ", spatial sorts " << w.stats.sorts << "\n";
-  if (w.stats.total_reused > 0)
+  const double narrow = double(w.stats.total_narrow_calls - stats0.total_narrow_calls);
+  const double support = double(w.stats.total_support_calls - stats0.total_support_calls);
+  const double touching = double(w.stats.total_touching - stats0.total_touching);
+  const double reused = double(w.stats.total_reused - stats0.total_reused);
+  if (touching > 0 && narrow > 0)
+    std::cout << "  support calls per narrow-phase call " << support / narrow << ", per touching contact per step "
+              << support / touching << "; neighbour-list rebuilds " << w.stats.rebuilds - stats0.rebuilds
+              << ", spatial sorts " << w.stats.sorts - stats0.sorts << "\n";
+  if (reused > 0)
     std::cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
-              << w.opt.detector.reuse_tol << "): "
-              << 100.0 * double(w.stats.total_reused) / (2.0 * double(w.stats.total_support_calls))
-              << " %; pairs solved again exactly in this process: " << contact::counters().reuse_resolves.load() << "\n";
+              << w.opt.detector.reuse_tol << "): " << 100.0 * reused / (2.0 * support)
+              << " %; pairs solved again exactly: " << contact::counters().reuse_resolves.load() << "\n";
   if (a.profile) {
     double total = 0;
     for (double s : w.profile.seconds) total += s;
