@@ -28,6 +28,10 @@ foreach(dir IN LISTS test_dirs)
   endif()
   add_executable(test_${name} ${srcs})
   target_link_libraries(test_${name} PRIVATE ${mods} grains_test_support GTest::gtest_main grains_warnings)
+  if(name STREQUAL "dem")
+    # libdem's internal helpers (src/dem/*.h) have unit tests of their own.
+    target_include_directories(test_dem PRIVATE ${PROJECT_SOURCE_DIR}/libdem/src)
+  endif()
   target_compile_definitions(test_${name} PRIVATE
     GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GRAINS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

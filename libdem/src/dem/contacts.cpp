@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dem/balance.h"
 #include "dem/wall_law.h"
 #include "grains/dem/world.h"
 
@@ -82,8 +83,16 @@ void World::contact_phase() {
   const double dt = opt.dt;
   const bool track_gaps = !all_spheres_;  // sphere-only worlds never set a gap
   long long calls = 0, supp = 0, touching = 0, reused = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : calls, supp, touching, reused) if (np > par_min_pairs())
-  for (std::ptrdiff_t k = 0; k < np; ++k) {
+  const bool parallel = np > par_min_pairs();
+  // A touching non-spherical pair costs ~30 apart ones (a narrow-phase solve against a
+  // distance test or a gap decrement); two touching spheres ~3.
+  const double w_touch = all_spheres_ ? 3.0 : 30.0;
+  if (parallel) split_by_cost(np, [&](std::ptrdiff_t k) { return pairs.touching[k] ? w_touch : 1.0; }, &pair_bounds_);
+#pragma omp parallel reduction(+ : calls, supp, touching, reused) if (parallel)
+  {
+  std::ptrdiff_t k_begin = 0, k_end = np;
+  if (parallel) thread_range(pair_bounds_, np, omp_get_thread_num(), omp_get_num_threads(), &k_begin, &k_end);
+  for (std::ptrdiff_t k = k_begin; k < k_end; ++k) {
     const std::uint32_t i = pairs.i[k], j = pairs.j[k];
     const Vec3 d = p.x[j] - p.x[i];
     const double rr = p.radius[i] + p.radius[j];
@@ -168,6 +177,7 @@ void World::contact_phase() {
     pairs.point[k] = cp;
     pairs.depth[k] = depth;
     pairs.fn[k] = out.fn;
+  }
   }
   stats.narrow_calls = calls;
   stats.support_calls = supp;

@@ -225,6 +225,9 @@ class World {
   void build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
 
   double skin_ = 0;
+  // Contiguous cost-balanced thread ranges of the pair loop (src/dem/balance.h), remade
+  // each step from the last step's contacts.
+  std::vector<std::ptrdiff_t> pair_bounds_;
   std::vector<Vec3> x_at_build_;
   std::vector<Vec3> wall_at_build_;
   std::vector<double> radius_at_build_;
