@@ -97,8 +97,9 @@ void run(const RunArgs& a) {
   const double reused = double(w.stats.total_reused - stats0.total_reused);
   if (touching > 0 && narrow > 0)
     std::cout << "  support calls per narrow-phase call " << support / narrow << ", per touching contact per step "
-              << support / touching << "; neighbour-list rebuilds " << w.stats.rebuilds - stats0.rebuilds
-              << ", spatial sorts " << w.stats.sorts - stats0.sorts << "\n";
+              << support / touching << "\n";
+  std::cout << "  neighbour-list rebuilds " << w.stats.rebuilds - stats0.rebuilds << ", spatial sorts "
+            << w.stats.sorts - stats0.sorts << "\n";
   if (reused > 0)
     std::cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
               << w.opt.detector.reuse_tol << "): " << 100.0 * reused / (2.0 * support)
