@@ -73,42 +73,49 @@ void World::build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::ui
   // thread, joined in thread order: the same list as one thread's, in the same order. The
   // search was a tenth of a consolidating 5000-sphere step and serial, the largest part of
   // two threads' step that did not scale (bench/dem.md, "Two threads").
-  const bool parallel = static_cast<std::ptrdiff_t>(n) > par_min();
-  const int parts = parallel ? omp_get_max_threads() : 1;
+  // Everything the search reads by value or raw pointer: captured by reference, the
+  // compiler reloaded dims and the vectors' data after every push_back (17 % slower).
+  auto search = [dims, skin = skin_, pos = p.x.data(), rad = p.radius.data(), start = start.data(), items = items.data(),
+                 cell_of = cell_of.data()](std::size_t i0, std::size_t i1, std::vector<std::uint32_t>& li,
+                                           std::vector<std::uint32_t>& lj) {
+    std::vector<std::uint32_t> js;
+    for (std::size_t i = i0; i < i1; ++i) {
+      const long c = cell_of[i];
+      const long cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+      js.clear();
+      for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z)
+        for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y)
+          for (long x = std::max(0L, cx - 1); x <= std::min(dims[0] - 1, cx + 1); ++x) {
+            const long cc = (z * dims[1] + y) * dims[0] + x;
+            for (std::uint32_t e = start[cc]; e < start[cc + 1]; ++e) {
+              const std::uint32_t j = items[e];
+              if (j <= i) continue;
+              const double r = rad[i] + rad[j] + skin;
+              if ((pos[j] - pos[i]).squaredNorm() < r * r) js.push_back(j);
+            }
+          }
+      std::sort(js.begin(), js.end());
+      for (std::uint32_t j : js) {
+        li.push_back(static_cast<std::uint32_t>(i));
+        lj.push_back(j);
+      }
+    }
+  };
+  const int parts = static_cast<std::ptrdiff_t>(n) > par_min() ? omp_get_max_threads() : 1;
+  if (parts == 1) {
+    search(0, n, oi, oj);
+    return;
+  }
   std::vector<std::vector<std::uint32_t>> part_i(static_cast<std::size_t>(parts)), part_j(part_i.size());
-#pragma omp parallel num_threads(parts) if (parallel)
+#pragma omp parallel num_threads(parts)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     // A smaller team than asked for: its threads take the ranges of the missing ones too.
     for (int r = t; r < parts; r += team) {
-      std::vector<std::uint32_t>& li = part_i[static_cast<std::size_t>(r)];
-      std::vector<std::uint32_t>& lj = part_j[static_cast<std::size_t>(r)];
-      const std::size_t i0 = n * static_cast<std::size_t>(r) / static_cast<std::size_t>(parts);
-      const std::size_t i1 = n * static_cast<std::size_t>(r + 1) / static_cast<std::size_t>(parts);
-      li.reserve(oi.capacity() / static_cast<std::size_t>(parts) + 16);
-      lj.reserve(li.capacity());
-      std::vector<std::uint32_t> js;
-      for (std::size_t i = i0; i < i1; ++i) {
-        const long c = cell_of[i];
-        const long cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
-        js.clear();
-        for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z)
-          for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y)
-            for (long x = std::max(0L, cx - 1); x <= std::min(dims[0] - 1, cx + 1); ++x) {
-              const long cc = (z * dims[1] + y) * dims[0] + x;
-              for (std::uint32_t e = start[cc]; e < start[cc + 1]; ++e) {
-                const std::uint32_t j = items[e];
-                if (j <= i) continue;
-                const double r2 = p.radius[i] + p.radius[j] + skin_;
-                if ((p.x[j] - p.x[i]).squaredNorm() < r2 * r2) js.push_back(j);
-              }
-            }
-        std::sort(js.begin(), js.end());
-        for (std::uint32_t j : js) {
-          li.push_back(static_cast<std::uint32_t>(i));
-          lj.push_back(j);
-        }
-      }
+      const auto ru = static_cast<std::size_t>(r), pu = static_cast<std::size_t>(parts);
+      part_i[ru].reserve(oi.capacity() / pu + 16);
+      part_j[ru].reserve(oi.capacity() / pu + 16);
+      search(n * ru / pu, n * (ru + 1) / pu, part_i[ru], part_j[ru]);
     }
   }
   for (std::size_t r = 0; r < part_i.size(); ++r) {

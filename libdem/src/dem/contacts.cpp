@@ -83,7 +83,7 @@ void World::contact_phase() {
   const double dt = opt.dt;
   const bool track_gaps = !all_spheres_;  // sphere-only worlds never set a gap
   long long calls = 0, supp = 0, touching = 0, reused = 0;
-  const bool parallel = np > par_min_pairs();
+  const bool parallel = np > par_min_pairs() && omp_get_max_threads() > 1;
   // A touching non-spherical pair costs ~30 apart ones (a narrow-phase solve against a
   // distance test or a gap decrement); two touching spheres ~3.
   const double w_touch = all_spheres_ ? 3.0 : 30.0;
