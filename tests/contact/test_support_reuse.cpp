@@ -15,7 +15,7 @@ using namespace grains::contact;
 namespace {
 
 struct Walk {
-  long steps = 0, reused = 0, calls = 0, over = 0, nan = 0, status_mismatch = 0;
+  long steps = 0, reused = 0, calls = 0, exact_calls = 0, over = 0, nan = 0, status_mismatch = 0;
   double worst = 0;  // largest |d - d_exact| / (reuse_tol d_exact)
 };
 
@@ -51,6 +51,7 @@ Walk walk(double e_lo, double e_hi, double d_rel, double turn, double push, doub
       ++w.steps;
       w.reused += a.reused;
       w.calls += a.support_calls;
+      w.exact_calls += e.support_calls;
       if (!std::isfinite(a.depth) || !a.normal.allFinite()) ++w.nan;
       if (a.touching != e.touching) ++w.status_mismatch;
       if (!e.touching) {
@@ -99,8 +100,13 @@ TEST(SupportReuse, SlowlyTurningPairsStayWithinTolerance) {
     EXPECT_EQ(w.status_mismatch, 0);
     // Reuse must actually happen (else this test proves nothing): the steps after a pair's
     // first take most of their points from the cache (sharp shapes, whose windows are the
-    // smallest and whose LM takes several steps, about 60 %; the others over 90 %).
-    EXPECT_GT(double(w.reused), (hi > 1.8 ? 0.5 : 0.9) * 2.0 * double(w.calls)) << w.reused << " of " << 2 * w.calls;
+    // smallest, about 40 %; the others over 90 %).
+    EXPECT_GT(double(w.reused), (hi > 1.8 ? 0.3 : 0.9) * 2.0 * double(w.calls)) << w.reused << " of " << 2 * w.calls;
+    // And it must not cost LM steps: the reused points' depth is right to second order, so
+    // LM takes about as many evaluations as the exact detector. (With the first-order
+    // points alone the depth's curvature was doubled, Newton steps gained nothing and were
+    // rejected until damped: 5-8x the exact detector's evaluations.)
+    EXPECT_LT(double(w.calls), 1.25 * double(w.exact_calls)) << w.calls << " evaluations, exact detector " << w.exact_calls;
   }
 }
 

@@ -292,7 +292,7 @@ std::string cylinder_scene() {
                            // Settling ends with rearrangements whose timing is chaotic (any
                            // change in the contact numerics moves them): stop at rest, not
                            // at a fixed step that happened to follow the last one.
-                           "[[stages]]\nstop = { steps = 30000, kinetic_energy_below = 1e-5 }\n";
+                           "[[stages]]\nstop = { steps = 30000, kinetic_energy_below = 1e-6 }\n";
 }
 }  // namespace
 
@@ -323,7 +323,7 @@ TEST(DemMeshWall, CheckpointWithFacetContactsResumesBitIdentically) {
   const fs::path d = scratch_dir("cylinder_ckpt");
   write_stl((d / "cyl.stl").string(), cylinder(0.15, 0.4, 24));
   std::string text = cylinder_scene();
-  const std::string settle = "steps = 30000, kinetic_energy_below = 1e-5";
+  const std::string settle = "steps = 30000, kinetic_energy_below = 1e-6";
   text.replace(text.find(settle), settle.size(), "steps = 2500");
   Scene straight = load_scene_text(text, "cyl.toml", d.string());
   straight.sim.run();

@@ -64,7 +64,15 @@ struct CachedSide {
       double rho = 0;
       for (int i = 0; i < 3; ++i)
         if (du[i] != 0) rho = std::max(rho, std::abs(du[i]) / std::abs(side->u[i]));
-      x = side->x + side->J * du;
+      // First order in du, plus the one second-order term the derivative fixes: along u0,
+      // u0 . S''[du, du] = -du^T J du (differentiate u^T J(u) = 0). Without it the depth
+      // u . S along the reused points had twice the true curvature, so a Newton step on
+      // them gained nothing in depth and LM's decrease test rejected it until its damping
+      // had shrunk the step: 7-9 evaluations per contact instead of 2 in a shearing
+      // poly-superellipsoid specimen. With it the depth is right to second order and the
+      // error left (the tangential part of the second-order term) is no larger.
+      const Vec3 Jdu = side->J * du;
+      x = side->x + Jdu - (0.5 * du.dot(Jdu)) * side->u;
       Js = side->J / len;  // dS/dn is homogeneous of degree -1 in n
       last_err = err_coef * rho * rho;
       last_reused = true;
