@@ -250,7 +250,7 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec
 
 namespace {
 
-// The pair's solve (hybrid, LM or GJK per Options), on either pair map.
+// The pair's solve (hybrid, LM or GJK per Options).
 template <class Map>
 Solution solve_pair(Map& map, const PosedShape& a, const PosedShape& b, const Options& opt, bool warm,
                     const Vec3& c0, const Vec3& centre_dir, bool coincident, double scale, Method* method_out,
@@ -369,15 +369,14 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
   const Vec3 centre_dir = coincident ? Vec3(a.rotation.col(2)) : Vec3(rel / dist);
   const Vec3 c0 = warm ? Vec3(warm_normal->normalized()) : centre_dir;
   int grown = 0;
-  Solution s;
   Method method = Method::LM;
-  int calls = 0, reused = 0;
   // Shapes whose support has powers (the others cost less than the reuse's bookkeeping).
   auto powered = [](const PolySuperellipsoid& sh) {
     return sh.kind() != ShapeKind::Sphere && sh.kind() != ShapeKind::Ellipsoid && sh.kind() != ShapeKind::PolyEllipsoid;
   };
-  if (cache && opt.reuse_tol > 0 && (powered(*a.shape) || powered(*b.shape))) {
-    detail::CachedPairMap map{{LocalSupport(a, a.position)}, {LocalSupport(b, a.position)}};
+  detail::PairMap map{{LocalSupport(a, a.position)}, {LocalSupport(b, a.position)}};
+  const bool reuse = cache && opt.reuse_tol > 0 && (powered(*a.shape) || powered(*b.shape));
+  if (reuse) {
     map.A.err_coef = support_reuse_coefficient(*a.shape);
     map.B.err_coef = support_reuse_coefficient(*b.shape);
     if (powered(*a.shape)) map.A.side = &cache->a;
@@ -387,12 +386,14 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
     const double allow = 0.5 * opt.reuse_tol * std::max(cache->depth, 0.0);
     map.A.window = allow > 0 ? std::sqrt(allow / map.A.err_coef) : -1.0;
     map.B.window = allow > 0 ? std::sqrt(allow / map.B.err_coef) : -1.0;
-    s = solve_pair(map, a, b, opt, warm, c0, centre_dir, coincident, scale, &method, &grown);
+  }
+  Solution s = solve_pair(map, a, b, opt, warm, c0, centre_dir, coincident, scale, &method, &grown);
+  int calls = map.calls, reused = map.reused;
+  if (reuse) {
     // The bound holds against the depth found, and separated answers are exact (a proven
     // gap): otherwise solve again with every evaluation exact (which refreshes the cache).
     const bool exact_needed = map.reused > 0 && (s.status == Status::Separated || !(s.h >= 0) ||
                                                  map.max_err > opt.reuse_tol * s.h);
-    calls = map.calls, reused = map.reused;
     if (exact_needed) {
       counters().reuse_resolves.fetch_add(1, std::memory_order_relaxed);
       map.A.window = map.B.window = -1.0;
@@ -403,10 +404,6 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
       reused = 0;
     }
     cache->depth = s.status != Status::Separated && s.h > 0 ? s.h : 0.0;
-  } else {
-    detail::PairMap map{LocalSupport(a, a.position), LocalSupport(b, a.position)};
-    s = solve_pair(map, a, b, opt, warm, c0, centre_dir, coincident, scale, &method, &grown);
-    calls = map.calls;
   }
   if (grown) counters().erosion_grown.fetch_add(grown, std::memory_order_relaxed);
   if (s.status == Status::NotConverged && detail::count_not_converged())

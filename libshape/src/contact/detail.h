@@ -13,32 +13,13 @@
 
 namespace grains::contact::detail {
 
-// Particle A against particle B, relative to A's mass centre:  S_C(c) = S_A(c) - S_B(-c).
-struct PairMap {
-  LocalSupport A, B;
-  int calls = 0;
-  Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb) {
-    ++calls;
-    *pa = A.point(c);
-    *pb = B.point(-c);
-    return *pa - *pb;
-  }
-  Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb, Mat3* J) {
-    ++calls;
-    Mat3 JA, JB;
-    *pa = A.point(c, &JA);
-    *pb = B.point(-c, &JB);
-    *J = JA + JB;  // d/dc of -S_B(-c) is +J_B(-c)
-    return *pa - *pb;
-  }
-};
 
-// One shape's support with reuse from its SupportCache::Side (Options::reuse_tol). Within
-// `window` (the largest relative change of any component of the unit local direction since
-// the cached exact evaluation) the point is x0 + J0 (u - u0) and the derivative J0: the
-// expansion's error is below err_coef x rho^2 (rho: that relative change; err_coef from
-// support_reuse_coefficient). Outside it, or without a side, the evaluation is exact and
-// becomes the new cache entry.
+// One shape's support, with reuse from its SupportCache::Side (Options::reuse_tol) when it
+// has one. Within `window` (the largest relative change of any component of the unit local
+// direction since the cached exact evaluation) the point is x0 + J0 du - 1/2 (du^T J0 du) u0
+// and the derivative J0: the error is below err_coef x rho^2 (rho: that relative change;
+// err_coef from support_reuse_coefficient). Outside it the evaluation is exact and becomes
+// the new cache entry; without a side it is always exact and nothing is kept.
 struct CachedSide {
   LocalSupport s;
   SupportCache::Side* side = nullptr;  // null: always exact, nothing kept
@@ -86,10 +67,12 @@ struct CachedSide {
   }
 };
 
-// PairMap with support reuse. Tracks the largest error bound of any evaluation made (the
-// caller re-solves exactly when that bound is too large for the depth found) and counts
-// the shape points reused.
-struct CachedPairMap {
+// Particle A against particle B, relative to A's mass centre:  S_C(c) = S_A(c) - S_B(-c)
+// (d/dc of -S_B(-c) is +J_B(-c)). With sides on its CachedSides it reuses support points,
+// tracks the largest error bound of any evaluation made (the caller re-solves exactly when
+// that bound is too large for the depth found) and counts the points reused; without, it
+// is the exact map.
+struct PairMap {
   CachedSide A, B;
   int calls = 0, reused = 0;
   double max_err = 0;  // largest error bound of |S_C| over the evaluations made

@@ -61,15 +61,15 @@ struct Options {
   double eps_c = 1e-6;
   // Support reuse (collide_unfiltered with a SupportCache): a shape's support point and
   // derivative at a local direction within a small window of the one last evaluated
-  // exactly for this pair are taken from the first-order Taylor expansion instead of
-  // evaluated (the transcendental calls are half a settled step). The window is sized so
-  // that the expansion's error bound changes the depth by at most reuse_tol x depth; the
-  // bound is checked again at the answer and the pair re-solved exactly if it fails, and
-  // separated answers are always exact (proven gaps stay proofs). 0: never reuse.
-  // Only callers that keep a cache per pair (a DEM) are affected. The default bounds the
-  // reuse's depth error 1e-4 x depth; on a settled packing it measured a median of 7e-9 and
-  // a 99th percentile of 6e-7 of the depth (the detector's own spread reaches 6e-4 there)
-  // for 1.7x the throughput. docs/contact.md ("Support reuse"), bench/contact.md.
+  // exactly for this pair come from its Taylor expansion there (first order, plus the
+  // second-order term along the direction) instead of being evaluated (the transcendental
+  // calls were half a settled step). The window is sized so that the expansion's error
+  // bound changes the depth by at most reuse_tol x depth; the bound is checked again at the
+  // answer and the pair re-solved exactly if it fails, and separated answers are always
+  // exact (proven gaps stay proofs). 0: never reuse. Only callers that keep a cache per
+  // pair (a DEM) are affected. On a settled packing the default changed the depth by a
+  // 99th percentile of 4e-11 of it (the rounding of the exact path; the detector's own
+  // spread reaches 3e-3 there). docs/contact.md ("Support reuse"), bench/contact.md.
   double reuse_tol = 1e-4;
   int max_iterations = 30;  // LM iterations before the hybrid hands over to GJK
   int max_gjk_iterations = 64;
