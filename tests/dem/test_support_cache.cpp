@@ -50,6 +50,17 @@ struct DepthCheck : Observer {
   }
 };
 
+// Runs the scene with a DepthCheck after every step: the caches were used, many touching
+// depths were checked, none moved by more than reuse_tol x depth.
+void expect_depths_within_tolerance(Scene& sc) {
+  DepthCheck ck;
+  ck.tol = sc.sim.world.opt.detector.reuse_tol;
+  sc.sim.run(&ck);
+  EXPECT_GT(sc.sim.world.stats.total_reused, 1000);
+  EXPECT_GT(ck.checked, 1000);
+  EXPECT_EQ(ck.bad, 0) << "worst relative depth error " << ck.worst;
+}
+
 }  // namespace
 
 TEST(DemSupportCache, ResumeIsBitIdenticalWithReusedSupports) {
@@ -86,12 +97,7 @@ TEST(DemSupportCache, ReuseOffKeepsNoCaches) {
 
 TEST(DemSupportCache, DepthsStayExactWhileGrainsSettle) {
   Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 5000 }\n"), "t.toml");
-  DepthCheck ck;
-  ck.tol = sc.sim.world.opt.detector.reuse_tol;
-  sc.sim.run(&ck);
-  EXPECT_GT(sc.sim.world.stats.total_reused, 1000);
-  EXPECT_GT(ck.checked, 1000);
-  EXPECT_EQ(ck.bad, 0) << "worst relative depth error " << ck.worst;
+  expect_depths_within_tolerance(sc);
 }
 
 TEST(DemSupportCache, RadiusGrowthVoidsTheCaches) {
@@ -108,10 +114,5 @@ target_scale = 1.1
 duration = 0.05
 )"),
                              "t.toml");
-  DepthCheck ck;
-  ck.tol = sc.sim.world.opt.detector.reuse_tol;
-  sc.sim.run(&ck);
-  EXPECT_GT(sc.sim.world.stats.total_reused, 1000);
-  EXPECT_GT(ck.checked, 1000);
-  EXPECT_EQ(ck.bad, 0) << "worst relative depth error " << ck.worst;
+  expect_depths_within_tolerance(sc);
 }
