@@ -54,19 +54,24 @@ rate() {
     | sed -n 's/^grains run: .* s (\([0-9.e+]*\) particle-steps\/s.*/\1/p'
 }
 
+# Rows go to a temporary file, renamed when every repetition has run (an interrupted bench
+# leaves no partial rows.csv).
 rows="$work/rows.csv"
-echo "scene,binary,repeat,threads1,threads2,speedup,load" > "$rows"
+tmp_rows="$rows.tmp"
+echo "scene,binary,repeat,threads1,threads2,speedup,load" > "$tmp_rows"
 for r in $(seq "$repeats"); do
   for b in "${bins[@]}"; do
     for s in poly spheres; do
       if [ "$s" = poly ]; then args=("$poly_scene" "$work/poly.bin"); else args=(data/scenes/expansion_spheres.toml "$work/spheres.bin" "${sphere_set[@]}"); fi
       one=$(rate "$b" 1 "${args[@]}")
       two=$(rate "$b" 2 "${args[@]}")
+      [ -n "$one" ] && [ -n "$two" ] || { echo "no rate from grains ($b, $s): see $work/out" >&2; exit 1; }
       sp=$(python3 -c "print('%.3f' % ($two / $one))")
-      echo "$s,$b,$r,$one,$two,$sp,$(cut -d' ' -f1 /proc/loadavg)" | tee -a "$rows"
+      echo "$s,$b,$r,$one,$two,$sp,$(cut -d' ' -f1 /proc/loadavg)" | tee -a "$tmp_rows"
     done
   done
 done
+mv "$tmp_rows" "$rows"
 python3 - "$rows" <<'EOF'
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
