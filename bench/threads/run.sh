@@ -43,7 +43,8 @@ cmp -s "$poly_scene.tmp" "$poly_scene" 2> /dev/null || { mv "$poly_scene.tmp" "$
 rm -f "$poly_scene.tmp"
 settle poly "$poly_scene" timed
 sphere_set=(--set "stages[1].stop.steps=$steps")
-settle spheres data/scenes/expansion_spheres.toml consolidate "${sphere_set[@]}"
+# The checkpoint carries the scene's hash, --set included: one per STEPS.
+settle "spheres_$steps" data/scenes/expansion_spheres.toml consolidate "${sphere_set[@]}"
 
 # rate BIN THREADS SCENE CHECKPOINT [--set ...] -> particle-steps/s of the step loop
 rate() {
@@ -62,7 +63,7 @@ echo "scene,binary,repeat,threads1,threads2,speedup,load" > "$tmp_rows"
 for r in $(seq "$repeats"); do
   for b in "${bins[@]}"; do
     for s in poly spheres; do
-      if [ "$s" = poly ]; then args=("$poly_scene" "$work/poly.bin"); else args=(data/scenes/expansion_spheres.toml "$work/spheres.bin" "${sphere_set[@]}"); fi
+      if [ "$s" = poly ]; then args=("$poly_scene" "$work/poly.bin"); else args=(data/scenes/expansion_spheres.toml "$work/spheres_$steps.bin" "${sphere_set[@]}"); fi
       one=$(rate "$b" 1 "${args[@]}")
       two=$(rate "$b" 2 "${args[@]}")
       [ -n "$one" ] && [ -n "$two" ] || { echo "no rate from grains ($b, $s): see $work/out" >&2; exit 1; }
