@@ -13,6 +13,24 @@
 
 namespace grains::contact::detail {
 
+// A side's support derivative as the LM needs it: only its tangent-plane block T^T J T
+// (part of the depth's 2x2 Hessian), never the world 3x3 J = R Js R^T itself. With
+// a = R^T t1, b = R^T t2 the block is [a b]^T Js [a b]: two 3-vector rotations instead of
+// the two 3x3 products per side and evaluation that forming R Js R^T took (the block then
+// reduced them to 2x2). Symmetric by construction (Js is, up to rounding).
+struct SideJacobian {
+  const Mat3* R = nullptr;  // shape -> world
+  Mat3 Js = Mat3::Zero();   // dS/dn in the shape frame, at the evaluated n (its length included)
+  [[gnu::always_inline]] Eigen::Matrix2d block(const Vec3& t1, const Vec3& t2) const {
+    const Vec3 a = R->transpose() * t1, b = R->transpose() * t2;
+    const Vec3 Ja = Js * a, Jb = Js * b;
+    const double off = 0.5 * (a.dot(Jb) + b.dot(Ja));
+    Eigen::Matrix2d H;
+    H << a.dot(Ja), off, off, b.dot(Jb);
+    return H;
+  }
+};
+
 
 // One shape's support, with reuse from its SupportCache::Side (Options::reuse_tol) when it
 // has one. Within `window` (the largest relative change of any component of the unit local
@@ -28,17 +46,20 @@ struct CachedSide {
   double last_err = 0;                 // error bound of the last evaluation (0: exact)
   bool last_reused = false;
   Vec3 point(const Vec3& n) const { return s.point(n); }
-  Vec3 point(const Vec3& n, Mat3* J) {
+  // Js: dS/dn in the shape frame (the world one is R Js R^T; SideJacobian).
+  Vec3 point(const Vec3& n, Mat3* Js) {
     last_err = 0;
     last_reused = false;
-    if (!side) return s.point(n, J);
     const Vec3 m = s.R.transpose() * n;
-    const double len = m.norm();
-    if (!(len > 0)) return s.point(n, J);
-    const Vec3 u = m / len;
-    const Vec3 du = u - side->u;
+    const double len2 = m.squaredNorm();
     Vec3 x;
-    Mat3 Js;
+    if (!side || !(len2 > 0)) {
+      support_with_jacobian(*s.shape, m, &x, Js);
+      return s.offset + s.R * x;
+    }
+    const double inv_len = 1.0 / std::sqrt(len2);
+    const Vec3 u = m * inv_len;
+    const Vec3 du = u - side->u;
     const bool hit = window >= 0 && side->u.squaredNorm() > 0 &&
                      (du.cwiseAbs().array() <= window * side->u.cwiseAbs().array()).all();
     if (hit) {
@@ -54,15 +75,14 @@ struct CachedSide {
       // error left (the tangential part of the second-order term) is no larger.
       const Vec3 Jdu = side->J * du;
       x = side->x + Jdu - (0.5 * du.dot(Jdu)) * side->u;
-      Js = side->J / len;  // dS/dn is homogeneous of degree -1 in n
+      *Js = side->J * inv_len;  // dS/dn is homogeneous of degree -1 in n
       last_err = err_coef * rho * rho;
       last_reused = true;
     } else {
-      support_with_jacobian(*s.shape, u, &x, &Js);
-      side->u = u, side->x = x, side->J = Js;
-      Js /= len;
+      support_with_jacobian(*s.shape, u, &x, Js);
+      side->u = u, side->x = x, side->J = *Js;
+      *Js *= inv_len;
     }
-    *J = s.R * Js * s.R.transpose();
     return s.offset + s.R * x;
   }
 };
@@ -76,20 +96,24 @@ struct PairMap {
   CachedSide A, B;
   int calls = 0, reused = 0;
   double max_err = 0;  // largest error bound of |S_C| over the evaluations made
+  struct Jacobian {      // J_C = R_A Js_A R_A^T + R_B Js_B R_B^T
+    SideJacobian a, b;
+    Eigen::Matrix2d block(const Vec3& t1, const Vec3& t2) const { return a.block(t1, t2) + b.block(t1, t2); }
+  };
   Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb) {
     ++calls;
     *pa = A.point(c);
     *pb = B.point(-c);
     return *pa - *pb;
   }
-  Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb, Mat3* J) {
+  Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb, Jacobian* J) {
     ++calls;
-    Mat3 JA, JB;
-    *pa = A.point(c, &JA);
-    *pb = B.point(-c, &JB);
+    *pa = A.point(c, &J->a.Js);
+    *pb = B.point(-c, &J->b.Js);
+    J->a.R = &A.s.R;
+    J->b.R = &B.s.R;
     reused += int(A.last_reused) + int(B.last_reused);
     max_err = std::max(max_err, A.last_err + B.last_err);
-    *J = JA + JB;
     return *pa - *pb;
   }
 };
@@ -105,9 +129,13 @@ struct PointMap {
     *pb = q;
     return *pa - q;
   }
-  Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb, Mat3* J) {
+  using Jacobian = SideJacobian;
+  Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb, Jacobian* J) {
     ++calls;
-    *pa = A.point(c, J);
+    Vec3 x;
+    support_with_jacobian(*A.shape, A.R.transpose() * c, &x, &J->Js);
+    J->R = &A.R;
+    *pa = A.offset + A.R * x;
     *pb = q;
     return *pa - q;
   }
@@ -159,13 +187,13 @@ inline double min_eigen(const Eigen::Matrix2d& H, Eigen::Vector2d* v) {
 // deep overlaps it can settle on one that is not the shallowest; h cannot.
 //   Tangent frame of the current c (c at the frame's equator: no pole singularity).
 //   Gradient  g = T^T S_C,  Hessian  H = T^T J_C T - h I  (J_C from the analytic support
-//   derivative): Newton's step converges quadratically; where H is not positive definite
+//   derivative, whose tangent block the map's Jacobian gives): Newton's step converges quadratically; where H is not positive definite
 //   (far from the minimum) the step is shifted to a descent step and capped at 0.5 rad.
 template <class Map>
 Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, double scale) {
   Solution out;
   Vec3 pa, pb;
-  Mat3 J;
+  typename Map::Jacobian J;
   Vec3 S = map.eval(c, &pa, &pb, &J);
   double h = c.dot(S);
   auto finish = [&](Status st) {
@@ -190,8 +218,7 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
     Eigen::Matrix<double, 3, 2> T;
     T.col(0) = t1;
     T.col(1) = t2;
-    Eigen::Matrix2d H = T.transpose() * J * T;
-    H = 0.5 * (H + H.transpose()).eval();
+    Eigen::Matrix2d H = J.block(t1, t2);
     const double curv = std::max(H.trace(), 1e-9 * scale);  // ~ sum of curvature radii
     H -= h * Eigen::Matrix2d::Identity();
     Eigen::Vector2d vmin;
@@ -226,7 +253,7 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
     const Vec3 move = T * (len > kMaxStep ? Eigen::Vector2d(step * (kMaxStep / len)) : step);
     const Vec3 c2 = rotate_on_sphere(c, move);
     Vec3 pa2, pb2;
-    Mat3 J2;
+    typename Map::Jacobian J2;
     const Vec3 S2 = map.eval(c2, &pa2, &pb2, &J2);
     const double h2 = c2.dot(S2);
     ++it;

@@ -66,6 +66,10 @@ PolySuperellipsoid::PolySuperellipsoid(const std::array<double, 6>& r, double e1
     : r_(r), e1_(e1), e2_(e2) {
   validate(r, e1, e2);
   kind_ = classify(r, e1, e2);
+  max_r_ = *std::max_element(r_.begin(), r_.end());
+  double sum = 0;
+  for (double v : r_) sum += v;
+  mean_r_ = sum / 6.0;
 }
 
 PolySuperellipsoid PolySuperellipsoid::from_params(const std::array<double, 8>& p) {
@@ -118,12 +122,6 @@ std::array<double, 8> PolySuperellipsoid::params() const {
   return {r_[0], r_[1], r_[2], r_[3], r_[4], r_[5], e1_, e2_};
 }
 
-double PolySuperellipsoid::max_radius() const { return *std::max_element(r_.begin(), r_.end()); }
-double PolySuperellipsoid::mean_radius() const {
-  double s = 0;
-  for (double v : r_) s += v;
-  return s / 6.0;
-}
 
 double PolySuperellipsoid::inside_outside(const Vec3& p) const {
   const Vec3 r = octant_radii(p);

@@ -51,8 +51,8 @@ class PolySuperellipsoid {
   std::array<double, 8> params() const;
   ShapeKind kind() const { return kind_; }
   // Largest and mean of the six radii (the paper's r-bar for one particle is the mean).
-  double max_radius() const;
-  double mean_radius() const;
+  double max_radius() const { return max_r_; }
+  double mean_radius() const { return mean_r_; }
 
   // Octant radii for a point or direction with these signs (>= 0 takes +).
   Vec3 octant_radii(const Vec3& v) const {
@@ -83,6 +83,9 @@ class PolySuperellipsoid {
   std::array<double, 6> r_;
   double e1_, e2_;
   ShapeKind kind_;
+  // Kept, not recomputed: every non-spherical contact reads both (tolerance and reuse
+  // scales), twice per pair and step.
+  double max_r_, mean_r_;
 };
 
 }  // namespace grains
