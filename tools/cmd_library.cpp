@@ -27,6 +27,7 @@ library::Interval parse_interval(const std::string& text, const std::string& opt
 struct GenerateArgs {
   std::string output, preset = "table2-poly", gsd, gsd_basis = "mass", from, id_prefix = "g";
   std::string e1, e2, ratio_y, ratio_z, length, eccentricity;
+  std::vector<std::string> exclude;
   std::size_t count = 100;
   std::uint64_t seed = 1;
   double diameter = 0;
@@ -55,11 +56,19 @@ void run_generate(const GenerateArgs& a) {
     if (!a.from.empty()) {
       source = library::read_library(a.from);
       o.resample_from = &source;
+      o.exclude = a.exclude;
+    } else if (!a.exclude.empty()) {
+      throw Exit(BadInput, "--exclude needs --from (it names grains of the source library)");
     }
     library::Library lib = library::generate_library(o);
     if (!a.gsd.empty()) lib.info["sizes"]["file"] = a.gsd;
     if (!a.from.empty()) lib.info["resampled_from_file"] = a.from;
     else lib.info["preset"] = a.preset;
+    if (lib.info.contains("likely_duplicates"))
+      for (const auto& d : lib.info["likely_duplicates"])
+        std::cerr << "warning: " << a.from << ": grains " << d[0].get<std::string>() << " and " << d[1].get<std::string>()
+                  << " look like one stone fitted twice (volumes and principal moments within 5 %); it is drawn twice"
+                     " as often as the other stones: --exclude one of them if so\n";
     library::write_library(lib, a.output);
     double dmin = 1e300, dmax = 0;
     for (const auto& p : lib.particles) {
@@ -104,6 +113,8 @@ void setup(CLI::App& sub) {
       ->check(CLI::IsMember({"mass", "number"}));
   gen->add_option("--diameter", a->diameter, "equivalent diameter of every particle (without --gsd; default 1)");
   gen->add_option("--from", a->from, "resample shapes from this (fitted) library instead of the distribution");
+  gen->add_option("--exclude", a->exclude, "with --from: ids of source grains to leave out (comma-separated or repeated)")
+      ->delimiter(',');
   gen->add_option("--id-prefix", a->id_prefix, "particle ids: PREFIX00001, ... (default g)");
   gen->callback([a] { run_generate(*a); });
 

@@ -6,7 +6,8 @@
 #    open lidar mesh, is reported and left out; the others make OUT/fitted.json). The scans'
 #    traps (large coordinate offsets, PLY doubles, open meshes, mixed m/mm units) are
 #    handled by `grains fit` itself; the units do not matter here because step 2 rescales.
-# 2. `grains library generate --from OUT/fitted.json --gsd data/gsd/ottawa_20_30.csv`:
+# 2. `grains library generate --from OUT/fitted.json --gsd data/gsd/ottawa_20_30.csv`, less the
+#    duplicate and partial scans (below):
 #    N grains whose shapes are drawn from the fitted ones and whose volume-equivalent
 #    diameters follow the Ottawa 20-30 sieve curve by mass (OUT/sand.json).
 # 3. the demo's triaxial scene (data/scenes/triaxial_demo.toml.in) on that library, taken
@@ -35,8 +36,12 @@ cat "$OUT/fit.stdout"
 [ -f "$OUT/fitted.json" ] || { echo "grains fit wrote no library (exit $rc)"; exit 1; }
 echo "fit: exit $rc (non-zero: some scans were left out), $(grep -o '"id"' "$OUT/fitted.json" | wc -l) grains"
 t1=$(date +%s)
+# Independent stones only: AAA and E22 are one stone at two resolutions, stone15's closed
+# mesh and point cloud one stone (keep the finer / closed one of each; `library generate`
+# warns of such pairs), and the open lidar scan is a fit to a partial surface.
 "$GRAINS" library generate --from "$OUT/fitted.json" -n "$N" --seed 6 --gsd "$ROOT/data/gsd/ottawa_20_30.csv" \
-  --gsd-basis mass --id-prefix sand -o "$OUT/sand.json"
+  --gsd-basis mass --id-prefix sand -o "$OUT/sand.json" \
+  --exclude ibois_stone_AAA_lowres_mesh,eesd_stone15_scan_pointcloud_normals,eesd_stoneB_iphone_lidar_OPEN_mesh
 t2=$(date +%s)
 # The scene as run (the template with the library filled in); the --set values below are
 # recorded in OUT/run_command.txt so the run can be repeated exactly.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <unistd.h>
 
 #include "grains/library/generate.h"
@@ -155,6 +156,76 @@ TEST(LibraryGenerate, ResamplesShapesFromALibraryToTheTargetSizes) {
     EXPECT_LE(d, 0.85e-3 * (1 + 1e-9));
   }
   for (int k : used) EXPECT_GT(k, 50);
+}
+
+// One stone fitted twice (two resolutions: a hair different), two other stones, and one of
+// the size of the first but another shape.
+Library stones_with_a_duplicate() {
+  Library src;
+  auto add = [&](const std::string& id, const std::array<double, 6>& r, double e1, double e2) {
+    Particle p;
+    p.id = id;
+    p.shape = PolySuperellipsoid(r, e1, e2);
+    p.properties = properties_of(p.shape);
+    src.particles.push_back(p);
+  };
+  add("lowres", {0.10, 0.08, 0.05, 0.06, 0.03, 0.04}, 0.6, 1.1);
+  add("other", {0.2, 0.2, 0.1, 0.1, 0.05, 0.05}, 1.0, 1.0);
+  add("highres", {0.101, 0.079, 0.0505, 0.06, 0.0302, 0.0398}, 0.61, 1.1);
+  add("other_small", {0.05, 0.04, 0.03, 0.03, 0.02, 0.02}, 0.8, 0.9);
+  // About the volume of "lowres" but elongated: a different stone.
+  add("same_size_other_shape", {0.16, 0.16, 0.035, 0.035, 0.031, 0.031}, 0.6, 1.1);
+  return src;
+}
+
+TEST(LibraryGenerate, FindsOneStoneFittedTwice) {
+  const Library src = stones_with_a_duplicate();
+  ASSERT_NEAR(src.particles[4].properties.volume / src.particles[0].properties.volume, 1.0, 0.05);
+  const auto d = likely_duplicates(src);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0], std::make_pair(std::size_t{0}, std::size_t{2}));
+  // Pose-free: the same shapes reordered give the same pair.
+  Library rev = src;
+  std::reverse(rev.particles.begin(), rev.particles.end());
+  const auto r = likely_duplicates(rev);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(rev.particles[r[0].first].id, "highres");
+  EXPECT_EQ(rev.particles[r[0].second].id, "lowres");
+  // A tighter tolerance than the two fits' difference finds none.
+  EXPECT_TRUE(likely_duplicates(src, 1e-3).empty());
+}
+
+TEST(LibraryGenerate, ExcludedGrainsAreNotDrawnAndDuplicatesAreRecorded) {
+  const Library src = stones_with_a_duplicate();
+  GenerateOptions o;
+  o.count = 200;
+  o.resample_from = &src;
+  o.diameter = 1e-3;
+  const Library all = generate_library(o);
+  ASSERT_TRUE(all.info.contains("likely_duplicates"));
+  EXPECT_EQ(all.info["likely_duplicates"], nlohmann::json::parse(R"([["lowres", "highres"]])"));
+  EXPECT_EQ(all.info["resampled_from"], 5);
+  o.exclude = {"lowres", "other_small"};
+  const Library lib = generate_library(o);
+  EXPECT_FALSE(lib.info.contains("likely_duplicates"));
+  EXPECT_EQ(lib.info["resampled_from"], 3);
+  EXPECT_EQ(lib.info["excluded"], nlohmann::json::parse(R"(["lowres", "other_small"])"));
+  std::map<std::string, int> used;
+  for (const auto& p : lib.particles) ++used[p.source];
+  EXPECT_EQ(used.count("resampled:lowres"), 0u);
+  EXPECT_EQ(used.count("resampled:other_small"), 0u);
+  for (const char* id : {"resampled:highres", "resampled:other", "resampled:same_size_other_shape"}) EXPECT_GT(used[id], 40) << id;
+  // An id not in the source, or nothing left: errors that say so.
+  o.exclude = {"highres", "nosuch"};
+  try {
+    generate_library(o);
+    FAIL() << "expected LibraryError";
+  } catch (const LibraryError& e) {
+    EXPECT_NE(std::string(e.what()).find("\"nosuch\": no grain with this id"), std::string::npos) << e.what();
+  }
+  o.exclude.clear();
+  for (const auto& p : src.particles) o.exclude.push_back(p.id);
+  EXPECT_THROW(generate_library(o), LibraryError);
 }
 
 TEST(LibraryGenerate, BadOptionsAndCurvesAreNamed) {

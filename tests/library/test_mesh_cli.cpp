@@ -1,6 +1,9 @@
-// `grains mesh --library LIB --id ID` writes the fitted grain posed in its scan's frame.
+// The library's commands: `grains mesh --library LIB --id ID` writes the fitted grain posed
+// in its scan's frame; `grains library generate --from` warns of a stone fitted twice and
+// leaves out the grains --exclude names.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,8 +18,8 @@ using namespace grains;
 
 namespace {
 
-int run(const std::string& args) {
-  const std::string cmd = std::string(GRAINS_BINARY_DIR) + "/bin/grains " + args + " >/dev/null 2>&1";
+int run(const std::string& args, const std::string& log = "/dev/null") {
+  const std::string cmd = std::string(GRAINS_BINARY_DIR) + "/bin/grains " + args + " >" + log + " 2>&1";
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
@@ -59,5 +62,43 @@ TEST(MeshLibraryCli, GrainIsPosedInItsScanFrame) {
   EXPECT_EQ(run("mesh --library " + path + " --id nope -o " + out), 2);
   EXPECT_EQ(run("mesh --library " + path + " -o " + out), 2);
   EXPECT_EQ(run("mesh --library " + (dir / "missing.json").string() + " --id stone-1 -o " + out), 2);
+  fs::remove_all(dir);
+}
+
+TEST(LibraryGenerateCli, WarnsOfAStoneFittedTwiceAndExcludesByName) {
+  const fs::path dir = fs::temp_directory_path() / "grains_library_generate_cli";
+  fs::create_directories(dir);
+  library::Library src;
+  auto add = [&](const std::string& id, const std::array<double, 6>& r) {
+    library::Particle p;
+    p.id = id;
+    p.shape = PolySuperellipsoid(r, 0.7, 1.1);
+    p.properties = library::properties_of(p.shape);
+    src.particles.push_back(p);
+  };
+  add("coarse", {0.10, 0.08, 0.05, 0.06, 0.03, 0.04});
+  add("fine", {0.1005, 0.0798, 0.0502, 0.06, 0.0301, 0.0399});
+  add("other", {0.2, 0.2, 0.1, 0.1, 0.05, 0.05});
+  const std::string from = (dir / "fitted.json").string(), out = (dir / "lib.json").string();
+  const std::string log = (dir / "log.txt").string();
+  library::write_library(src, from);
+  auto slurp = [](const std::string& f) {
+    std::ifstream in(f);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  ASSERT_EQ(run("library generate --from " + from + " -n 20 -o " + out, log), 0);
+  EXPECT_NE(slurp(log).find("grains coarse and fine look like one stone fitted twice"), std::string::npos) << slurp(log);
+  ASSERT_EQ(run("library generate --from " + from + " -n 20 --exclude coarse -o " + out, log), 0);
+  EXPECT_EQ(slurp(log).find("warning"), std::string::npos) << slurp(log);
+  for (const auto& p : library::read_library(out).particles) EXPECT_NE(p.source, "resampled:coarse");
+  // A name not in the source: a usage error naming it, and the library left as it was.
+  const std::string before = slurp(out);
+  EXPECT_EQ(run("library generate --from " + from + " -n 20 --exclude coarse,nosuch -o " + out, log), 2);
+  EXPECT_NE(slurp(log).find("\"nosuch\": no grain with this id"), std::string::npos) << slurp(log);
+  EXPECT_EQ(slurp(out), before);
+  EXPECT_EQ(run("library generate -n 20 --exclude coarse -o " + out, log), 2);
+  EXPECT_NE(slurp(log).find("--exclude needs --from"), std::string::npos) << slurp(log);
   fs::remove_all(dir);
 }

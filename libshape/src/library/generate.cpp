@@ -1,5 +1,6 @@
 #include "grains/library/generate.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -184,10 +185,51 @@ SieveCurve read_sieve_curve(const std::string& path, bool by_mass) {
   return c;
 }
 
+std::vector<std::pair<std::size_t, std::size_t>> likely_duplicates(const Library& lib, double tolerance) {
+  struct Key {
+    double volume;
+    Vec3 moments;  // principal moments / volume^(5/3), ascending
+  };
+  const std::size_t n = lib.particles.size();
+  std::vector<Key> key(n);
+  std::vector<std::size_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Properties& pr = lib.particles[k].properties;
+    key[k].volume = pr.volume;
+    const Eigen::SelfAdjointEigenSolver<Mat3> es(pr.inertia, Eigen::EigenvaluesOnly);
+    key[k].moments = es.eigenvalues() / std::pow(pr.volume, 5.0 / 3.0);
+    order[k] = k;
+  }
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a].volume < key[b].volume; });
+  auto close = [&](double a, double b) { return std::abs(a - b) <= tolerance * std::max(std::abs(a), std::abs(b)); };
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t x = 0; x < n; ++x) {
+    const Key& a = key[order[x]];
+    if (!(a.volume > 0)) continue;
+    for (std::size_t y = x + 1; y < n && close(a.volume, key[order[y]].volume); ++y) {
+      const Key& b = key[order[y]];
+      if (close(a.moments[0], b.moments[0]) && close(a.moments[1], b.moments[1]) && close(a.moments[2], b.moments[2]))
+        out.emplace_back(std::min(order[x], order[y]), std::max(order[x], order[y]));
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 Library generate_library(const GenerateOptions& o) {
   if (o.count == 0) throw LibraryError("generate: count must be > 0");
   if (!o.resample_from) o.shapes.validate();
   if (o.resample_from && o.resample_from->particles.empty()) throw LibraryError("generate: the source library is empty");
+  if (!o.resample_from && !o.exclude.empty()) throw LibraryError("generate: exclude applies to a source library only");
+  // The source grains drawn from: all but the excluded ones.
+  std::vector<const Particle*> pool;
+  if (o.resample_from) {
+    for (const std::string& id : o.exclude)
+      if (!o.resample_from->find(id)) throw LibraryError("generate: exclude \"" + id + "\": no grain with this id in the source library");
+    for (const Particle& p : o.resample_from->particles)
+      if (std::find(o.exclude.begin(), o.exclude.end(), p.id) == o.exclude.end()) pool.push_back(&p);
+    if (pool.empty()) throw LibraryError("generate: every grain of the source library is excluded");
+  }
   if (!o.sizes && !(o.diameter > 0 && std::isfinite(o.diameter))) throw LibraryError("generate: diameter must be > 0");
   Rng rng(o.seed);
   Library lib;
@@ -196,7 +238,13 @@ Library generate_library(const GenerateOptions& o) {
   info["seed"] = o.seed;
   info["count"] = o.count;
   if (o.resample_from) {
-    info["resampled_from"] = o.resample_from->particles.size();
+    info["resampled_from"] = pool.size();
+    if (!o.exclude.empty()) info["excluded"] = o.exclude;
+    Library drawn;
+    for (const Particle* p : pool) drawn.particles.push_back(*p);
+    nlohmann::json dups = nlohmann::json::array();
+    for (const auto& [a, b] : likely_duplicates(drawn)) dups.push_back({drawn.particles[a].id, drawn.particles[b].id});
+    if (!dups.empty()) info["likely_duplicates"] = dups;
   } else {
     const auto& d = o.shapes;
     info["shapes"] = {{"e1", interval_json(d.e1)}, {"e2", interval_json(d.e2)}, {"eccentricity", interval_json(d.eccentricity)}};
@@ -216,7 +264,7 @@ Library generate_library(const GenerateOptions& o) {
     PolySuperellipsoid shape = PolySuperellipsoid::sphere(1.0);
     std::string source = "generated";
     if (o.resample_from) {
-      const Particle& src = o.resample_from->particles[rng.index(o.resample_from->particles.size())];
+      const Particle& src = *pool[rng.index(pool.size())];
       shape = src.shape;
       source = "resampled:" + src.id;
     } else {

@@ -3,6 +3,8 @@
 // size distribution (a sieve curve), or shapes resampled from a fitted library.
 // Reproducible: the same options and seed give the same library on every platform.
 #pragma once
+#include <utility>
+#include <vector>
 
 #include <cstdint>
 #include <optional>
@@ -60,12 +62,27 @@ struct GenerateOptions {
   std::optional<SieveCurve> sizes;  // equivalent diameters; without it, `diameter` for all
   double diameter = 1.0;
   const Library* resample_from = nullptr;  // if set: shapes drawn from this library instead
+  // Ids of resample_from's grains to leave out (a second scan of one stone, a partial scan);
+  // each must name a grain there.
+  std::vector<std::string> exclude;
   std::string id_prefix = "g";
 };
 
+// Pairs of grains (indices into lib.particles, first < second) that look like one stone
+// fitted twice (two scans of it, or two resolutions): volumes within `tolerance` of each
+// other and each principal moment of inertia, made shape-only by volume^(5/3), within
+// `tolerance` as well. Both are invariant to the pose, the scan's offset and its
+// resolution; the two duplicates in ../shared/data/scans differ by <= 2.3 % in both, the
+// closest distinct stones there by 93 % in volume. Sorted by volume, so O(n log n) for
+// libraries of distinct sizes. A hint, not proof: in a large library of one sand two
+// grains can agree this closely by chance.
+std::vector<std::pair<std::size_t, std::size_t>> likely_duplicates(const Library& lib, double tolerance = 0.05);
+
 // Each particle has its sampled shape, scaled so that its equivalent-volume diameter is
 // its sampled diameter; pose at the origin, identity rotation; source "generated" (or
-// "resampled:<id>"). info records the options. Throws LibraryError for invalid options.
+// "resampled:<id>"). info records the options (with resampling: the grains drawn from, the
+// ones excluded, and likely_duplicates among those drawn from). Throws LibraryError for
+// invalid options (an excluded id not in the source names it).
 Library generate_library(const GenerateOptions& options);
 
 }  // namespace grains::library
