@@ -162,20 +162,23 @@ inline Vec3 rotate_on_sphere(const Vec3& c, const Vec3& step) {
   return (std::cos(t) * c + (std::sin(t) / t) * step).normalized();
 }
 
-// Smallest eigenvalue and its unit eigenvector of a symmetric 2x2 matrix.
-inline double min_eigen(const Eigen::Matrix2d& H, Eigen::Vector2d* v) {
+// Smallest eigenvalue of a symmetric 2x2 matrix, and its unit eigenvector (min_eigenvector:
+// the LM needs it only to step off a saddle, so the common iteration skips its sqrt and
+// division).
+inline double min_eigenvalue(const Eigen::Matrix2d& H) {
   const double a = H(0, 0), b = 0.5 * (H(0, 1) + H(1, 0)), d = H(1, 1);
   // sqrt, not hypot (a libm call per LM iteration): the entries are lengths (curvature
   // radii), whose squares neither overflow nor underflow at any physical scale.
   const double h = 0.5 * (a - d);
-  const double m = 0.5 * (a + d), r = std::sqrt(h * h + b * b);
-  const double lo = m - r;
+  return 0.5 * (a + d) - std::sqrt(h * h + b * b);
+}
+inline Eigen::Vector2d min_eigenvector(const Eigen::Matrix2d& H, double lo) {
+  const double a = H(0, 0), b = 0.5 * (H(0, 1) + H(1, 0)), d = H(1, 1);
   // (H - lo I) v = 0: take the better-conditioned row.
-  if (std::abs(a - lo) + std::abs(b) >= std::abs(d - lo) + std::abs(b)) *v = Eigen::Vector2d(-b, a - lo);
-  else *v = Eigen::Vector2d(d - lo, -b);
-  const double n = v->norm();
-  *v = n > 0 ? Eigen::Vector2d(*v / n) : Eigen::Vector2d(1, 0);
-  return lo;
+  Eigen::Vector2d v = std::abs(a - lo) + std::abs(b) >= std::abs(d - lo) + std::abs(b) ? Eigen::Vector2d(-b, a - lo)
+                                                                                   : Eigen::Vector2d(d - lo, -b);
+  const double n = v.norm();
+  return n > 0 ? Eigen::Vector2d(v / n) : Eigen::Vector2d(1, 0);
 }
 
 // Levenberg-Marquardt over the contact direction c on the unit sphere, minimising the
@@ -221,24 +224,25 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
     Eigen::Matrix2d H = J.block(t1, t2);
     const double curv = std::max(H.trace(), 1e-9 * scale);  // ~ sum of curvature radii
     H -= h * Eigen::Matrix2d::Identity();
-    Eigen::Vector2d vmin;
-    const double lo = min_eigen(H, &vmin);
+    const double lo = min_eigenvalue(H);
     const double floor = 1e-6 * curv;
     const double shift = lo < floor ? floor - lo : 0.0;
     const Eigen::Matrix2d A = H + Eigen::Matrix2d::Identity() * (shift + mu * curv);
     const double det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
     Eigen::Vector2d step(-(A(1, 1) * rt(0) - A(0, 1) * rt(1)) / det, -(A(0, 0) * rt(1) - A(1, 0) * rt(0)) / det);
     if (!step.allFinite()) step = -rt / curv;
-    double len = step.norm();
-    const double snorm = S.norm();
     // The common-normal test (seed eq. 33) relative to |S_C|, or relative to the pair's
-    // size (Options::eps_t: |S_C| is the overlap, which vanishes at touch).
-    const double rtn = rt.norm();
-    const bool parallel = std::abs(h) >= (1.0 - opt.eps_l) * snorm || rtn <= tiny || rtn <= opt.eps_t * scale;
+    // size (Options::eps_t: |S_C| is the overlap, which vanishes at touch). In squares
+    // (h >= 0 here): the converged iteration, most of a settled packing's, then takes no
+    // square root at all; the step's length is needed only to move.
+    const double rtn2 = rt.squaredNorm(), rt_tol = std::max(tiny, opt.eps_t * scale);
+    const bool parallel = h * h >= (1.0 - opt.eps_l) * (1.0 - opt.eps_l) * S.squaredNorm() || rtn2 <= rt_tol * rt_tol;
+    const bool small_step = step.squaredNorm() < opt.eps_m * opt.eps_m;
 #ifdef GRAINS_CONTACT_TRACE
-    std::fprintf(stderr, "lm it %d h %.12g |rt| %.3g lo %.3g curv %.3g shift %.3g mu %.3g len %.3g par %d\n", it, h, rt.norm(), lo, curv, shift, mu, len, int(parallel));
+    std::fprintf(stderr, "lm it %d h %.12g |rt| %.3g lo %.3g curv %.3g shift %.3g mu %.3g len %.3g par %d\n", it, h, rt.norm(), lo, curv, shift, mu, step.norm(), int(parallel));
 #endif
-    if (parallel && len < opt.eps_m) {
+    double len;
+    if (parallel && small_step) {
       // A common normal. A minimum of the depth unless the Hessian is clearly indefinite
       // (a saddle or maximum, e.g. a symmetric start): then step off along the descent
       // direction of negative curvature and go on.
@@ -247,8 +251,10 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
         return finish(Status::Converged);
       }
       ++escapes;
-      step = 0.05 * vmin;
+      step = 0.05 * min_eigenvector(H, lo);
       len = 0.05;
+    } else {
+      len = step.norm();
     }
     const Vec3 move = T * (len > kMaxStep ? Eigen::Vector2d(step * (kMaxStep / len)) : step);
     const Vec3 c2 = rotate_on_sphere(c, move);
@@ -268,7 +274,7 @@ Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, doub
     const Eigen::Vector2d rt2(u1.dot(S2), u2.dot(S2));
     // Below ~1e-7 rad the decrease of h drowns in rounding; then a smaller gradient (the
     // common-normal condition itself) is the better test.
-    if (h2 < h || (len < 1e-7 && rt2.norm() < rt.norm())) {
+    if (h2 < h || (len < 1e-7 && rt2.squaredNorm() < rt.squaredNorm())) {
       c = c2, pa = pa2, pb = pb2, h = h2, S = S2, J = J2, t1 = u1, t2 = u2, rt = rt2;
       mu = mu < 1e-6 ? 0 : mu / 8;
     } else {
