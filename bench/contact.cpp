@@ -45,6 +45,11 @@ std::vector<Config> configs() {
   c.push_back({"hybrid", make(A::Hybrid, 1e-6, 1e-6, 1e-6)});
   c.push_back({"lm", make(A::LM, 1e-6, 1e-6, 1e-6)});
   c.push_back({"gjk", make(A::GJK, 1e-6, 1e-6, 1e-6)});
+  {
+    Options o = make(A::Hybrid, 1e-6, 1e-6, 1e-6);
+    o.cold_multistart = false;  // the seed's single cold start (before 14 Dec 2026)
+    c.push_back({"hybrid-single-start", o});
+  }
   c.push_back({"hybrid-seed-tol", make(A::Hybrid, 0.05, 1e-5, 1e-3)});
   c.push_back({"hybrid-1e-3", make(A::Hybrid, 1e-3, 1e-3, 1e-3)});
   c.push_back({"hybrid-1e-4", make(A::Hybrid, 1e-4, 1e-4, 1e-4)});

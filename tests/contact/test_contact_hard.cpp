@@ -9,6 +9,8 @@
 // pattern-search refinement, with no LM, no GJK and no derivative.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -121,6 +123,45 @@ TEST(ContactHard, FlatFaceToFaceParallelAndTilted) {
     }
   }
   EXPECT_EQ(ck.not_converged, 0);
+}
+
+// Cold detections of shallow overlaps between pointed grains (e1, e2 in [1.4, 1.95]), checked
+// against a bound that needs no oracle: B's support point along -n is put delta inside A's
+// along n, so translating B by delta n separates the pair and the depth is at most delta,
+// while h_C(n) = delta makes delta the depth whenever n is a common normal. From the
+// centre direction alone LM stopped at a deeper local minimum (a corner of C has one per
+// face) in 0.8 % of 1 %-deep pairs, up to 29 % too deep.
+TEST(ContactHard, ShallowOverlapsOfPointedShapes) {
+  std::mt19937_64 rng(20261214);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (const double rel : {1e-3, 1e-2}) {
+    int more_than_1e4 = 0, more_than_1pc = 0;
+    double worst = 0;
+    const int n_pairs = 1500;
+    for (int t = 0; t < n_pairs; ++t) {
+      auto shape = [&] {
+        std::array<double, 6> r;
+        for (double& v : r) v = 0.3 + 0.7 * U(rng);
+        return PolySuperellipsoid(r, 1.4 + 0.55 * U(rng), 1.4 + 0.55 * U(rng));
+      };
+      const PolySuperellipsoid sa = shape(), sb = shape();
+      auto rot = [&] { return Quat(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5).normalized(); };
+      const Quat qa = rot(), qb = rot();
+      Vec3 n(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
+      n.normalize();
+      const PosedShape a = posed(sa, Vec3::Zero(), qa), b0 = posed(sb, Vec3::Zero(), qb);
+      const double delta = rel * (sa.max_radius() + sb.max_radius());
+      const PosedShape b = posed(sb, a.support(n) - delta * n - b0.support(-n), qb);
+      const Result r = collide_unfiltered(a, b);  // they overlap: the prefilter cannot reject
+      ASSERT_TRUE(r.touching) << "pair " << t << " rel " << rel << ": missed contact\n" << pair_json(a, b);
+      const double excess = r.depth / delta - 1;
+      worst = std::max(worst, excess);
+      more_than_1e4 += excess > 1e-4;
+      more_than_1pc += excess > 1e-2;
+    }
+    EXPECT_EQ(more_than_1pc, 0) << "rel " << rel << ": worst depth " << worst << " too deep";
+    EXPECT_LE(more_than_1e4, n_pairs / 1000) << "rel " << rel << ": worst depth " << worst << " too deep";
+  }
 }
 
 TEST(ContactHard, SharpEdgesAndVertices) {

@@ -55,9 +55,19 @@ TEST_P(ContactValidation, ContactingPairsAccurateNoMissNoNaN) {
   const auto above = [](const std::vector<double>& v) { return std::count_if(v.begin(), v.end(), [](double e) { return !(e < 1e-3); }); };
   EXPECT_LE(above(s.point_err), 1) << "p99 point error " << quantile(s.point_err, 0.99);
   EXPECT_LE(above(s.depth_err), 1) << "p99 depth error " << quantile(s.depth_err, 0.99);
-  std::vector<int> calls = s.calls;
-  std::sort(calls.begin(), calls.end());
-  EXPECT_LE(calls[calls.size() / 2], 12) << "median support calls, cold";
+  // Cost: the seed's single cold start takes a median of at most 12 support calls; the
+  // default also starts again from the axes on pointed shapes (Options::cold_multistart),
+  // which more than half of these pairs have (an exponent above 1.2).
+  auto median_calls = [](std::vector<int> calls) {
+    std::sort(calls.begin(), calls.end());
+    return calls[calls.size() / 2];
+  };
+  Options single;
+  single.cold_multistart = false;
+  const Stats s1 = run_contacts(GetParam(), single, 300, 100 + int(GetParam()));
+  EXPECT_EQ(s1.missed, 0);
+  EXPECT_LE(median_calls(s1.calls), 12) << "median support calls, single cold start";
+  EXPECT_LE(median_calls(s.calls), 250) << "median support calls, cold with multistart";
 }
 
 TEST_P(ContactValidation, SeparatedPairsNeverTouch) {

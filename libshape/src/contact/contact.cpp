@@ -309,16 +309,25 @@ Solution solve_pair(Map& map, const PosedShape& a, const PosedShape& b, const Op
       // ridge of C (sharp shapes: e -> 2), in deep overlaps and with coincident centres others
       // lie close by. Then start again from directions around it and keep the shallowest
       // (a warm start that stayed put is the previous step's answer: no second start).
+      // A cold start on pointed shapes (Options::cold_multistart) does so always, with the
+      // shapes' axes among the starts: the origin near a corner of C gives one local minimum
+      // per face through the corner, and from the centre direction LM fell into a deeper one
+      // (some with no small curvature to flag them; tests/contact/test_contact_hard.cpp,
+      // ShallowOverlapsOfPointedShapes). A DEM contact is warm from its first touch and
+      // tracks the right minimum (none of 80000 such approaches, each 40 warm steps from a
+      // gap to an overlap of 1e-6 to 1e-2 of the size, went wrong): no cost there.
       const double rmin = std::min(a.shape->mean_radius(), b.shape->mean_radius());
       const bool sharp = s.curvature < 0.05 * rmin;
       const bool deep = s.h > 0.05 * rmin;
       const bool stayed = warm && (s.c - c0).norm() < 0.05;
-      if ((sharp || deep || coincident) && !stayed) {
+      auto pointed = [](const PolySuperellipsoid& sh) { return std::max(sh.e1(), sh.e2()) > 1.2; };
+      const bool cold_pointed = opt.cold_multistart && !warm && (pointed(*a.shape) || pointed(*b.shape));
+      if ((sharp || deep || coincident || cold_pointed) && !stayed) {
         counters().second_starts.fetch_add(1, std::memory_order_relaxed);
         Vec3 extra[13];
         int n = 0;
         if (!coincident && (warm || c0 != centre_dir)) extra[n++] = centre_dir;
-        if (deep || coincident)
+        if (deep || coincident || cold_pointed)
           for (int k = 0; k < 3; ++k) {
             extra[n++] = a.rotation.col(k), extra[n++] = -a.rotation.col(k);
             extra[n++] = b.rotation.col(k), extra[n++] = -b.rotation.col(k);
