@@ -57,7 +57,7 @@ TEST_P(ContactValidation, ContactingPairsAccurateNoMissNoNaN) {
   EXPECT_LE(above(s.depth_err), 1) << "p99 depth error " << quantile(s.depth_err, 0.99);
   // Cost: the seed's single cold start takes a median of at most 12 support calls; the
   // default also starts again from the axes on pointed shapes (Options::cold_multistart),
-  // which more than half of these pairs have (an exponent above 1.2).
+  // which about half of these pairs have (an exponent above 1.4).
   auto median_calls = [](std::vector<int> calls) {
     std::sort(calls.begin(), calls.end());
     return calls[calls.size() / 2];

@@ -313,14 +313,15 @@ Solution solve_pair(Map& map, const PosedShape& a, const PosedShape& b, const Op
       // shapes' axes among the starts: the origin near a corner of C gives one local minimum
       // per face through the corner, and from the centre direction LM fell into a deeper one
       // (some with no small curvature to flag them; tests/contact/test_contact_hard.cpp,
-      // ShallowOverlapsOfPointedShapes). A DEM contact is warm from its first touch and
-      // tracks the right minimum (none of 80000 such approaches, each 40 warm steps from a
-      // gap to an overlap of 1e-6 to 1e-2 of the size, went wrong): no cost there.
+      // ShallowOverlapsOfPointedShapes; bench/contact_pointed.cpp). A DEM contact is warm
+      // from its first touch and tracks the right minimum (none of 18000 approaches, each 40
+      // warm steps from a gap to an overlap of 1e-6 to 1e-2 of the size, went wrong): no
+      // cost there.
       const double rmin = std::min(a.shape->mean_radius(), b.shape->mean_radius());
       const bool sharp = s.curvature < 0.05 * rmin;
       const bool deep = s.h > 0.05 * rmin;
       const bool stayed = warm && (s.c - c0).norm() < 0.05;
-      auto pointed = [](const PolySuperellipsoid& sh) { return std::max(sh.e1(), sh.e2()) > 1.2; };
+      auto pointed = [](const PolySuperellipsoid& sh) { return std::max(sh.e1(), sh.e2()) > 1.4; };
       const bool cold_pointed = opt.cold_multistart && !warm && (pointed(*a.shape) || pointed(*b.shape));
       if ((sharp || deep || coincident || cold_pointed) && !stayed) {
         counters().second_starts.fetch_add(1, std::memory_order_relaxed);
