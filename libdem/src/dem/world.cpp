@@ -220,6 +220,8 @@ void World::drift(double h) {
         Quat q = Quat(ca, u.x(), u.y(), u.z()) * p.q[k];
         if (std::abs(q.squaredNorm() - 1) > 1e-12) q.normalize();
         p.q[k] = q;
+        const ShapeEntry& e = shapes[p.shape[k]];
+        if (!e.sphere) p.rot[k] = q.toRotationMatrix() * e.principal_to_shape.transpose();
       }
     } else {
       // Symmetric splitting of the free rotor (NO_SQUISH-like): each sub-step an exact
@@ -234,12 +236,17 @@ void World::drift(double h) {
       rotate_about(0, 0.5 * h, inv_I, pi, q);
       q.normalize();
       p.q[k] = q;
-      p.w[k] = q.toRotationMatrix() * pi.cwiseProduct(inv_I);
+      const Mat3 Rq = q.toRotationMatrix();
+      p.w[k] = Rq * pi.cwiseProduct(inv_I);
+      const ShapeEntry& e = shapes[p.shape[k]];
+      if (!e.sphere) p.rot[k] = Rq * e.principal_to_shape.transpose();
     }
     if (track) p.motion[k] = h * p.v[k].norm() + 2 * (p.q[k].coeffs() - q_old.coeffs()).norm() * p.radius[k];
   }
+  // The rotation cache (p.rot) was refreshed in the loop above for every particle that
+  // turned (the same product refresh_rotation_cache() forms, on the quaternion just written):
+  // one parallel pass fewer per step, and the quaternion's matrix formed once, not twice.
   for (Wall& w : walls) w.move(h);  // translation (bit-identical to point += h v), rotation of meshes
-  refresh_rotation_cache();
 }
 
 namespace {
