@@ -1,6 +1,6 @@
 // grains contact: contact detection for posed pairs read from a JSON-lines file.
 //   grains contact --pairs PAIRS.jsonl [--method hybrid|lm|gjk] [--eps-l X] [--eps-m X] [--eps-t X]
-//                  [--eps-c X] [--warm PREVIOUS.jsonl]
+//                  [--eps-c X] [--warm PREVIOUS.jsonl] [--single-start]
 // One input line per pair:
 //   {"a": {"shape": {"r": [6], "eps": [2]}, "position": [3], "orientation": [w,x,y,z]}, "b": {...}}
 // (position: the mass centre in the world; orientation: shape axes -> world axes).
@@ -28,6 +28,7 @@ struct Args {
   std::string pairs, warm, method = "hybrid";
   double eps_l = contact::Options{}.eps_l, eps_m = contact::Options{}.eps_m, eps_c = contact::Options{}.eps_c,
          eps_t = contact::Options{}.eps_t;
+  bool single_start = false;  // contact::Options::cold_multistart off
 };
 
 [[noreturn]] void bad(const std::string& file, long line, const std::string& what) {
@@ -103,6 +104,7 @@ void run(const Args& args) {
   else if (args.method == "gjk") opt.algorithm = contact::Options::Algorithm::GJK;
   else throw Exit(BadInput, "--method \"" + args.method + "\": expected hybrid, lm or gjk");
   opt.eps_l = args.eps_l, opt.eps_m = args.eps_m, opt.eps_c = args.eps_c, opt.eps_t = args.eps_t;
+  opt.cold_multistart = !args.single_start;
   std::string why;
   if (!opt.is_valid(&why)) throw Exit(BadInput, "bad tolerance: " + why);
 
@@ -182,6 +184,9 @@ void setup(CLI::App& sub) {
   sub.add_option("--eps-m", args->eps_m, "LM: step / normal angle tolerance, rad (seed eq. 33b)");
   sub.add_option("--eps-t", args->eps_t, "LM: support points' tangential offset / pair size tolerance (0: eps_l only)");
   sub.add_option("--eps-c", args->eps_c, "GJK: |v|^2 - v.w < eps_c |v|^2 (seed eq. 34)");
+  sub.add_flag("--single-start", args->single_start,
+               "hybrid: no second starts from the axes for cold pairs of pointed shapes (faster, and in rare "
+               "shallow overlaps deeper than the true depth: docs/contact.md)");
   sub.add_option("--warm", args->warm, "a previous output of this command: its normals warm-start each pair");
   sub.callback([args] { run(*args); });
 }

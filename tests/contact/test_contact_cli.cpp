@@ -103,6 +103,25 @@ TEST_F(ContactCli, PairsInResultsOutWarmAndBadLines) {
     EXPECT_EQ(x.rc, 0) << m << x.err;
   }
 
+  // --single-start: the same contacts with fewer support calls (the default starts again
+  // from the axes on cold pairs of pointed shapes, which some of these are).
+  {
+    auto total_calls = [](const std::string& out) {
+      std::istringstream in(out);
+      std::string l;
+      int n = 0;
+      while (std::getline(in, l)) n += nlohmann::json::parse(l)["support_calls"].get<int>();
+      return n;
+    };
+    const CliRun s1 = run("--pairs '" + (dir / "pairs.jsonl").string() + "' --single-start", dir);
+    ASSERT_EQ(s1.rc, 0) << s1.err;
+    EXPECT_LT(total_calls(s1.out), total_calls(r.out));
+    std::istringstream a(s1.out), b(r.out);
+    std::string la, lb;
+    while (std::getline(a, la) && std::getline(b, lb))
+      EXPECT_EQ(nlohmann::json::parse(la)["touching"], nlohmann::json::parse(lb)["touching"]);
+  }
+
   // Bad line 3: the error names the file and line, exit 2, nothing on stdout.
   {
     std::ofstream f(dir / "bad.jsonl");
