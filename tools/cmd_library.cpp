@@ -67,8 +67,9 @@ void run_generate(const GenerateArgs& a) {
     if (lib.info.contains("likely_duplicates"))
       for (const auto& d : lib.info["likely_duplicates"])
         std::cerr << "warning: " << a.from << ": grains " << d[0].get<std::string>() << " and " << d[1].get<std::string>()
-                  << " look like one stone fitted twice (volumes and principal moments within 5 %); it is drawn twice"
-                     " as often as the other stones: --exclude one of them if so\n";
+                  << " look like one stone fitted twice (volumes and principal moments within "
+                  << 100 * library::kDuplicateTolerance
+                  << " %); it is drawn twice as often as the other stones: --exclude one of them if so\n";
     library::write_library(lib, a.output);
     double dmin = 1e300, dmax = 0;
     for (const auto& p : lib.particles) {

@@ -240,10 +240,12 @@ Library generate_library(const GenerateOptions& o) {
   if (o.resample_from) {
     info["resampled_from"] = pool.size();
     if (!o.exclude.empty()) info["excluded"] = o.exclude;
-    Library drawn;
-    for (const Particle* p : pool) drawn.particles.push_back(*p);
+    // Pairs among the grains drawn from: the source's pairs less those with an excluded grain.
+    const auto& src = o.resample_from->particles;
+    auto excluded = [&](const Particle& p) { return std::find(o.exclude.begin(), o.exclude.end(), p.id) != o.exclude.end(); };
     nlohmann::json dups = nlohmann::json::array();
-    for (const auto& [a, b] : likely_duplicates(drawn)) dups.push_back({drawn.particles[a].id, drawn.particles[b].id});
+    for (const auto& [a, b] : likely_duplicates(*o.resample_from, kDuplicateTolerance))
+      if (!excluded(src[a]) && !excluded(src[b])) dups.push_back({src[a].id, src[b].id});
     if (!dups.empty()) info["likely_duplicates"] = dups;
   } else {
     const auto& d = o.shapes;

@@ -3,12 +3,11 @@
 // size distribution (a sieve curve), or shapes resampled from a fitted library.
 // Reproducible: the same options and seed give the same library on every platform.
 #pragma once
-#include <utility>
-#include <vector>
 
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grains/library/library.h"
@@ -76,7 +75,9 @@ struct GenerateOptions {
 // closest distinct stones there by 93 % in volume. Sorted by volume, so O(n log n) for
 // libraries of distinct sizes. A hint, not proof: in a large library of one sand two
 // grains can agree this closely by chance.
-std::vector<std::pair<std::size_t, std::size_t>> likely_duplicates(const Library& lib, double tolerance = 0.05);
+inline constexpr double kDuplicateTolerance = 0.05;
+std::vector<std::pair<std::size_t, std::size_t>> likely_duplicates(const Library& lib,
+                                                                   double tolerance = kDuplicateTolerance);
 
 // Each particle has its sampled shape, scaled so that its equivalent-volume diameter is
 // its sampled diameter; pose at the origin, identity rotation; source "generated" (or
