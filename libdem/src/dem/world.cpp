@@ -78,13 +78,18 @@ void World::refresh_mass() {
   }
 }
 
+namespace {
+// A grain's rotation-cache entry (shape frame -> world) from its body rotation matrix.
+inline Mat3 shape_rotation(const Mat3& body, const ShapeEntry& e) { return body * e.principal_to_shape.transpose(); }
+}  // namespace
+
 void World::refresh_rotation_cache() {
   if (all_spheres_) return;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const ShapeEntry& e = shapes[p.shape[k]];
-    if (!e.sphere) p.rot[k] = p.q[k].toRotationMatrix() * e.principal_to_shape.transpose();
+    if (!e.sphere) p.rot[k] = shape_rotation(p.q[k].toRotationMatrix(), e);
   }
 }
 
@@ -221,7 +226,7 @@ void World::drift(double h) {
         if (std::abs(q.squaredNorm() - 1) > 1e-12) q.normalize();
         p.q[k] = q;
         const ShapeEntry& e = shapes[p.shape[k]];
-        if (!e.sphere) p.rot[k] = q.toRotationMatrix() * e.principal_to_shape.transpose();
+        if (!e.sphere) p.rot[k] = shape_rotation(q.toRotationMatrix(), e);
       }
     } else {
       // Symmetric splitting of the free rotor (NO_SQUISH-like): each sub-step an exact
@@ -239,7 +244,7 @@ void World::drift(double h) {
       const Mat3 Rq = q.toRotationMatrix();
       p.w[k] = Rq * pi.cwiseProduct(inv_I);
       const ShapeEntry& e = shapes[p.shape[k]];
-      if (!e.sphere) p.rot[k] = Rq * e.principal_to_shape.transpose();
+      if (!e.sphere) p.rot[k] = shape_rotation(Rq, e);
     }
     if (track) p.motion[k] = h * p.v[k].norm() + 2 * (p.q[k].coeffs() - q_old.coeffs()).norm() * p.radius[k];
   }

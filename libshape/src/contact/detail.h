@@ -31,7 +31,6 @@ struct SideJacobian {
   }
 };
 
-
 // One shape's support, with reuse from its SupportCache::Side (Options::reuse_tol) when it
 // has one. Within `window` (the largest relative change of any component of the unit local
 // direction since the cached exact evaluation) the point is x0 + J0 du - 1/2 (du^T J0 du) u0
@@ -50,13 +49,11 @@ struct CachedSide {
   Vec3 point(const Vec3& n, Mat3* Js) {
     last_err = 0;
     last_reused = false;
+    if (!side) return s.point_shape_jacobian(n, Js);
     const Vec3 m = s.R.transpose() * n;
     const double len2 = m.squaredNorm();
+    if (!(len2 > 0)) return s.point_shape_jacobian(n, Js);
     Vec3 x;
-    if (!side || !(len2 > 0)) {
-      support_with_jacobian(*s.shape, m, &x, Js);
-      return s.offset + s.R * x;
-    }
     const double inv_len = 1.0 / std::sqrt(len2);
     const Vec3 u = m * inv_len;
     const Vec3 du = u - side->u;
@@ -132,10 +129,8 @@ struct PointMap {
   using Jacobian = SideJacobian;
   Vec3 eval(const Vec3& c, Vec3* pa, Vec3* pb, Jacobian* J) {
     ++calls;
-    Vec3 x;
-    support_with_jacobian(*A.shape, A.R.transpose() * c, &x, &J->Js);
+    *pa = A.point_shape_jacobian(c, &J->Js);
     J->R = &A.R;
-    *pa = A.offset + A.R * x;
     *pb = q;
     return *pa - q;
   }
@@ -190,8 +185,9 @@ inline Eigen::Vector2d min_eigenvector(const Eigen::Matrix2d& H, double lo) {
 // deep overlaps it can settle on one that is not the shallowest; h cannot.
 //   Tangent frame of the current c (c at the frame's equator: no pole singularity).
 //   Gradient  g = T^T S_C,  Hessian  H = T^T J_C T - h I  (J_C from the analytic support
-//   derivative, whose tangent block the map's Jacobian gives): Newton's step converges quadratically; where H is not positive definite
-//   (far from the minimum) the step is shifted to a descent step and capped at 0.5 rad.
+//   derivative; the map's Jacobian gives its tangent block): Newton's step converges
+//   quadratically; where H is not positive definite (far from the minimum) the step is
+//   shifted to a descent step and capped at 0.5 rad.
 template <class Map>
 Solution lm_solve(Map& map, Vec3 c, const Options& opt, int max_iterations, double scale) {
   Solution out;

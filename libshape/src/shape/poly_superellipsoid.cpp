@@ -122,7 +122,6 @@ std::array<double, 8> PolySuperellipsoid::params() const {
   return {r_[0], r_[1], r_[2], r_[3], r_[4], r_[5], e1_, e2_};
 }
 
-
 double PolySuperellipsoid::inside_outside(const Vec3& p) const {
   const Vec3 r = octant_radii(p);
   const double ax = std::abs(p.x()) / r.x(), ay = std::abs(p.y()) / r.y(), az = std::abs(p.z()) / r.z();

@@ -71,7 +71,7 @@ struct Options {
   // 99th percentile of 4e-11 of it (the rounding of the exact path; the detector's own
   // spread reaches 3e-3 there). docs/contact.md ("Support reuse"), bench/contact.md.
   double reuse_tol = 1e-4;
-  // A cold start (no warm normal) on pointed shapes (an exponent above 1.4) that finds a
+  // Hybrid: a cold start (no warm normal) on pointed shapes (an exponent above 1.4) that finds a
   // contact starts LM again from the shapes' axes and around the answer and keeps the
   // shallowest: from the centre direction alone it stopped at a deeper local minimum in
   // 0.8 % of 1 %-deep overlaps of e in [1.4, 1.95], up to 29 % too deep. Costs 6-16x the

@@ -28,10 +28,16 @@ struct LocalSupport {
 
   Vec3 point(const Vec3& n) const { return offset + R * shape->support(R.transpose() * n); }
   Vec3 point(const Vec3& n, Mat3* J) const {
-    Vec3 x;
     Mat3 Js;
-    support_with_jacobian(*shape, R.transpose() * n, &x, &Js);
+    const Vec3 p = point_shape_jacobian(n, &Js);
     *J = R * Js * R.transpose();
+    return p;
+  }
+  // The point, with dS/dn in the SHAPE frame (the world one is R Js R^T): what the LM needs,
+  // which forms only the tangent block of it.
+  Vec3 point_shape_jacobian(const Vec3& n, Mat3* Js) const {
+    Vec3 x;
+    support_with_jacobian(*shape, R.transpose() * n, &x, Js);
     return offset + R * x;
   }
   Vec3 centre() const { return offset; }
