@@ -1,8 +1,10 @@
 // What the support reuse (contact::Options::reuse_tol, scene `[contact] reuse_tol`) costs
 // in accuracy and saves in time, on a settled packing from a scene and its checkpoint.
 //   build/bin/bench_support_reuse SCENE.toml CHECKPOINT [steps] [tol ...]
-// (defaults: 3000 steps; tol 0 1e-6 1e-5 1e-4 1e-3 1e-2). For each tolerance, from the same
-// checkpoint:
+// (defaults: 3000 steps; tol 0 1e-6 1e-5 1e-4 1e-3 1e-2). Environment: REPEAT (timing
+// passes), CSV (rows), SET (further scene overrides, ';'-separated, e.g.
+// "contact.eps_m=1e-5"), ACCURACY=0 (no accuracy pass: its columns print as zero).
+// For each tolerance, from the same checkpoint:
 //   timing    the steps run on one thread, best of $REPEAT passes (default 3: the fastest
 //             pass is the one least disturbed on a shared machine): process CPU time per
 //             particle-step, the share of shape support points reused, the share of
@@ -11,9 +13,12 @@
 //   accuracy  the same steps again; after every step each touching non-spherical pair's depth
 //             d is compared (1) with the exact depth along the same normal (exact support
 //             points: what the reuse changed, "reuse err": median, p99, max of |d - h| / d, and
-//             the pairs beyond reuse_tol x d), and (2) with an exact re-solve from that
+//             the pairs beyond reuse_tol x d; the plane walls' contacts likewise, on the
+//             line under the row), and (2) with an exact re-solve from that
 //             normal (reuse off, same poses: "re-solve err", which also holds the detector's
 //             own spread: a re-solve may stop at another normal within eps_m / eps_t).
+// Under each row: support calls per contact ("calls/c" in the row) come with the detector's
+// rare-event counters since the start (second starts, GJK fallbacks, ...).
 // Prints one row per tolerance and writes the rows as CSV to the path in $CSV (if set).
 // Commands and figures: bench/contact.md ("Support reuse").
 #include <omp.h>
@@ -50,7 +55,18 @@ double cpu_seconds() {
 Scene prepare(const std::string& scene, const std::string& ckpt, double tol, std::int64_t steps) {
   char o[64];
   std::snprintf(o, sizeof o, "contact.reuse_tol=%.17g", tol);
-  Scene sc = load_scene(scene, {o});
+  std::vector<std::string> sets{o};
+  // $SET: further overrides, ';'-separated (e.g. "contact.eps_m=1e-4"), for the sweeps of
+  // the other detector tolerances on the same packing.
+  if (const char* extra = std::getenv("SET")) {
+    std::string e = extra;
+    for (std::size_t a = 0; a <= e.size();) {
+      const std::size_t b = std::min(e.find(';', a), e.size());
+      if (b > a) sets.push_back(e.substr(a, b - a));
+      a = b + 1;
+    }
+  }
+  Scene sc = load_scene(scene, sets);
   load_checkpoint(ckpt, sc.sim, 0);
   Stage& st = sc.sim.stages[sc.sim.stage_index];
   st.stop = StopCondition{};
@@ -66,7 +82,26 @@ struct Errors : Observer {
   std::vector<double> reuse;  // same normal: relative depth errors
   double max_angle = 0;
   long over = 0, checked = 0, phantom = 0;
+  // Plane walls: the depth used (twice the stored contact point's depth below the plane)
+  // against the exact support's.
+  double wall_max = 0;
+  long wall_checked = 0, wall_over = 0;
   void stepped(const World& w, const Stage&, int, std::int64_t) override {
+    const std::size_t n = w.p.size();
+    for (std::size_t wi = 0; wi < w.walls.size(); ++wi) {
+      const Wall& W = w.walls[wi];
+      if (W.kind != Wall::Kind::Plane) continue;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!w.plane_contacts.touching[wi * n + k] || w.shape_of(k).sphere) continue;
+        const PosedShape a = w.posed(k);
+        const double d = 2 * (W.point - w.plane_contacts.point[wi * n + k]).dot(W.normal);
+        const double h = (W.point - (a.position + a.support_local(-W.normal))).dot(W.normal);
+        const double e = std::abs(d - h);
+        ++wall_checked;
+        wall_max = std::max(wall_max, e / h);
+        if (e > tol * h + 1e-12 * a.shape->max_radius()) ++wall_over;
+      }
+    }
     const PairStore& ps = w.pairs;
     for (std::size_t k = 0; k < ps.size(); ++k) {
       const std::uint32_t i = ps.i[k], j = ps.j[k];
@@ -135,15 +170,15 @@ int run(int argc, char** argv) {
       std::fprintf(stderr, "bench_support_reuse: cannot write %s: %s\n", csv_tmp.c_str(), std::strerror(errno));
       return 1;
     }
-    std::fprintf(csv, "reuse_tol,steps,particles,cpu_us_per_particle_step,reused_fraction,resolved_fraction,"
+    std::fprintf(csv, "reuse_tol,steps,particles,cpu_us_per_particle_step,reused_fraction,resolved_fraction,support_calls_per_contact,"
                       "reuse_err_median,reuse_err_p99,reuse_err_max,resolve_err_median,resolve_err_p99,"
                       "resolve_err_max,normal_err_max_rad,checked,over_tol,phantom\n");
   }
-  std::printf("%9s %9s %9s %7s %7s | %9s %9s %9s %5s | %9s %9s %9s %9s | %9s %7s\n", "reuse_tol", "p-steps/s",
-              "us/p-step", "reused", "again", "reuse med", "reuse p99", "reuse max", "over", "resol med", "resol p99", "resol max", "n_err max",
+  std::printf("%9s %9s %9s %7s %7s %7s | %9s %9s %9s %5s | %9s %9s %9s %9s | %9s %7s\n", "reuse_tol", "p-steps/s",
+              "us/p-step", "reused", "again", "calls/c", "reuse med", "reuse p99", "reuse max", "over", "resol med", "resol p99", "resol max", "n_err max",
               "checked", "phantom");
   for (const double tol : tols) {
-    double us = INFINITY, reused = 0, resolved = 0;
+    double us = INFINITY, reused = 0, resolved = 0, per_contact = 0;
     std::size_t np = 0;
     for (int pass = 0; pass < repeats; ++pass) {
       Scene sc = prepare(scene, ckpt, tol, steps);
@@ -159,11 +194,15 @@ int run(int argc, char** argv) {
       const double calls = double(w.stats.total_support_calls - s0.total_support_calls);
       reused = calls > 0 ? double(w.stats.total_reused - s0.total_reused) / (2 * calls) : 0;
       const double narrow = double(w.stats.total_narrow_calls - s0.total_narrow_calls);
+      const double touching = double(w.stats.total_touching - s0.total_touching);
+      per_contact = touching > 0 ? calls / touching : 0;
       resolved = narrow > 0 ? double(contact::counters().reuse_resolves.load() - r0) / narrow : 0;
     }
     Errors err;
     err.tol = tol;
-    {
+    // ACCURACY=0: timing only (e.g. for callgrind instruction counts of the step alone).
+    const char* acc = std::getenv("ACCURACY");
+    if (!acc || std::strcmp(acc, "0") != 0) {
       Scene sc = prepare(scene, ckpt, tol, steps);
       err.exact = sc.sim.world.opt.detector;
       err.exact.reuse_tol = 0;
@@ -172,13 +211,19 @@ int run(int argc, char** argv) {
     auto top = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
     const double umed = quantile(err.reuse, 0.5), up99 = quantile(err.reuse, 0.99), umax = top(err.reuse);
     const double med = quantile(err.rel, 0.5), p99 = quantile(err.rel, 0.99), mx = top(err.rel);
-    std::printf("%9.0e %9.3e %9.4f %6.1f%% %6.2f%% | %9.2e %9.2e %9.2e %5ld | %9.2e %9.2e %9.2e %9.2e | %9ld %7ld\n",
-                tol, 1.0 / us * 1e6, us, 100 * reused, 100 * resolved, umed, up99, umax, err.over, med, p99, mx, err.max_angle, err.checked,
+    std::printf("%9.0e %9.3e %9.4f %6.1f%% %6.2f%% %7.3f | %9.2e %9.2e %9.2e %5ld | %9.2e %9.2e %9.2e %9.2e | %9ld %7ld\n",
+                tol, 1.0 / us * 1e6, us, 100 * reused, 100 * resolved, per_contact, umed, up99, umax, err.over, med, p99, mx, err.max_angle, err.checked,
                 err.phantom);
+    {
+      const contact::Counters& k = contact::counters();
+      std::printf("          wall contacts checked %ld, reuse err max %.2e, over %ld\n", err.wall_checked, err.wall_max, err.wall_over);
+      std::printf("          counters since start: second starts %ld, LM restarts %ld, GJK fallbacks %ld, solved again %ld, not converged %ld\n",
+                  k.second_starts.load(), k.lm_restarts.load(), k.gjk_fallbacks.load(), k.reuse_resolves.load(), k.not_converged.load());
+    }
     std::fflush(stdout);
     if (csv)
-      std::fprintf(csv, "%.3g,%lld,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%ld,%ld\n", tol,
-                   static_cast<long long>(steps), np, us, reused, resolved, umed, up99, umax, med, p99, mx, err.max_angle,
+      std::fprintf(csv, "%.3g,%lld,%zu,%.6g,%.6g,%.6g,%.4g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%ld,%ld\n", tol,
+                   static_cast<long long>(steps), np, us, reused, resolved, per_contact, umed, up99, umax, med, p99, mx, err.max_angle,
                    err.checked, err.over, err.phantom);
   }
   if (csv) {

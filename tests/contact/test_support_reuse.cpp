@@ -155,3 +155,70 @@ TEST(SupportReuse, ZeroToleranceIsTheExactPath) {
     EXPECT_EQ(a.reused, 0);
   }
 }
+
+// Plane walls (plane_contact_point with a PlaneCache): a grain resting on a plane at depth
+// d_rel x size turns by `turn` rad per step and is pushed by `push` x depth; every answer is
+// compared with the exact support (no cache). Blocky, sharp and mixed shapes, tiny and deep
+// overlaps, a plane 1e6 from the origin; reuse must happen where the grain barely turns, never
+// beyond reuse_tol x depth, and every answer that is not an overlap is exact.
+TEST(SupportReuse, PlaneContactsStayWithinTolerance) {
+  std::mt19937_64 rng(23);
+  const double tol = 1e-3;
+  struct Case {
+    double e_lo, e_hi, d_rel, turn, push, far;
+    double min_reused;  // share of the calls that must reuse
+  };
+  for (const Case& c : {Case{0.5, 0.5, 1e-3, 1e-6, 1e-3, 0, 0.8}, Case{0.1, 0.2, 1e-3, 1e-6, 1e-3, 0, 0.8},
+                        Case{1.7, 1.9, 1e-3, 1e-6, 1e-3, 0, 0.3}, Case{0.3, 1.6, 1e-7, 1e-6, 1e-4, 0, 0},
+                        Case{0.3, 1.6, 5e-2, 1e-6, 1e-4, 1e6, 0.8}, Case{0.4, 1.6, 1e-3, 1e-2, 0, 0, 0},
+                        Case{0.3, 1.7, 1e-3, 1e-6, -0.2, 0, 0}}) {
+    SCOPED_TRACE(testing::Message() << "e in [" << c.e_lo << ", " << c.e_hi << "], depth " << c.d_rel << ", turn "
+                                    << c.turn << ", push " << c.push << ", plane at " << c.far);
+    validation::ShapeRanges r;
+    r.e_lo = c.e_lo, r.e_hi = c.e_hi;
+    r.l_lo = 1.0, r.l_hi = 3.0;
+    r.ecc_lo = 0.25, r.ecc_hi = 0.75;
+    long calls = 0, reused = 0, over = 0, apart_inexact = 0, nan = 0;
+    double worst = 0;
+    for (int i = 0; i < 20; ++i) {
+      const PolySuperellipsoid A = validation::random_shape(r, rng);
+      const Vec3 n = validation::random_unit(rng);  // the plane's outward normal
+      const Vec3 point = c.far * validation::random_unit(rng);
+      Quat q = validation::random_rotation(rng);
+      const Vec3 mc = Vec3::Zero();
+      PosedShape a(A, mc, Vec3::Zero(), q);
+      // Place the grain so its deepest point lies d_rel x size below the plane.
+      const double size = A.mean_radius();
+      a.position = point - a.support_local(-n) - c.d_rel * size * n;
+      const Vec3 axis = validation::random_unit(rng);
+      const Quat dq(Eigen::AngleAxisd(c.turn, axis));
+      const Vec3 dx = (c.push * c.d_rel * size) * (-n);
+      PlaneCache cache;
+      for (int s = 0; s < 40; ++s) {
+        q = (dq * q).normalized();
+        a.rotation = q.toRotationMatrix();
+        a.position += dx;
+        double d = 0, e = 0;
+        bool re = false;
+        const Vec3 pa = plane_contact_point(a, point, n, tol, &cache, &d, &re);
+        const Vec3 pe = plane_contact_point(a, point, n, tol, nullptr, &e);
+        ++calls;
+        reused += re;
+        if (!std::isfinite(d) || !pa.allFinite()) ++nan;
+        const double round = 1e-12 * (size + c.far);
+        if (!(e > 0)) {
+          if (re || !(std::abs(d - e) <= round)) ++apart_inexact;
+          continue;
+        }
+        const double err = std::abs(d - e);
+        worst = std::max(worst, err / (tol * e));
+        if (!(err <= tol * e + round)) ++over;
+        EXPECT_NEAR((pa - pe).dot(n), e - d, round);
+      }
+    }
+    EXPECT_EQ(nan, 0);
+    EXPECT_EQ(over, 0) << "worst error / (tol x depth) " << worst;
+    EXPECT_EQ(apart_inexact, 0);
+    EXPECT_GE(double(reused), c.min_reused * double(calls)) << reused << " of " << calls;
+  }
+}

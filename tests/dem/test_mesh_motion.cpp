@@ -391,6 +391,12 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
     ASSERT_NE(k, std::string::npos);
     std::string v5 = now.substr(0, 4 * 8) + now.substr(5 * 8, 6 * 8);
     bytes.replace(k, sizeof st, v5);
+    // Version 7 added the plane walls' support caches right after the statistics: cut them.
+    const std::uint64_t nc = first.sim.world.plane_contacts.cache.size();
+    std::uint64_t stored = ~0ull;
+    std::memcpy(&stored, bytes.data() + k + v5.size(), 8);
+    ASSERT_EQ(stored, nc);
+    bytes.erase(k + v5.size(), 8 + sizeof(grains::contact::PlaneCache) * nc);
   }
   const std::uint32_t v3 = 3;
   std::memcpy(bytes.data() + 8, &v3, 4);

@@ -1,4 +1,5 @@
-// The pairs' support caches in the DEM (PairStore::cache, contact reuse_tol): saved in
+// The pairs' and plane walls' support caches in the DEM (PairStore::cache,
+// PlaneContacts::cache; contact reuse_tol): saved in
 // checkpoints (a resumed run stays bit-identical), carried through neighbour rebuilds and
 // spatial sorts, and voided when the shapes change size (radius expansion), where a cached
 // point of the smaller shape would give the wrong depth.
@@ -32,9 +33,26 @@ std::string scene(const std::string& stage) {
 // the growth itself, many times the depth. Without reuse it is rounding.
 struct DepthCheck : Observer {
   double tol = 0;
-  long checked = 0, bad = 0;
-  double worst = 0;  // largest |d - d_exact| / d
+  long checked = 0, bad = 0, wall_checked = 0, wall_bad = 0;
+  double worst = 0, wall_worst = 0;  // largest |d - d_exact| / d
   void stepped(const World& w, const Stage&, int, std::int64_t) override {
+    // Plane walls (PlaneContacts::cache): the stored contact point is midway between the
+    // grain's deepest point and the plane, so the depth used is 2 (wall point - point).n.
+    const std::size_t n = w.p.size();
+    for (std::size_t wi = 0; wi < w.walls.size(); ++wi) {
+      const Wall& W = w.walls[wi];
+      if (W.kind != Wall::Kind::Plane) continue;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!w.plane_contacts.touching[wi * n + k]) continue;
+        const PosedShape a = w.posed(k);
+        const double d = 2 * (W.point - w.plane_contacts.point[wi * n + k]).dot(W.normal);
+        const double h = (W.point - (a.position + a.support_local(-W.normal))).dot(W.normal);
+        const double e = std::abs(d - h);
+        ++wall_checked;
+        wall_worst = std::max(wall_worst, e / h);
+        if (!(e <= tol * h + 1e-12 * a.shape->max_radius())) ++wall_bad;
+      }
+    }
     for (std::size_t k = 0; k < w.pairs.size(); ++k) {
       if (!w.pairs.touching[k]) continue;
       const PosedShape a = w.posed(w.pairs.i[k]), b = w.posed(w.pairs.j[k]);
@@ -59,6 +77,8 @@ void expect_depths_within_tolerance(Scene& sc) {
   EXPECT_GT(sc.sim.world.stats.total_reused, 1000);
   EXPECT_GT(ck.checked, 1000);
   EXPECT_EQ(ck.bad, 0) << "worst relative depth error " << ck.worst;
+  EXPECT_GT(ck.wall_checked, 1000);
+  EXPECT_EQ(ck.wall_bad, 0) << "worst relative wall depth error " << ck.wall_worst;
 }
 
 }  // namespace
@@ -74,6 +94,7 @@ TEST(DemSupportCache, ResumeIsBitIdenticalWithReusedSupports) {
   // The checkpoint must hold live caches, or this proves nothing.
   ASSERT_EQ(first.sim.world.pairs.cache.size(), first.sim.world.pairs.size());
   ASSERT_GT(first.sim.world.stats.total_reused, 1000);
+  ASSERT_FALSE(first.sim.world.plane_contacts.cache.empty());
   const std::string path = (dir / "c.bin").string();
   save_checkpoint(path, first.sim, first.hash);
   Scene second = load_scene_text(text, "t.toml");
@@ -92,6 +113,7 @@ TEST(DemSupportCache, ReuseOffKeepsNoCaches) {
   Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 10 }\n"), "t.toml", ".", {"contact.reuse_tol=0"});
   sc.sim.run();
   EXPECT_TRUE(sc.sim.world.pairs.cache.empty());
+  EXPECT_TRUE(sc.sim.world.plane_contacts.cache.empty());
   EXPECT_EQ(sc.sim.world.stats.total_reused, 0);
 }
 

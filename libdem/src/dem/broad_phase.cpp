@@ -212,6 +212,7 @@ void World::spatial_sort() {
   permute_plane(plane_contacts.kn);
   permute_plane(plane_contacts.spring);
   permute_plane(plane_contacts.touching);
+  permute_plane(plane_contacts.cache);
   // Pair state: renumber, keep i < j (the normal and spring flip with the pair), re-sort.
   const std::size_t np = pairs.size();
   std::vector<std::uint64_t> keys2(np);

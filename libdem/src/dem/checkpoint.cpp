@@ -109,6 +109,7 @@ struct CheckpointIO {
     o.pod(w.rebuilds_since_sort_);
     o.pod(w.skin_);
     o.pod(w.stats);
+    o.vec(w.plane_contacts.cache);  // v7
     // Effects of the current stage, by position and name.
     const auto fx = sim.effects_of(sim.stage_index);
     o.pod(static_cast<std::uint64_t>(fx.size()));
@@ -232,6 +233,13 @@ struct CheckpointIO {
       w.stats.total_narrow_calls = v5.total_narrow_calls, w.stats.total_support_calls = v5.total_support_calls;
       w.stats.total_touching = v5.total_touching, w.stats.steps = v5.steps;
     }
+    // Before v7 no wall support was reused: the caches start empty (and fill on the first step).
+    PlaneContacts& pc = w.plane_contacts;
+    if (version >= 7) in.vec(pc.cache);
+    else pc.cache.clear();
+    const std::size_t nplane = w.walls.size() * w.p.size();
+    if (w.uses_support_cache() && pc.cache.size() != nplane) pc.cache.assign(nplane, contact::PlaneCache{});
+    if (!w.uses_support_cache()) pc.cache.clear();
     // The stage's effects attach, then read their own state back.
     sim.begin_stage(sim.stage_index);
     w.opt.dt = dt;

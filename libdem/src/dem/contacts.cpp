@@ -253,8 +253,10 @@ void World::plane_phase() {
         pa = p.x[k] - p.radius[k] * nw_;
         depth = p.radius[k] - dist;
       } else {
-        pa = p.x[k] + p.rot[k] * (A.shape.support(p.rot[k].transpose() * (-nw_)) - A.mass_centre());
-        depth = (W.point - pa).dot(nw_);
+        // One support call (seed eq. 24), reused while the grain barely turns against the
+        // wall (a settled grain's wall contact otherwise cost an exact evaluation per step).
+        contact::PlaneCache* pc = plane_contacts.cache.empty() ? nullptr : &plane_contacts.cache[idx];
+        pa = contact::plane_contact_point(posed(k), W.point, nw_, opt.detector.reuse_tol, pc, &depth);
       }
       if (!(depth > 0)) {
         clear();

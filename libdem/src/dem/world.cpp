@@ -116,6 +116,7 @@ void World::initialise() {
   plane_contacts.fn.assign(nplane, 0);
   plane_contacts.kn.assign(nplane, 0);
   plane_contacts.touching.assign(nplane, 0);
+  plane_contacts.cache.assign(uses_support_cache() ? nplane : 0, contact::PlaneCache{});
   bool wall_friction = false;
   for (const Wall& w : walls)
     for (std::size_t m = 0; m < materials.materials.size(); ++m) {

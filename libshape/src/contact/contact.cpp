@@ -359,6 +359,11 @@ double support_reuse_coefficient(const PolySuperellipsoid& s) {
   return 0.5 * (1.0 + k) * (1.0 + k) * s.max_radius();
 }
 
+// Shapes whose support has powers (the others cost less than the reuse's bookkeeping).
+bool powered(const PolySuperellipsoid& sh) {
+  return sh.kind() != ShapeKind::Sphere && sh.kind() != ShapeKind::Ellipsoid && sh.kind() != ShapeKind::PolyEllipsoid;
+}
+
 }  // namespace
 
 Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal,
@@ -380,10 +385,6 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
   const Vec3 c0 = warm ? Vec3(warm_normal->normalized()) : centre_dir;
   int grown = 0;
   Method method = Method::LM;
-  // Shapes whose support has powers (the others cost less than the reuse's bookkeeping).
-  auto powered = [](const PolySuperellipsoid& sh) {
-    return sh.kind() != ShapeKind::Sphere && sh.kind() != ShapeKind::Ellipsoid && sh.kind() != ShapeKind::PolyEllipsoid;
-  };
   detail::PairMap map{{LocalSupport(a, a.position)}, {LocalSupport(b, a.position)}};
   const bool reuse = cache && opt.reuse_tol > 0 && (powered(*a.shape) || powered(*b.shape));
   if (reuse) {
@@ -422,6 +423,43 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
   Result r = from_solution(s, a.position, method, calls);
   r.reused = reused;
   return r;
+}
+
+Vec3 plane_contact_point(const PosedShape& a, const Vec3& point, const Vec3& n, double reuse_tol, PlaneCache* cache,
+                         double* depth, bool* reused) {
+  const PolySuperellipsoid& s = *a.shape;
+  const Vec3 c = a.rotation.transpose() * (-n);  // shape frame
+  if (reused) *reused = false;
+  if (!cache || !(reuse_tol > 0) || !powered(s)) {
+    const Vec3 pa = a.position + a.rotation * (s.support(c) - a.mass_centre);
+    *depth = (point - pa).dot(n);
+    return pa;
+  }
+  const double len2 = c.squaredNorm();
+  const Vec3 u = len2 > 0 ? Vec3(c / std::sqrt(len2)) : Vec3(Vec3::UnitZ());
+  const double coef = support_reuse_coefficient(s);
+  // The window as for a pair's side: the bound at most half of reuse_tol x the last depth.
+  const double allow = 0.5 * reuse_tol * std::max(cache->depth, 0.0);
+  const double window = allow > 0 ? std::sqrt(allow / coef) : -1.0;
+  Vec3 x;
+  double rho;
+  if (detail::taylor_support(cache->side, u, window, &x, &rho)) {
+    const Vec3 pa = a.position + a.rotation * (x - a.mass_centre);
+    const double d = (point - pa).dot(n);
+    if (d > 0 && coef * rho * rho <= reuse_tol * d) {
+      cache->depth = d;
+      *depth = d;
+      if (reused) *reused = true;
+      return pa;
+    }
+  }
+  Mat3 J;
+  support_with_jacobian(s, u, &x, &J);
+  cache->side.u = u, cache->side.x = x, cache->side.J = J;
+  const Vec3 pa = a.position + a.rotation * (x - a.mass_centre);
+  *depth = (point - pa).dot(n);
+  cache->depth = *depth > 0 ? *depth : 0.0;
+  return pa;
 }
 
 Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n_in) {

@@ -31,12 +31,36 @@ struct SideJacobian {
   }
 };
 
+// A shape's support point at the unit local direction u from the Taylor expansion at a cached
+// exact evaluation, when every component of u lies within a relative `window` of the cached
+// direction's (false otherwise: then nothing is written). The point is x0 + J0 du -
+// 1/2 (du^T J0 du) u0, good to err_coef x rho^2 (rho: the largest relative change of a
+// component; err_coef from support_reuse_coefficient), returned in *rho.
+// First order in du, plus the one second-order term the derivative fixes: along u0,
+// u0 . S''[du, du] = -du^T J du (differentiate u^T J(u) = 0). Without it the depth u . S
+// along the reused points had twice the true curvature, so a Newton step on them gained
+// nothing in depth and LM's decrease test rejected it until its damping had shrunk the step:
+// 7-9 evaluations per contact instead of 2 in a shearing poly-superellipsoid specimen. With
+// it the depth is right to second order and the error left (the tangential part of the
+// second-order term) is no larger.
+[[gnu::always_inline]] inline bool taylor_support(const SupportCache::Side& side, const Vec3& u, double window, Vec3* x,
+                                                   double* rho) {
+  const Vec3 du = u - side.u;
+  const bool hit = window >= 0 && side.u.squaredNorm() > 0 && (du.cwiseAbs().array() <= window * side.u.cwiseAbs().array()).all();
+  if (!hit) return false;
+  double r = 0;
+  for (int i = 0; i < 3; ++i)
+    if (du[i] != 0) r = std::max(r, std::abs(du[i]) / std::abs(side.u[i]));
+  const Vec3 Jdu = side.J * du;
+  *x = side.x + Jdu - (0.5 * du.dot(Jdu)) * side.u;
+  *rho = r;
+  return true;
+}
+
 // One shape's support, with reuse from its SupportCache::Side (Options::reuse_tol) when it
-// has one. Within `window` (the largest relative change of any component of the unit local
-// direction since the cached exact evaluation) the point is x0 + J0 du - 1/2 (du^T J0 du) u0
-// and the derivative J0: the error is below err_coef x rho^2 (rho: that relative change;
-// err_coef from support_reuse_coefficient). Outside it the evaluation is exact and becomes
-// the new cache entry; without a side it is always exact and nothing is kept.
+// has one: within `window` (taylor_support) the point comes from the expansion and the
+// derivative is J0; outside it the evaluation is exact and becomes the new cache entry;
+// without a side it is always exact and nothing is kept.
 struct CachedSide {
   LocalSupport s;
   SupportCache::Side* side = nullptr;  // null: always exact, nothing kept
@@ -56,22 +80,8 @@ struct CachedSide {
     Vec3 x;
     const double inv_len = 1.0 / std::sqrt(len2);
     const Vec3 u = m * inv_len;
-    const Vec3 du = u - side->u;
-    const bool hit = window >= 0 && side->u.squaredNorm() > 0 &&
-                     (du.cwiseAbs().array() <= window * side->u.cwiseAbs().array()).all();
-    if (hit) {
-      double rho = 0;
-      for (int i = 0; i < 3; ++i)
-        if (du[i] != 0) rho = std::max(rho, std::abs(du[i]) / std::abs(side->u[i]));
-      // First order in du, plus the one second-order term the derivative fixes: along u0,
-      // u0 . S''[du, du] = -du^T J du (differentiate u^T J(u) = 0). Without it the depth
-      // u . S along the reused points had twice the true curvature, so a Newton step on
-      // them gained nothing in depth and LM's decrease test rejected it until its damping
-      // had shrunk the step: 7-9 evaluations per contact instead of 2 in a shearing
-      // poly-superellipsoid specimen. With it the depth is right to second order and the
-      // error left (the tangential part of the second-order term) is no larger.
-      const Vec3 Jdu = side->J * du;
-      x = side->x + Jdu - (0.5 * du.dot(Jdu)) * side->u;
+    double rho;
+    if (taylor_support(*side, u, window, &x, &rho)) {
       *Js = side->J * inv_len;  // dS/dn is homogeneous of degree -1 in n
       last_err = err_coef * rho * rho;
       last_reused = true;

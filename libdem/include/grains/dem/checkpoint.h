@@ -21,7 +21,9 @@ namespace grains::dem {
 // 5: adds the pairs' proven gaps (PairStore::gap) after the mesh contact slots.
 // 6: adds the pairs' support caches (PairStore::cache, empty unless reuse is on) after the
 //    gaps, and the step counters' reuse fields.
-inline constexpr std::uint32_t kCheckpointVersion = 6;
+// 7: adds the plane walls' support caches (PlaneContacts::cache, empty unless reuse is on)
+//    after the step counters.
+inline constexpr std::uint32_t kCheckpointVersion = 7;
 
 class CheckpointError : public std::runtime_error {
  public:

@@ -93,6 +93,9 @@ struct PlaneContacts {
   std::vector<double> fn, kn;
   std::vector<Vec3> spring;  // only when some wall has friction
   std::vector<std::uint8_t> touching;
+  // Non-sphere worlds with contact::Options::reuse_tol > 0: each pair's last exact support
+  // evaluation (contact::plane_contact_point), reused while the grain barely turns.
+  std::vector<contact::PlaneCache> cache;
 };
 
 enum class BroadPhaseKind { Grid, SweepAndPrune };
@@ -201,6 +204,7 @@ class World {
   void shapes_rescaled() {
     forget_gaps();
     for (contact::SupportCache& c : pairs.cache) c.clear();
+    for (contact::PlaneCache& c : plane_contacts.cache) c.clear();
   }
   // Whether pairs keep support caches: non-sphere worlds with reuse on.
   bool uses_support_cache() const { return !all_spheres_ && opt.detector.reuse_tol > 0; }
