@@ -14,11 +14,11 @@ set xlabel 'CPU time per particle-step (us, one core)'
 set ylabel 'depth change by the reuse, relative (|d - d_{exact}| / d)'
 set title 'accuracy against time (labels: reuse\_tol; 0 = exact, plotted at 1e-13)'
 f(x) = (x > 0) ? x : 1e-13
-plot dir.'/reuse_poly_e05.csv' skip 1 using 4:(f($9)) with linespoints lw 2 pt 7 lc 1 title 'e = 0.5: max', \
-     dir.'/reuse_poly_e05.csv' skip 1 using 4:(f($8)) with linespoints lw 2 pt 6 lc 1 dt 2 title 'e = 0.5: p99', \
-     dir.'/reuse_poly_mixed.csv' skip 1 using 4:(f($9)) with linespoints lw 2 pt 5 lc 2 title 'e in [0.3, 1.8]: max', \
-     dir.'/reuse_poly_mixed.csv' skip 1 using 4:(f($8)) with linespoints lw 2 pt 4 lc 2 dt 2 title 'e in [0.3, 1.8]: p99', \
-     dir.'/reuse_poly_e05.csv' skip 1 using 4:(f($9)):(sprintf('%g', $1)) with labels offset 0,1 notitle
+plot dir.'/reuse_poly_e05.csv' skip 1 using 4:(f($10)) with linespoints lw 2 pt 7 lc 1 title 'e = 0.5: max', \
+     dir.'/reuse_poly_e05.csv' skip 1 using 4:(f($9)) with linespoints lw 2 pt 6 lc 1 dt 2 title 'e = 0.5: p99', \
+     dir.'/reuse_poly_mixed.csv' skip 1 using 4:(f($10)) with linespoints lw 2 pt 5 lc 2 title 'e in [0.3, 1.8]: max', \
+     dir.'/reuse_poly_mixed.csv' skip 1 using 4:(f($9)) with linespoints lw 2 pt 4 lc 2 dt 2 title 'e in [0.3, 1.8]: p99', \
+     dir.'/reuse_poly_e05.csv' skip 1 using 4:(f($10)):(sprintf('%g', $1)) with labels offset 0,1 notitle
 unset logscale y
 set format y '%g'
 set ylabel 'shape support points reused (%)'

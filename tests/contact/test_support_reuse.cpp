@@ -14,6 +14,15 @@ using namespace grains::contact;
 
 namespace {
 
+// Shapes with exponents in [e_lo, e_hi], semi-axes 1-3, eccentricities 0.25-0.75.
+validation::ShapeRanges ranges(double e_lo, double e_hi) {
+  validation::ShapeRanges r;
+  r.e_lo = e_lo, r.e_hi = e_hi;
+  r.l_lo = 1.0, r.l_hi = 3.0;
+  r.ecc_lo = 0.25, r.ecc_hi = 0.75;
+  return r;
+}
+
 struct Walk {
   long steps = 0, reused = 0, calls = 0, exact_calls = 0, over = 0, nan = 0, status_mismatch = 0;
   double worst = 0;  // largest |d - d_exact| / (reuse_tol d_exact)
@@ -24,10 +33,7 @@ struct Walk {
 // `push` x d per step (the depth changes too); B turns as much about another axis.
 Walk walk(double e_lo, double e_hi, double d_rel, double turn, double push, double tol, int n = 30, int steps = 40) {
   std::mt19937_64 rng(11);
-  validation::ShapeRanges r;
-  r.e_lo = e_lo, r.e_hi = e_hi;
-  r.l_lo = 1.0, r.l_hi = 3.0;
-  r.ecc_lo = 0.25, r.ecc_hi = 0.75;
+  const validation::ShapeRanges r = ranges(e_lo, e_hi);
   Options reuse;
   reuse.reuse_tol = tol;
   const Options exact;
@@ -164,6 +170,8 @@ TEST(SupportReuse, ZeroToleranceIsTheExactPath) {
 TEST(SupportReuse, PlaneContactsStayWithinTolerance) {
   std::mt19937_64 rng(23);
   const double tol = 1e-3;
+  Options opt;
+  opt.reuse_tol = tol;
   struct Case {
     double e_lo, e_hi, d_rel, turn, push, far;
     double min_reused;  // share of the calls that must reuse
@@ -174,10 +182,7 @@ TEST(SupportReuse, PlaneContactsStayWithinTolerance) {
                         Case{0.3, 1.7, 1e-3, 1e-6, -0.2, 0, 0}}) {
     SCOPED_TRACE(testing::Message() << "e in [" << c.e_lo << ", " << c.e_hi << "], depth " << c.d_rel << ", turn "
                                     << c.turn << ", push " << c.push << ", plane at " << c.far);
-    validation::ShapeRanges r;
-    r.e_lo = c.e_lo, r.e_hi = c.e_hi;
-    r.l_lo = 1.0, r.l_hi = 3.0;
-    r.ecc_lo = 0.25, r.ecc_hi = 0.75;
+    const validation::ShapeRanges r = ranges(c.e_lo, c.e_hi);
     long calls = 0, reused = 0, over = 0, apart_inexact = 0, nan = 0;
     double worst = 0;
     for (int i = 0; i < 20; ++i) {
@@ -200,8 +205,8 @@ TEST(SupportReuse, PlaneContactsStayWithinTolerance) {
         a.position += dx;
         double d = 0, e = 0;
         bool re = false;
-        const Vec3 pa = plane_contact_point(a, point, n, tol, &cache, &d, &re);
-        const Vec3 pe = plane_contact_point(a, point, n, tol, nullptr, &e);
+        const Vec3 pa = plane_contact_point(a, point, n, opt, &cache, &d, &re);
+        const Vec3 pe = plane_contact_point(a, point, n, opt, nullptr, &e);
         ++calls;
         reused += re;
         if (!std::isfinite(d) || !pa.allFinite()) ++nan;
@@ -220,5 +225,66 @@ TEST(SupportReuse, PlaneContactsStayWithinTolerance) {
     EXPECT_EQ(over, 0) << "worst error / (tol x depth) " << worst;
     EXPECT_EQ(apart_inexact, 0);
     EXPECT_GE(double(reused), c.min_reused * double(calls)) << reused << " of " << calls;
+  }
+}
+
+// Grains resting face to face (blocky to round: the face test of the reuse, detail.h): the
+// normal lies within 1e-7 rad of both grains' z axes, so its small components in the shape
+// frames change by ~1 % per step as the grains turn by 1e-9 rad, beyond the plain window
+// (~1e-3 here: the plain test reuses nothing); the face test takes many of them from the
+// cache anyway. Every step: the depth within reuse_tol x depth of the exact overlap along
+// the normal found, each support point within the face test's point tolerance (half of
+// eps_t x the largest radius) of the exact support point there. Blocky faces reuse least:
+// their support points lie far out on the face (|x_i| ~ 0.2 r at a 1e-7 tilt), so the
+// point bound (first order in the change) fails first.
+TEST(SupportReuse, FaceToFaceContactsReuseWithinTolerance) {
+  std::mt19937_64 rng(31);
+  const double tol = 1e-3;
+  Options opt;
+  opt.reuse_tol = tol;
+  struct Group {
+    double lo, hi, min_reused;
+  };
+  for (const auto& [lo, hi, min_reused] : {Group{0.1, 0.3, 0.01}, Group{0.1, 1.0, 0.4}, Group{0.8, 1.0, 0.4}}) {
+    SCOPED_TRACE(testing::Message() << "e in [" << lo << ", " << hi << "]");
+    const validation::ShapeRanges r = ranges(lo, hi);
+    long points = 0, reused = 0, over = 0, far_points = 0, nan = 0, apart = 0;
+    for (int i = 0; i < 20; ++i) {
+      const PolySuperellipsoid A = validation::random_shape(r, rng), B = validation::random_shape(r, rng);
+      auto tilt = [&] { return Quat(Eigen::AngleAxisd(1e-7, validation::random_unit(rng))); };
+      Quat qa = tilt(), qb = Quat(Eigen::AngleAxisd(M_PI, Vec3::UnitX())) * tilt();  // B's z axis down
+      PosedShape a(A, Vec3::Zero(), Vec3::Zero(), qa), b(B, Vec3::Zero(), Vec3::Zero(), qb);
+      const double size = A.mean_radius() + B.mean_radius(), d0 = 1e-3 * size;
+      b.position = a.support_local(Vec3::UnitZ()) - b.support_local(-Vec3::UnitZ()) - d0 * Vec3::UnitZ();
+      const Quat dqa(Eigen::AngleAxisd(1e-9, validation::random_unit(rng)));
+      const Quat dqb(Eigen::AngleAxisd(1e-9, validation::random_unit(rng)));
+      Vec3 warm = Vec3::UnitZ();
+      SupportCache cache;
+      for (int s = 0; s < 60; ++s) {
+        qa = (dqa * qa).normalized(), qb = (dqb * qb).normalized();
+        a.rotation = qa.toRotationMatrix(), b.rotation = qb.toRotationMatrix();
+        const Result res = collide_unfiltered(a, b, opt, &warm, &cache);
+        if (!std::isfinite(res.depth) || !res.normal.allFinite()) {
+          ++nan;
+          continue;
+        }
+        if (!res.touching) {
+          ++apart;
+          continue;
+        }
+        if (s > 0) points += 2 * res.support_calls, reused += res.reused;
+        const Vec3& c = res.normal;
+        const Vec3 ea = a.position + a.support_local(c), eb = b.position + b.support_local(-c);
+        const double h = c.dot(ea - eb), round = 1e-12 * size;
+        if (!(std::abs(res.depth - h) <= tol * h + round)) ++over;
+        if (!((res.point_a - ea).cwiseAbs().maxCoeff() <= 0.5 * opt.eps_t * A.max_radius() + round)) ++far_points;
+        if (!((res.point_b - eb).cwiseAbs().maxCoeff() <= 0.5 * opt.eps_t * B.max_radius() + round)) ++far_points;
+      }
+    }
+    EXPECT_EQ(nan, 0);
+    EXPECT_EQ(apart, 0);
+    EXPECT_EQ(over, 0);
+    EXPECT_EQ(far_points, 0);
+    EXPECT_GT(double(reused), min_reused * double(points)) << reused << " of " << points;
   }
 }

@@ -256,7 +256,7 @@ void World::plane_phase() {
         // One support call (seed eq. 24), reused while the grain barely turns against the
         // wall (a settled grain's wall contact otherwise cost an exact evaluation per step).
         contact::PlaneCache* pc = plane_contacts.cache.empty() ? nullptr : &plane_contacts.cache[idx];
-        pa = contact::plane_contact_point(posed(k), W.point, nw_, opt.detector.reuse_tol, pc, &depth);
+        pa = contact::plane_contact_point(posed(k), W.point, nw_, opt.detector, pc, &depth);
       }
       if (!(depth > 0)) {
         clear();

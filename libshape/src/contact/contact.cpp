@@ -359,6 +359,27 @@ double support_reuse_coefficient(const PolySuperellipsoid& s) {
   return 0.5 * (1.0 + k) * (1.0 + k) * s.max_radius();
 }
 
+}  // namespace
+
+namespace detail {
+ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double point_tol) {
+  ReuseWindow w;
+  if (!(budget > 0)) return w;
+  w.coef = support_reuse_coefficient(s);
+  w.budget = budget;
+  w.window = std::sqrt(budget / w.coef);
+  const double e = std::max(s.e1(), s.e2());
+  // The face test only for blocky to round shapes: with a pointed level the point's error
+  // reached 30 x its face bound (bench/reuse_faces.cpp). Relative changes up to
+  // 0.1 / (1 + k), well within the expansion's reach for the map's largest power k.
+  if (e <= 1) w.rho_cap = 0.1 / (1 + e / (2 - e));
+  w.point_tol = point_tol;
+  return w;
+}
+}  // namespace detail
+
+namespace {
+
 // Shapes whose support has powers (the others cost less than the reuse's bookkeeping).
 bool powered(const PolySuperellipsoid& sh) {
   return sh.kind() != ShapeKind::Sphere && sh.kind() != ShapeKind::Ellipsoid && sh.kind() != ShapeKind::PolyEllipsoid;
@@ -388,15 +409,13 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
   detail::PairMap map{{LocalSupport(a, a.position)}, {LocalSupport(b, a.position)}};
   const bool reuse = cache && opt.reuse_tol > 0 && (powered(*a.shape) || powered(*b.shape));
   if (reuse) {
-    map.A.err_coef = support_reuse_coefficient(*a.shape);
-    map.B.err_coef = support_reuse_coefficient(*b.shape);
     if (powered(*a.shape)) map.A.side = &cache->a;
     if (powered(*b.shape)) map.B.side = &cache->b;
     // Windows from the last depth: each side's bound err_coef x rho^2 at most half of
     // reuse_tol x depth. A new contact (depth 0) gets none.
     const double allow = 0.5 * opt.reuse_tol * std::max(cache->depth, 0.0);
-    map.A.window = allow > 0 ? std::sqrt(allow / map.A.err_coef) : -1.0;
-    map.B.window = allow > 0 ? std::sqrt(allow / map.B.err_coef) : -1.0;
+    map.A.limits = detail::reuse_window(*a.shape, allow, detail::face_point_tol(*a.shape, opt));
+    map.B.limits = detail::reuse_window(*b.shape, allow, detail::face_point_tol(*b.shape, opt));
   }
   Solution s = solve_pair(map, a, b, opt, warm, c0, centre_dir, coincident, scale, &method, &grown);
   int calls = map.calls, reused = map.reused;
@@ -407,7 +426,7 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
                                                  map.max_err > opt.reuse_tol * s.h);
     if (exact_needed) {
       counters().reuse_resolves.fetch_add(1, std::memory_order_relaxed);
-      map.A.window = map.B.window = -1.0;
+      map.A.limits = map.B.limits = detail::ReuseWindow{};
       map.calls = map.reused = 0;
       map.max_err = 0;
       s = solve_pair(map, a, b, opt, warm, c0, centre_dir, coincident, scale, &method, &grown);
@@ -425,28 +444,28 @@ Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Option
   return r;
 }
 
-Vec3 plane_contact_point(const PosedShape& a, const Vec3& point, const Vec3& n, double reuse_tol, PlaneCache* cache,
+Vec3 plane_contact_point(const PosedShape& a, const Vec3& point, const Vec3& n, const Options& opt, PlaneCache* cache,
                          double* depth, bool* reused) {
   const PolySuperellipsoid& s = *a.shape;
   const Vec3 c = a.rotation.transpose() * (-n);  // shape frame
   if (reused) *reused = false;
-  if (!cache || !(reuse_tol > 0) || !powered(s)) {
+  if (!cache || !(opt.reuse_tol > 0) || !powered(s)) {
     const Vec3 pa = a.position + a.rotation * (s.support(c) - a.mass_centre);
     *depth = (point - pa).dot(n);
     return pa;
   }
   const double len2 = c.squaredNorm();
   const Vec3 u = len2 > 0 ? Vec3(c / std::sqrt(len2)) : Vec3(Vec3::UnitZ());
-  const double coef = support_reuse_coefficient(s);
-  // The window as for a pair's side: the bound at most half of reuse_tol x the last depth.
-  const double allow = 0.5 * reuse_tol * std::max(cache->depth, 0.0);
-  const double window = allow > 0 ? std::sqrt(allow / coef) : -1.0;
+  // The limits as for a pair's side: the bound at most half of reuse_tol x the last depth.
+  const double reuse_tol = opt.reuse_tol;
+  const detail::ReuseWindow w =
+      detail::reuse_window(s, 0.5 * reuse_tol * std::max(cache->depth, 0.0), detail::face_point_tol(s, opt));
   Vec3 x;
-  double rho;
-  if (detail::taylor_support(cache->side, u, window, &x, &rho)) {
+  double err;
+  if (detail::taylor_support(cache->side, u, w, &x, &err)) {
     const Vec3 pa = a.position + a.rotation * (x - a.mass_centre);
     const double d = (point - pa).dot(n);
-    if (d > 0 && coef * rho * rho <= reuse_tol * d) {
+    if (d > 0 && err <= reuse_tol * d) {
       cache->depth = d;
       *depth = d;
       if (reused) *reused = true;

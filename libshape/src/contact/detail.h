@@ -31,41 +31,83 @@ struct SideJacobian {
   }
 };
 
-// A shape's support point at the unit local direction u from the Taylor expansion at a cached
-// exact evaluation, when every component of u lies within a relative `window` of the cached
-// direction's (false otherwise: then nothing is written). The point is x0 + J0 du -
-// 1/2 (du^T J0 du) u0, good to err_coef x rho^2 (rho: the largest relative change of a
-// component; err_coef from support_reuse_coefficient), returned in *rho.
-// First order in du, plus the one second-order term the derivative fixes: along u0,
-// u0 . S''[du, du] = -du^T J du (differentiate u^T J(u) = 0). Without it the depth u . S
-// along the reused points had twice the true curvature, so a Newton step on them gained
-// nothing in depth and LM's decrease test rejected it until its damping had shrunk the step:
-// 7-9 evaluations per contact instead of 2 in a shearing poly-superellipsoid specimen. With
-// it the depth is right to second order and the error left (the tangential part of the
-// second-order term) is no larger.
-[[gnu::always_inline]] inline bool taylor_support(const SupportCache::Side& side, const Vec3& u, double window, Vec3* x,
-                                                   double* rho) {
+// When a shape's cached support evaluation may stand in for an exact one (Options::reuse_tol).
+// The plain test: every component of the unit local direction u within a relative `window` of
+// the cached direction u0's; the expansion's error is below coef x rho^2 (rho: the largest
+// relative change of a component). Near a flat face (u0 with components of 1e-3 and less:
+// grains resting face to face or on a wall, 79 % of the failed tests in a settled e = 0.5
+// packing) that test fails at nearly every step although those components carry almost
+// nothing of the depth. The face test (shapes with both exponents <= 1: rho_cap > 0) passes
+// them too: every relative change at most rho_cap = 0.1 / (1 + k), the depth's error bound
+// weighted by each component's share s_i = u0_i x0_i / (u0 . x0) of the depth,
+// kFaceDepth x coef x sum s_i rho_i^2, within the same budget, and the point's own error
+// bound, kFacePoint x max rho_i |x0_i|, within point_tol (reuse_tol x the largest radius).
+// Constants from bench/reuse_faces.cpp: over 2e6 face-near directions (1-2 components down
+// to 1e-14) of shapes with e1, e2 in [0.1, 1] the largest ratios were 0.80 and 2.16.
+struct ReuseWindow {
+  double window = -1;    // relative window of the plain test (< 0: never reuse)
+  double coef = 0;       // support_reuse_coefficient of the shape
+  double budget = 0;     // the error either test may leave: coef x window^2
+  double rho_cap = 0;    // face test: largest relative change of any component (0: no face test)
+  double point_tol = 0;  // face test: largest error of the point
+};
+inline constexpr double kFaceDepth = 4, kFacePoint = 5;
+
+// The point at u from the Taylor expansion at the cached evaluation when `w` allows it (false
+// otherwise: nothing written), with *err its error bound on the depth. The point is
+// x0 + J0 du - 1/2 (du^T J0 du) u0: first order in du, plus the one second-order term the
+// derivative fixes: along u0, u0 . S''[du, du] = -du^T J du (differentiate u^T J(u) = 0).
+// Without it the depth u . S along the reused points had twice the true curvature, so a
+// Newton step on them gained nothing in depth and LM's decrease test rejected it until its
+// damping had shrunk the step: 7-9 evaluations per contact instead of 2 in a shearing
+// poly-superellipsoid specimen. With it the depth is right to second order and the error
+// left (the tangential part of the second-order term) is no larger.
+[[gnu::always_inline]] inline bool taylor_support(const SupportCache::Side& side, const Vec3& u, const ReuseWindow& w,
+                                                   Vec3* x, double* err) {
+  if (!(w.window >= 0) || !(side.u.squaredNorm() > 0)) return false;
   const Vec3 du = u - side.u;
-  const bool hit = window >= 0 && side.u.squaredNorm() > 0 && (du.cwiseAbs().array() <= window * side.u.cwiseAbs().array()).all();
-  if (!hit) return false;
-  double r = 0;
-  for (int i = 0; i < 3; ++i)
-    if (du[i] != 0) r = std::max(r, std::abs(du[i]) / std::abs(side.u[i]));
+  double rho[3], rmax = 0;
+  for (int i = 0; i < 3; ++i) {
+    rho[i] = du[i] != 0 ? std::abs(du[i]) / std::abs(side.u[i]) : 0.0;  // inf where u0_i = 0 and u_i is not
+    rmax = std::max(rmax, rho[i]);
+  }
+  double e;
+  if (rmax <= w.window) {
+    e = w.coef * rmax * rmax;
+  } else {
+    if (!(rmax <= w.rho_cap)) return false;
+    const double h0 = side.u.dot(side.x);
+    if (!(h0 > 0)) return false;
+    double share = 0, point = 0;
+    for (int i = 0; i < 3; ++i) {
+      share += std::max(side.u[i] * side.x[i], 0.0) * rho[i] * rho[i];
+      point = std::max(point, rho[i] * std::abs(side.x[i]));
+    }
+    e = kFaceDepth * w.coef * share / h0;
+    if (!(e <= w.budget) || !(kFacePoint * point <= w.point_tol)) return false;
+  }
   const Vec3 Jdu = side.J * du;
   *x = side.x + Jdu - (0.5 * du.dot(Jdu)) * side.u;
-  *rho = r;
+  *err = e;
   return true;
 }
 
+// The reuse limits of a shape for a contact whose last depth allowed `budget` of error
+// (half of reuse_tol x that depth; 0: none), the face test's point error within point_tol.
+ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double point_tol);
+// The face test's point tolerance: half of what LM's stop test already accepts as the two
+// support points' tangential mismatch (Options::eps_t x size), per shape: a reused point
+// leaves the contact point no less precise than the detector's own answer.
+inline double face_point_tol(const PolySuperellipsoid& s, const Options& opt) { return 0.5 * opt.eps_t * s.max_radius(); }
+
 // One shape's support, with reuse from its SupportCache::Side (Options::reuse_tol) when it
-// has one: within `window` (taylor_support) the point comes from the expansion and the
+// has one: within its limits (taylor_support) the point comes from the expansion and the
 // derivative is J0; outside it the evaluation is exact and becomes the new cache entry;
 // without a side it is always exact and nothing is kept.
 struct CachedSide {
   LocalSupport s;
   SupportCache::Side* side = nullptr;  // null: always exact, nothing kept
-  double window = 0;                   // < 0: always exact (but still kept)
-  double err_coef = 0;
+  ReuseWindow limits{};                // window < 0: always exact (but still kept)
   double last_err = 0;                 // error bound of the last evaluation (0: exact)
   bool last_reused = false;
   Vec3 point(const Vec3& n) const { return s.point(n); }
@@ -80,10 +122,10 @@ struct CachedSide {
     Vec3 x;
     const double inv_len = 1.0 / std::sqrt(len2);
     const Vec3 u = m * inv_len;
-    double rho;
-    if (taylor_support(*side, u, window, &x, &rho)) {
+    double err;
+    if (taylor_support(*side, u, limits, &x, &err)) {
       *Js = side->J * inv_len;  // dS/dn is homogeneous of degree -1 in n
-      last_err = err_coef * rho * rho;
+      last_err = err;
       last_reused = true;
     } else {
       support_with_jacobian(*s.shape, u, &x, Js);

@@ -168,12 +168,13 @@ struct PlaneCache {
 // collide_plane's geometry without its Result, for a DEM's plane walls (every nearby grain,
 // every step): the deepest point of `a` below the plane (its support point along -n, world)
 // and *depth, the overlap (> 0) or minus the gap. Exact (one support call) without a cache or
-// with reuse_tol = 0. With both, the support reuse of collide_unfiltered: while the grain has
-// turned so little relative to the plane that the Taylor expansion at the cached evaluation
-// is off by at most half of reuse_tol x the last depth, the point comes from it, and it is
-// kept only if that bound is also within reuse_tol x the depth it gives; otherwise (and for
-// every answer that is not an overlap) the evaluation is exact and cached. *reused: which.
-Vec3 plane_contact_point(const PosedShape& a, const Vec3& point, const Vec3& n, double reuse_tol, PlaneCache* cache,
+// with opt.reuse_tol = 0. With both, the support reuse of collide_unfiltered (its limits,
+// face test included): while the grain has turned so little relative to the plane that the
+// Taylor expansion at the cached evaluation is off by at most half of reuse_tol x the last
+// depth, the point comes from it, and it is kept only if that bound is also within
+// reuse_tol x the depth it gives; otherwise (and for every answer that is not an overlap)
+// the evaluation is exact and cached. *reused: which.
+Vec3 plane_contact_point(const PosedShape& a, const Vec3& point, const Vec3& n, const Options& opt, PlaneCache* cache,
                          double* depth, bool* reused = nullptr);
 
 // Particle against the triangle (v0, v1, v2), two-sided: the side is the one holding the
