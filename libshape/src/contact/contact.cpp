@@ -354,25 +354,24 @@ Solution solve_pair(Map& map, const PosedShape& a, const PosedShape& b, const Op
 // 0.5 (1 + k)^2 with k = e / (2 - e) (the map's largest power) bounds by 1.7-10x; the
 // largest radius instead of the mean adds margin for elongated shapes.
 double support_reuse_coefficient(const PolySuperellipsoid& s) {
-  const double e = std::max(s.e1(), s.e2());
-  const double k = e / (2.0 - e);
-  return 0.5 * (1.0 + k) * (1.0 + k) * s.max_radius();
+  const double k1 = 1.0 + s.max_power();
+  return 0.5 * k1 * k1 * s.max_radius();
 }
 
 }  // namespace
 
 namespace detail {
 ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double point_tol) {
+  // No division or square root: this runs for both shapes of every touching pair each step.
   ReuseWindow w;
   if (!(budget > 0)) return w;
   w.coef = support_reuse_coefficient(s);
   w.budget = budget;
-  w.window = std::sqrt(budget / w.coef);
-  const double e = std::max(s.e1(), s.e2());
-  // The face test only for blocky to round shapes: with a pointed level the point's error
-  // reached 30 x its face bound (bench/reuse_faces.cpp). Relative changes up to
-  // 0.1 / (1 + k), well within the expansion's reach for the map's largest power k.
-  if (e <= 1) w.rho_cap = 0.1 / (1 + e / (2 - e));
+  // The face test only for blocky to round shapes (k <= 1: both exponents <= 1): with a
+  // pointed level the point's error reached 30 x its face bound (bench/reuse_faces.cpp).
+  // Relative changes up to 0.1 / (1 + k), well within the expansion's reach for the map's
+  // largest power k.
+  if (s.max_power() <= 1) w.cap_scale = 10 * (1 + s.max_power());
   w.point_tol = point_tol;
   return w;
 }

@@ -37,7 +37,7 @@ struct SideJacobian {
 // relative change of a component). Near a flat face (u0 with components of 1e-3 and less:
 // grains resting face to face or on a wall, 79 % of the failed tests in a settled e = 0.5
 // packing) that test fails at nearly every step although those components carry almost
-// nothing of the depth. The face test (shapes with both exponents <= 1: rho_cap > 0) passes
+// nothing of the depth. The face test (shapes with both exponents <= 1: cap_scale > 0) passes
 // them too: every relative change at most rho_cap = 0.1 / (1 + k), the depth's error bound
 // weighted by each component's share s_i = u0_i x0_i / (u0 . x0) of the depth,
 // kFaceDepth x coef x sum s_i rho_i^2, within the same budget, and the point's own error
@@ -45,10 +45,9 @@ struct SideJacobian {
 // Constants from bench/reuse_faces.cpp: over 2e6 face-near directions (1-2 components down
 // to 1e-14) of shapes with e1, e2 in [0.1, 1] the largest ratios were 0.80 and 2.16.
 struct ReuseWindow {
-  double window = -1;    // relative window of the plain test (< 0: never reuse)
   double coef = 0;       // support_reuse_coefficient of the shape
-  double budget = 0;     // the error either test may leave: coef x window^2
-  double rho_cap = 0;    // face test: largest relative change of any component (0: no face test)
+  double budget = 0;     // the error either test may leave (<= 0: never reuse); window = sqrt(budget / coef)
+  double cap_scale = 0;  // face test: 1 / rho_cap, rho_cap its largest relative change (0: no face test)
   double point_tol = 0;  // face test: largest error of the point
 };
 inline constexpr double kFaceDepth = 4, kFacePoint = 5;
@@ -64,18 +63,16 @@ inline constexpr double kFaceDepth = 4, kFacePoint = 5;
 // left (the tangential part of the second-order term) is no larger.
 [[gnu::always_inline]] inline bool taylor_support(const SupportCache::Side& side, const Vec3& u, const ReuseWindow& w,
                                                    Vec3* x, double* err) {
-  if (!(w.window >= 0) || !(side.u.squaredNorm() > 0)) return false;
+  if (!(w.budget > 0) || !(side.u.squaredNorm() > 0)) return false;
   const Vec3 du = u - side.u;
   double rho[3], rmax = 0;
   for (int i = 0; i < 3; ++i) {
     rho[i] = du[i] != 0 ? std::abs(du[i]) / std::abs(side.u[i]) : 0.0;  // inf where u0_i = 0 and u_i is not
     rmax = std::max(rmax, rho[i]);
   }
-  double e;
-  if (rmax <= w.window) {
-    e = w.coef * rmax * rmax;
-  } else {
-    if (!(rmax <= w.rho_cap)) return false;
+  double e = w.coef * rmax * rmax;
+  if (!(e <= w.budget)) {  // outside the plain window: the face test
+    if (!(w.cap_scale > 0) || !(rmax * w.cap_scale <= 1)) return false;
     const double h0 = side.u.dot(side.x);
     if (!(h0 > 0)) return false;
     double share = 0, point = 0;
@@ -107,7 +104,7 @@ inline double face_point_tol(const PolySuperellipsoid& s, const Options& opt) { 
 struct CachedSide {
   LocalSupport s;
   SupportCache::Side* side = nullptr;  // null: always exact, nothing kept
-  ReuseWindow limits{};                // window < 0: always exact (but still kept)
+  ReuseWindow limits{};                // budget 0: always exact (but still kept)
   double last_err = 0;                 // error bound of the last evaluation (0: exact)
   bool last_reused = false;
   Vec3 point(const Vec3& n) const { return s.point(n); }

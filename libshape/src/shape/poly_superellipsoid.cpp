@@ -70,6 +70,8 @@ PolySuperellipsoid::PolySuperellipsoid(const std::array<double, 6>& r, double e1
   double sum = 0;
   for (double v : r_) sum += v;
   mean_r_ = sum / 6.0;
+  const double e = std::max(e1, e2);
+  max_k_ = e / (2.0 - e);
 }
 
 PolySuperellipsoid PolySuperellipsoid::from_params(const std::array<double, 8>& p) {

@@ -53,6 +53,9 @@ class PolySuperellipsoid {
   // Largest and mean of the six radii (the paper's r-bar for one particle is the mean).
   double max_radius() const { return max_r_; }
   double mean_radius() const { return mean_r_; }
+  // The support map's largest power, k = e / (2 - e) for the larger exponent (x ~ n^k near
+  // an axis): sizes the reuse of its Taylor expansion (contact).
+  double max_power() const { return max_k_; }
 
   // Octant radii for a point or direction with these signs (>= 0 takes +).
   Vec3 octant_radii(const Vec3& v) const {
@@ -83,9 +86,9 @@ class PolySuperellipsoid {
   std::array<double, 6> r_;
   double e1_, e2_;
   ShapeKind kind_;
-  // Kept, not recomputed: every non-spherical contact reads both (tolerance and reuse
+  // Kept, not recomputed: every non-spherical contact reads them (tolerance and reuse
   // scales), twice per pair and step.
-  double max_r_, mean_r_;
+  double max_r_, mean_r_, max_k_;
 };
 
 }  // namespace grains
