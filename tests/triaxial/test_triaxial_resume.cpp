@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -104,6 +105,41 @@ TEST(TriaxialResume, KilledMidShearResumedCsvIsTheUninterruptedOne) {
   // Written atomically: no temporary left next to it.
   for (const auto& e : fs::directory_iterator(d))
     EXPECT_EQ(e.path().filename().string().find("triaxial.csv."), std::string::npos) << e.path();
+}
+
+// A checkpoint from a build before triaxial_measure saved its row count (its state blob
+// ends 8 bytes earlier): the resumed run cuts triaxial.csv after the checkpoint's step
+// instead, with the same result.
+TEST(TriaxialResume, CheckpointWithoutRowCountCutsByStep) {
+  const fs::path ref = fresh_dir("resume_rowless_straight"), d = fresh_dir("resume_rowless_killed");
+  ASSERT_EQ(run(ref, -1, false), -1);
+  const std::string want = slurp(ref / "triaxial.csv");
+  ASSERT_GT(run(d, 200, false), 0);
+  ASSERT_LT(data_rows(slurp(d / "triaxial.csv")), data_rows(want));
+  // The effect's record in the checkpoint: [u64 16]["triaxial_measure"][u64 72][72 bytes],
+  // 7 doubles, the start step and the row count; drop the row count.
+  std::string bytes = slurp(d / "checkpoint.bin");
+  const std::string name = "triaxial_measure";
+  std::string key(8, '\0');
+  const std::uint64_t len = name.size();
+  std::memcpy(key.data(), &len, 8);
+  key += name;
+  const std::size_t at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(bytes.find(key, at + 1), std::string::npos);
+  const std::size_t blob = at + key.size();
+  std::uint64_t blob_len = 0;
+  std::memcpy(&blob_len, bytes.data() + blob, 8);
+  ASSERT_EQ(blob_len, 7 * 8 + 8 + 8u);
+  const std::uint64_t shorter = blob_len - 8;
+  std::memcpy(bytes.data() + blob, &shorter, 8);
+  bytes.erase(blob + 8 + shorter, 8);
+  {
+    std::ofstream f(d / "checkpoint.bin", std::ios::binary | std::ios::trunc);
+    f << bytes;
+  }
+  run(d, -1, true);
+  EXPECT_EQ(slurp(d / "triaxial.csv"), want);
 }
 
 }  // namespace
