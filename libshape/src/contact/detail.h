@@ -41,7 +41,7 @@ struct SideJacobian {
 // them too: every relative change at most rho_cap = 0.1 / (1 + k), the depth's error bound
 // weighted by each component's share s_i = u0_i x0_i / (u0 . x0) of the depth,
 // kFaceDepth x coef x sum s_i rho_i^2, within the same budget, and the point's own error
-// bound, kFacePoint x max rho_i |x0_i|, within point_tol (reuse_tol x the largest radius).
+// bound, kFacePoint x max rho_i |x0_i|, within point_tol (face_point_tol below).
 // Constants from bench/reuse_faces.cpp: over 2e6 face-near directions (1-2 components down
 // to 1e-14) of shapes with e1, e2 in [0.1, 1] the largest ratios were 0.80 and 2.16.
 struct ReuseWindow {
