@@ -38,10 +38,11 @@ int main(int argc, char** argv) {
     const char* name;
     double lo, hi;
   };
-  const Group groups[] = {{"blocky", 0.1, 0.2},        {"box-like", 0.4, 0.6}, {"round", 0.9, 1.0},
-                          {"mixed e <= 1", 0.1, 1.0},  {"pointed", 1.3, 1.5},  {"mixed all", 0.1, 1.9}};
+  const Group groups[] = {{"blocky", 0.1, 0.2},       {"box-like", 0.4, 0.6},     {"round", 0.9, 1.0},
+                          {"mixed e <= 1", 0.1, 1.0}, {"pointed", 1.3, 1.5},      {"mixed e >= 1", 1.0, 1.95},
+                          {"across 1", 0.5, 1.5},     {"mixed all", 0.1, 1.9}};
   std::printf("%-13s %-11s %9s | %10s %10s | %10s | %10s   (face test: %s)\n", "group", "e1, e2", "samples", "depth/share",
-              "p99.999", "depth/plain", "point/face", "shapes with both e <= 1");
+              "p99.999", "depth/plain", "point/face", "shapes with both e <= 1 or both >= 1");
   for (const Group& g : groups) {
     validation::ShapeRanges r;
     r.e_lo = g.lo, r.e_hi = g.hi;
@@ -94,7 +95,7 @@ int main(int argc, char** argv) {
     }
     std::sort(share_ratio.begin(), share_ratio.end());
     char range[32];
-    std::snprintf(range, sizeof range, "[%.1f, %.1f]", g.lo, g.hi);
+    std::snprintf(range, sizeof range, "[%g, %g]", g.lo, g.hi);
     std::printf("%-13s %-11s %9zu | %10.3g %10.3g | %10.3g | %10.3g\n", g.name, range, share_ratio.size(),
                 share_ratio.back(), share_ratio[static_cast<std::size_t>(0.99999 * double(share_ratio.size()))], plain_max,
                 point_max);

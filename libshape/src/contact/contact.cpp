@@ -367,11 +367,12 @@ ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double poin
   if (!(budget > 0)) return w;
   w.coef = support_reuse_coefficient(s);
   w.budget = budget;
-  // The face test only for blocky to round shapes (k <= 1: both exponents <= 1): with a
-  // pointed level the point's error reached 30 x its face bound (bench/reuse_faces.cpp).
-  // Relative changes up to 0.1 / (1 + k), well within the expansion's reach for the map's
-  // largest power k.
-  if (s.max_power() <= 1) w.cap_scale = 10 * (1 + s.max_power());
+  // The face test for shapes whose two exponents lie on the same side of 1 (blocky to round,
+  // or round to sharp): with one below 1 and the other above, the point's error reached
+  // 8-30 x its face bound (bench/reuse_faces.cpp). Relative changes up to 0.1 / (1 + k), well
+  // within the expansion's reach for the map's largest power k.
+  const bool low = s.e1() <= 1 && s.e2() <= 1, high = s.e1() >= 1 && s.e2() >= 1;
+  if (low || high) w.cap_scale = 10 * (1 + s.max_power());
   w.point_tol = point_tol;
   return w;
 }

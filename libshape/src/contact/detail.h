@@ -37,13 +37,15 @@ struct SideJacobian {
 // relative change of a component). Near a flat face (u0 with components of 1e-3 and less:
 // grains resting face to face or on a wall, 79 % of the failed tests in a settled e = 0.5
 // packing) that test fails at nearly every step although those components carry almost
-// nothing of the depth. The face test (shapes with both exponents <= 1: cap_scale > 0) passes
+// nothing of the depth. The face test (shapes whose exponents are both <= 1 or both >= 1:
+// cap_scale > 0) passes
 // them too: every relative change at most rho_cap = 0.1 / (1 + k), the depth's error bound
 // weighted by each component's share s_i = u0_i x0_i / (u0 . x0) of the depth,
 // kFaceDepth x coef x sum s_i rho_i^2, within the same budget, and the point's own error
 // bound, kFacePoint x max rho_i |x0_i|, within point_tol (face_point_tol below).
 // Constants from bench/reuse_faces.cpp: over 2e6 face-near directions (1-2 components down
-// to 1e-14) of shapes with e1, e2 in [0.1, 1] the largest ratios were 0.80 and 2.16.
+// to 1e-14) of shapes with e1, e2 in [0.1, 1] the largest ratios were 0.80 and 2.16; with
+// e1, e2 in [1, 1.95], 0.005 and 1.5.
 struct ReuseWindow {
   double coef = 0;       // support_reuse_coefficient of the shape
   double budget = 0;     // the error either test may leave (<= 0: never reuse); window = sqrt(budget / coef)
