@@ -10,7 +10,8 @@
 // exponent). Printed: the largest and the 99.999th-percentile ratio of the depth error
 // |u . x_T - h(u)| to the share-weighted bound coef x sum s_i rho_i^2 (s_i = u0_i x0_i / h0)
 // and to the plain bound coef x rho^2; the largest ratio of the point's error |x_T - x(u)|
-// (largest component) to max rho_i |x0_i|. A floor of 1e-13 x the largest radius is added to
+// (largest component) to max rho_i |x0_i| (for shapes with one exponent on each side of 1:
+// to the wider bound max(max rho_i |x0_i|, rho x the largest off-axis |x0_i|)). A floor of 1e-13 x the largest radius is added to
 // each bound (the exact evaluation's own rounding: below it ratios mean nothing).
 // Commands and figures: bench/contact.md ("Support reuse near faces").
 #include <algorithm>
@@ -41,8 +42,8 @@ int main(int argc, char** argv) {
   const Group groups[] = {{"blocky", 0.1, 0.2},       {"box-like", 0.4, 0.6},     {"round", 0.9, 1.0},
                           {"mixed e <= 1", 0.1, 1.0}, {"pointed", 1.3, 1.5},      {"mixed e >= 1", 1.0, 1.95},
                           {"across 1", 0.5, 1.5},     {"mixed all", 0.1, 1.9}};
-  std::printf("%-13s %-11s %9s | %10s %10s | %10s | %10s   (face test: %s)\n", "group", "e1, e2", "samples", "depth/share",
-              "p99.999", "depth/plain", "point/face", "shapes with both e <= 1 or both >= 1");
+  std::printf("%-13s %-11s %9s | %10s %10s | %10s | %10s %10s   (the face test's factors: 4; 5 and 10)\n", "group", "e1, e2",
+              "samples", "depth/share", "p99.999", "depth/plain", "point/face", "across 1");
   for (const Group& g : groups) {
     validation::ShapeRanges r;
     r.e_lo = g.lo, r.e_hi = g.hi;
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
     r.ecc_lo = 0.25, r.ecc_hi = 0.75;
     std::vector<double> share_ratio;
     share_ratio.reserve(samples);
-    double plain_max = 0, point_max = 0;
+    double plain_max = 0, point_max = 0, across_max = 0;
     const int per_shape = 500;
     while (static_cast<long>(share_ratio.size()) < samples) {
       const PolySuperellipsoid A = validation::random_shape(r, rng);
@@ -80,25 +81,32 @@ int main(int argc, char** argv) {
         const Vec3 Jd = J0 * d;
         const Vec3 xT = x0 + Jd - (0.5 * d.dot(Jd)) * u0;  // detail::taylor_support
         const double h0 = u0.dot(x0), E = std::abs(u.dot(xT) - u.dot(xu));
-        double share = 0, rmax = 0, point = 0;
+        double share = 0, rmax = 0, point = 0, off = 0;
+        int dom;
+        u0.cwiseAbs().maxCoeff(&dom);
         for (int i = 0; i < 3; ++i) {
           const double rho = std::abs(d[i]) / std::abs(u0[i]);
           rmax = std::max(rmax, rho);
           share += std::max(u0[i] * x0[i], 0.0) / h0 * rho * rho;
           point = std::max(point, rho * std::abs(x0[i]));
+          if (i != dom) off = std::max(off, std::abs(x0[i]));
         }
+        // The shape's face bound: across e = 1 the wider one (detail.h, ReuseWindow::across).
+        const bool across = !((A.e1() <= 1 && A.e2() <= 1) || (A.e1() >= 1 && A.e2() >= 1));
+        if (across) point = std::max(point, rmax * off);
         if (!(rmax <= cap)) continue;
         share_ratio.push_back(E / (coef * share + floor));
         plain_max = std::max(plain_max, E / (coef * rmax * rmax + floor));
-        point_max = std::max(point_max, (xT - xu).cwiseAbs().maxCoeff() / (point + floor));
+        double& pm = across ? across_max : point_max;
+        pm = std::max(pm, (xT - xu).cwiseAbs().maxCoeff() / (point + floor));
       }
     }
     std::sort(share_ratio.begin(), share_ratio.end());
     char range[32];
     std::snprintf(range, sizeof range, "[%g, %g]", g.lo, g.hi);
-    std::printf("%-13s %-11s %9zu | %10.3g %10.3g | %10.3g | %10.3g\n", g.name, range, share_ratio.size(),
+    std::printf("%-13s %-11s %9zu | %10.3g %10.3g | %10.3g | %10.3g %10.3g\n", g.name, range, share_ratio.size(),
                 share_ratio.back(), share_ratio[static_cast<std::size_t>(0.99999 * double(share_ratio.size()))], plain_max,
-                point_max);
+                point_max, across_max);
     std::fflush(stdout);
   }
   return 0;

@@ -228,8 +228,8 @@ TEST(SupportReuse, PlaneContactsStayWithinTolerance) {
   }
 }
 
-// Grains resting face to face (blocky to round, and round to sharp tip to tip: the face test
-// of the reuse, detail.h): the
+// Grains resting face to face (blocky to round, round to sharp tip to tip, and shapes with
+// one exponent on each side of 1: the face test of the reuse, detail.h): the
 // normal lies within 1e-7 rad of both grains' z axes, so its small components in the shape
 // frames change by ~1 % per step as the grains turn by 1e-9 rad, beyond the plain window
 // (~1e-3 here: the plain test reuses nothing); the face test takes many of them from the
@@ -247,7 +247,7 @@ TEST(SupportReuse, FaceToFaceContactsReuseWithinTolerance) {
     double lo, hi, min_reused;
   };
   for (const auto& [lo, hi, min_reused] :
-       {Group{0.1, 0.3, 0.01}, Group{0.1, 1.0, 0.4}, Group{0.8, 1.0, 0.4}, Group{1.2, 1.9, 0.8}}) {
+       {Group{0.1, 0.3, 0.01}, Group{0.1, 1.0, 0.4}, Group{0.8, 1.0, 0.4}, Group{1.2, 1.9, 0.8}, Group{0.5, 1.5, 0.4}}) {
     SCOPED_TRACE(testing::Message() << "e in [" << lo << ", " << hi << "]");
     const validation::ShapeRanges r = ranges(lo, hi);
     long points = 0, reused = 0, over = 0, far_points = 0, nan = 0, apart = 0;

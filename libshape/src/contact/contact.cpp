@@ -367,12 +367,12 @@ ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double poin
   if (!(budget > 0)) return w;
   w.coef = support_reuse_coefficient(s);
   w.budget = budget;
-  // The face test for shapes whose two exponents lie on the same side of 1 (blocky to round,
-  // or round to sharp): with one below 1 and the other above, the point's error reached
-  // 8-30 x its face bound (bench/reuse_faces.cpp). Relative changes up to 0.1 / (1 + k), well
-  // within the expansion's reach for the map's largest power k.
+  // The face test: relative changes up to 0.1 / (1 + k), well within the expansion's reach
+  // for the map's largest power k. With one exponent below 1 and the other above the point's
+  // plain face bound failed by 28-34x (bench/reuse_faces.cpp): those shapes take the wider one.
   const bool low = s.e1() <= 1 && s.e2() <= 1, high = s.e1() >= 1 && s.e2() >= 1;
-  if (low || high) w.cap_scale = 10 * (1 + s.max_power());
+  w.cap_scale = 10 * (1 + s.max_power());
+  w.across = !(low || high);
   w.point_tol = point_tol;
   return w;
 }

@@ -42,17 +42,20 @@ struct SideJacobian {
 // them too: every relative change at most rho_cap = 0.1 / (1 + k), the depth's error bound
 // weighted by each component's share s_i = u0_i x0_i / (u0 . x0) of the depth,
 // kFaceDepth x coef x sum s_i rho_i^2, within the same budget, and the point's own error
-// bound, kFacePoint x max rho_i |x0_i|, within point_tol (face_point_tol below).
+// bound, kFacePoint x max rho_i |x0_i|, within point_tol (face_point_tol below); for shapes
+// with one exponent below 1 and the other above (`across`) that bound failed by 28-34x, and
+// kFacePointAcross x max(max rho_i |x0_i|, rho x the largest off-axis |x0_i|) is used.
 // Constants from bench/reuse_faces.cpp: over 2e6 face-near directions (1-2 components down
 // to 1e-14) of shapes with e1, e2 in [0.1, 1] the largest ratios were 0.80 and 2.16; with
-// e1, e2 in [1, 1.95], 0.005 and 1.5.
+// e1, e2 in [1, 1.95], 0.005 and 1.5; across 1 (the wider point bound), 1.11 and 3.4.
 struct ReuseWindow {
   double coef = 0;       // support_reuse_coefficient of the shape
   double budget = 0;     // the error either test may leave (<= 0: never reuse); window = sqrt(budget / coef)
   double cap_scale = 0;  // face test: 1 / rho_cap, rho_cap its largest relative change (0: no face test)
   double point_tol = 0;  // face test: largest error of the point
+  bool across = false;   // one exponent below 1, the other above: the point's wider bound
 };
-inline constexpr double kFaceDepth = 4, kFacePoint = 5;
+inline constexpr double kFaceDepth = 4, kFacePoint = 5, kFacePointAcross = 10;
 
 // The point at u from the Taylor expansion at the cached evaluation when `w` allows it (false
 // otherwise: nothing written), with *err its error bound on the depth. The point is
@@ -77,13 +80,21 @@ inline constexpr double kFaceDepth = 4, kFacePoint = 5;
     if (!(w.cap_scale > 0) || !(rmax * w.cap_scale <= 1)) return false;
     const double h0 = side.u.dot(side.x);
     if (!(h0 > 0)) return false;
-    double share = 0, point = 0;
+    double share = 0, point = 0, off = 0;
+    int dom = 0;
+    for (int i = 1; i < 3; ++i)
+      if (std::abs(side.u[i]) > std::abs(side.u[dom])) dom = i;
     for (int i = 0; i < 3; ++i) {
       share += std::max(side.u[i] * side.x[i], 0.0) * rho[i] * rho[i];
       point = std::max(point, rho[i] * std::abs(side.x[i]));
+      if (i != dom) off = std::max(off, std::abs(side.x[i]));
     }
     e = kFaceDepth * w.coef * share / h0;
-    if (!(e <= w.budget) || !(kFacePoint * point <= w.point_tol)) return false;
+    // Across e = 1 a component below support_with_jacobian's floor can take its derivative
+    // from the other small one's level: bound by the largest change times the largest
+    // off-axis coordinate as well.
+    const double p = w.across ? kFacePointAcross * std::max(point, rmax * off) : kFacePoint * point;
+    if (!(e <= w.budget) || !(p <= w.point_tol)) return false;
   }
   const Vec3 Jdu = side.J * du;
   *x = side.x + Jdu - (0.5 * du.dot(Jdu)) * side.u;
