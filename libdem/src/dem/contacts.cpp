@@ -134,7 +134,7 @@ void World::contact_phase() {
       Vec3 warm = pairs.normal[k];
       contact::SupportCache* cache = pairs.cache.empty() ? nullptr : &pairs.cache[k];
       const contact::Result res =
-          pairs.touching[k] ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm, cache)
+          pairs.touching[k] ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm, cache, &A.bound, &B.bound)
                             : contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
       ++calls;
       supp += res.support_calls;

@@ -31,6 +31,9 @@ void ShapeEntry::set_scale(double s) {
   auto r = base.radii();
   for (double& v : r) v *= s;
   shape = PolySuperellipsoid(r, base.e1(), base.e2());
+  // From the scaled shape itself, not scaled(): the detector's tolerances stay the ones a
+  // shape made at this size would get.
+  bound.length_scale = contact::cheap_bounding_radius(shape, mass_centre());
   refresh_equivalent_radius();
 }
 

@@ -54,16 +54,6 @@ bool WorldOptions::is_valid(std::string* why) const {
   return false;
 }
 
-PosedShape World::posed(std::size_t k) const {
-  const ShapeEntry& e = shapes[p.shape[k]];
-  PosedShape s;
-  s.shape = &e.shape;
-  s.mass_centre = e.mass_centre();
-  s.position = p.x[k];
-  s.rotation = p.rot[k];
-  return s;
-}
-
 void World::refresh_mass() {
   // Every step of a radius expansion: parallel like the other per-particle loops.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());

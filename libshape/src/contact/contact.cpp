@@ -113,10 +113,8 @@ void log_not_converged(const char* what, const std::string& replay) {
 }
 }  // namespace detail
 
-double cheap_bounding_radius(const PosedShape& p) {
-  const PolySuperellipsoid& s = *p.shape;
+double cheap_bounding_radius(const PolySuperellipsoid& s, const Vec3& xc) {
   const auto& r = s.radii();
-  const Vec3& xc = p.mass_centre;
   if (s.kind() == ShapeKind::Sphere) return r[0] + xc.norm();
   // e1, e2 >= 1: the shape lies inside its octant ellipsoids, every point within the largest
   // radius of the centre. Otherwise: the farthest corner of the octant box from the mass centre.
@@ -173,6 +171,7 @@ Bound bound(const PolySuperellipsoid& shape, const Vec3& mass_centre) {
   // The box is tight to the rounding of six support points; 1e-12 of the radius covers that
   // and the rounding of the separating-axis test, so a touching pair (depth 0) is kept.
   b.box_half = (0.5 * (box.max - box.min)).array() + 1e-12 * b.radius;
+  b.length_scale = cheap_bounding_radius(shape, mass_centre);
   return b;
 }
 
@@ -245,7 +244,7 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt, Vec
     Result pre;
     if (prefilter_rejects(a, b, ba, bb, &pre)) return pre;
   }
-  return collide_unfiltered(a, b, opt, warm_normal);
+  return collide_unfiltered(a, b, opt, warm_normal, nullptr, bound_a, bound_b);
 }
 
 namespace {
@@ -346,40 +345,6 @@ Solution solve_pair(Map& map, const PosedShape& a, const PosedShape& b, const Op
   return s;
 }
 
-// Error coefficient of a shape's support reuse, as a length: the first-order Taylor
-// expansion of the support map at a unit direction u0, used at u with every component
-// within a relative rho of u0's, is off by at most coef x rho^2. Measured over random
-// directions and radii 0.5-2 (bench/contact.md, "Support reuse"): max error / (rho^2 x mean
-// radius) = 0.05, 0.24, 0.73, 2.9, 10, 120 for e = 0.1, 0.5, 1, 1.4, 1.7, 1.9, which
-// 0.5 (1 + k)^2 with k = e / (2 - e) (the map's largest power) bounds by 1.7-10x; the
-// largest radius instead of the mean adds margin for elongated shapes.
-double support_reuse_coefficient(const PolySuperellipsoid& s) {
-  const double k1 = 1.0 + s.max_power();
-  return 0.5 * k1 * k1 * s.max_radius();
-}
-
-}  // namespace
-
-namespace detail {
-ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double point_tol) {
-  // No division or square root: this runs for both shapes of every touching pair each step.
-  ReuseWindow w;
-  if (!(budget > 0)) return w;
-  w.coef = support_reuse_coefficient(s);
-  w.budget = budget;
-  // The face test: relative changes up to 0.1 / (1 + k), well within the expansion's reach
-  // for the map's largest power k. With one exponent below 1 and the other above the point's
-  // plain face bound failed by 28-34x (bench/reuse_faces.cpp): those shapes take the wider one.
-  const bool low = s.e1() <= 1 && s.e2() <= 1, high = s.e1() >= 1 && s.e2() >= 1;
-  w.cap_scale = 10 * (1 + s.max_power());
-  w.across = !(low || high);
-  w.point_tol = point_tol;
-  return w;
-}
-}  // namespace detail
-
-namespace {
-
 // Shapes whose support has powers (the others cost less than the reuse's bookkeeping).
 bool powered(const PolySuperellipsoid& sh) {
   return sh.kind() != ShapeKind::Sphere && sh.kind() != ShapeKind::Ellipsoid && sh.kind() != ShapeKind::PolyEllipsoid;
@@ -388,12 +353,15 @@ bool powered(const PolySuperellipsoid& sh) {
 }  // namespace
 
 Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt, Vec3* warm_normal,
-                          SupportCache* cache) {
+                          SupportCache* cache, const Bound* bound_a, const Bound* bound_b) {
   const Vec3 rel = b.position - a.position;
   const double dist = rel.norm();
   // A length scale for the solvers' tolerances, not a bound: the O(1) radii, as before the
   // prefilter became exact, so the detection's numerics did not change with it.
-  const double scale = cheap_bounding_radius(a) + cheap_bounding_radius(b);
+  auto length_scale = [](const PosedShape& p, const Bound* bd) {
+    return bd && bd->length_scale > 0 ? bd->length_scale : cheap_bounding_radius(p);
+  };
+  const double scale = length_scale(a, bound_a) + length_scale(b, bound_b);
   if (a.shape->kind() == ShapeKind::Sphere && b.shape->kind() == ShapeKind::Sphere) {
     Result r = sphere_sphere(a, b);
     if (warm_normal) *warm_normal = r.normal;

@@ -102,9 +102,36 @@ inline constexpr double kFaceDepth = 4, kFacePoint = 5, kFacePointAcross = 10;
   return true;
 }
 
+// Error coefficient of a shape's support reuse, as a length: the first-order Taylor
+// expansion of the support map at a unit direction u0, used at u with every component
+// within a relative rho of u0's, is off by at most coef x rho^2. Measured over random
+// directions and radii 0.5-2 (bench/contact.md, "Support reuse"): max error / (rho^2 x mean
+// radius) = 0.05, 0.24, 0.73, 2.9, 10, 120 for e = 0.1, 0.5, 1, 1.4, 1.7, 1.9, which
+// 0.5 (1 + k)^2 with k = e / (2 - e) (the map's largest power) bounds by 1.7-10x; the
+// largest radius instead of the mean adds margin for elongated shapes.
+inline double support_reuse_coefficient(const PolySuperellipsoid& s) {
+  const double k1 = 1.0 + s.max_power();
+  return 0.5 * k1 * k1 * s.max_radius();
+}
+
 // The reuse limits of a shape for a contact whose last depth allowed `budget` of error
 // (half of reuse_tol x that depth; 0: none), the face test's point error within point_tol.
-ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double point_tol);
+// Inline, without a division or square root: it runs for both shapes of every touching pair
+// each step (as a call it was 2.5 % of a shearing poly-superellipsoid step).
+inline ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double point_tol) {
+  ReuseWindow w;
+  if (!(budget > 0)) return w;
+  w.coef = support_reuse_coefficient(s);
+  w.budget = budget;
+  // The face test: relative changes up to 0.1 / (1 + k), well within the expansion's reach
+  // for the map's largest power k. With one exponent below 1 and the other above the point's
+  // plain face bound failed by 28-34x (bench/reuse_faces.cpp): those shapes take the wider one.
+  const double e1 = s.e1(), e2 = s.e2();
+  w.cap_scale = 10 * (1 + s.max_power());
+  w.across = (e1 < 1 && e2 > 1) || (e1 > 1 && e2 < 1);
+  w.point_tol = point_tol;
+  return w;
+}
 // The face test's point tolerance: half of what LM's stop test already accepts as the two
 // support points' tangential mismatch (Options::eps_t x size), per shape: a reused point
 // leaves the contact point no less precise than the detector's own answer.

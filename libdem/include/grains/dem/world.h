@@ -168,7 +168,12 @@ class World {
   void compute_forces(const PhaseLists& fx);
 
   // Posed shape of particle k for contact detection.
-  PosedShape posed(std::size_t k) const;
+  // Inline and built in place: every narrow-phase call makes two (as a call that first
+  // wrote PosedShape's defaults it was 3 % of a shearing poly-superellipsoid step).
+  PosedShape posed(std::size_t k) const {
+    const ShapeEntry& e = shapes[p.shape[k]];
+    return PosedShape(e.shape, e.mass_centre(), p.x[k], p.rot[k]);
+  }
   const ShapeEntry& shape_of(std::size_t k) const { return shapes[p.shape[k]]; }
   bool has_friction() const { return !pairs.spring.empty() || !plane_contacts.spring.empty(); }
 

@@ -107,8 +107,14 @@ struct Bound {
   double radius = 0;                 // true bounding radius about the mass centre (rigorous upper bound)
   Vec3 box_centre = Vec3::Zero();    // exact AABB of the shape in SHAPE axes, relative to
   Vec3 box_half = Vec3::Zero();      //   the mass centre: centre and half-extents
+  // The solvers' length scale for this shape, cheap_bounding_radius (below): their
+  // tolerances were tuned against it. Kept here because a settled step asked for it twice
+  // per touching pair (2 % of the step); 0: computed by the call.
+  double length_scale = 0;
   // For the shape scaled by s about its geometric centre (the mass centre scales with it).
-  Bound scaled(double s) const { return {radius * s, box_centre * s, box_half * s}; }
+  // length_scale * s may differ from the scaled shape's own in the last bit: a caller that
+  // wants the solvers' numbers unchanged sets it from cheap_bounding_radius of that shape.
+  Bound scaled(double s) const { return {radius * s, box_centre * s, box_half * s, length_scale * s}; }
 };
 // The exact bound of a shape whose mass centre is `mass_centre` (shape frame). Allocates
 // (branch and bound of bounds.h): call it once per shape, off the hot path.
@@ -135,9 +141,11 @@ Result collide(const PosedShape& a, const PosedShape& b, const Options& opt = {}
 // prefilter would pass the pair; where it would reject it, the solver finds a separating
 // axis itself (Separated; depth = minus a lower bound of the distance, as there).
 // cache: this pair's SupportCache (Options::reuse_tol > 0), or nullptr.
+// bound_a, bound_b: optional, only their length_scale is read (the solvers' tolerances);
+// without them it is computed (the same value).
 struct SupportCache;
 Result collide_unfiltered(const PosedShape& a, const PosedShape& b, const Options& opt = {}, Vec3* warm_normal = nullptr,
-                          SupportCache* cache = nullptr);
+                          SupportCache* cache = nullptr, const Bound* bound_a = nullptr, const Bound* bound_b = nullptr);
 
 // A pair's last exact support evaluations, one per shape, in the shape's own frame (so they
 // stay valid however the grains move; a change of the SHAPE, e.g. its scale, voids them:
@@ -194,7 +202,8 @@ bool prefilter_rejects(const PosedShape& a, const PosedShape& b, const Bound& bo
 // mass centre that contains the shape, 8-50 % larger than the exact one (largest radius +
 // |mass centre| for e1, e2 >= 1, else the octant box's farthest corner). Not used by
 // collide() any more.
-double cheap_bounding_radius(const PosedShape& a);
+double cheap_bounding_radius(const PolySuperellipsoid& shape, const Vec3& mass_centre);
+inline double cheap_bounding_radius(const PosedShape& a) { return cheap_bounding_radius(*a.shape, a.mass_centre); }
 
 // Rare events, counted process-wide (relaxed atomics: cheap, never on the common path).
 struct Counters {

@@ -20,6 +20,9 @@ struct PosedShape {
   PosedShape() = default;
   PosedShape(const PolySuperellipsoid& s, const Vec3& centre_in_shape, const Vec3& pos, const Quat& q)
       : shape(&s), mass_centre(centre_in_shape), position(pos), rotation(q.normalized().toRotationMatrix()) {}
+  // From a rotation already formed (a DEM's per-particle cache): R must be orthonormal.
+  PosedShape(const PolySuperellipsoid& s, const Vec3& centre_in_shape, const Vec3& pos, const Mat3& R)
+      : shape(&s), mass_centre(centre_in_shape), position(pos), rotation(R) {}
 
   // World support point along world direction n (any length): s + R (S(R^T n) - xc).
   Vec3 support(const Vec3& n) const {
