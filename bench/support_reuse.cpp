@@ -94,9 +94,8 @@ struct Errors : Observer {
       for (std::size_t k = 0; k < n; ++k) {
         if (!w.plane_contacts.touching[wi * n + k] || w.shape_of(k).sphere) continue;
         const PosedShape a = w.posed(k);
-        const double d = 2 * (W.point - w.plane_contacts.point[wi * n + k]).dot(W.normal);
-        const double h = (W.point - (a.position + a.support_local(-W.normal))).dot(W.normal);
-        const double e = std::abs(d - h);
+        const double h = contact::collide_plane(a, W.point, W.normal).depth;
+        const double e = std::abs(w.plane_contact_depth(wi, k) - h);
         ++wall_checked;
         wall_max = std::max(wall_max, e / h);
         if (e > tol * h + 1e-12 * a.shape->max_radius()) ++wall_over;
@@ -109,7 +108,7 @@ struct Errors : Observer {
       if (!ps.touching[k]) continue;
       const PosedShape a = w.posed(i), b = w.posed(j);
       const Vec3& c = ps.normal[k];
-      const double h = c.dot((a.position + a.support_local(c)) - (b.position + b.support_local(-c)));
+      const double h = contact::support_overlap(a, b, c);
       const double size = a.shape->max_radius() + b.shape->max_radius();
       const double eu = std::abs(ps.depth[k] - h);
       reuse.push_back(eu / ps.depth[k]);

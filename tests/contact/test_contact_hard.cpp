@@ -5,7 +5,7 @@
 //
 // "Right" is checked against an independent oracle: the penetration depth of two convex
 // bodies is the minimum over unit c of the Minkowski difference's support function
-// h_C(c) = c.(S_A(c) - S_B(-c)); the oracle finds it by a dense search of the sphere and a
+// support_overlap(c) = c.(S_A(c) - S_B(-c)); the oracle finds it by a dense search of the sphere and a
 // pattern-search refinement, with no LM, no GJK and no derivative.
 #include <gtest/gtest.h>
 
@@ -24,12 +24,7 @@ using namespace grains::contact;
 
 namespace {
 
-double h_C(const PosedShape& a, const PosedShape& b, const Vec3& c) {
-  const Vec3 rel = b.position - a.position;
-  return c.dot(a.support_local(c) - (rel + b.support_local(-c)));
-}
-
-// min over the unit sphere of h_C: the true depth (> 0) or a lower bound of the gap (< 0).
+// min over the unit sphere of support_overlap (contact.h): the true depth (> 0) or a lower bound of the gap (< 0).
 double oracle_depth(const PosedShape& a, const PosedShape& b, Vec3* best_c = nullptr) {
   const int n = 20000;
   double best = INFINITY;
@@ -42,7 +37,7 @@ double oracle_depth(const PosedShape& a, const PosedShape& b, Vec3* best_c = nul
   }
   for (const Vec3 s : {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()}) seeds.push_back(s), seeds.push_back(-s);
   for (const Vec3& c : seeds) {
-    const double h = h_C(a, b, c);
+    const double h = support_overlap(a, b, c);
     if (h < best) best = h, bc = c;
   }
   double step = 0.05;
@@ -53,7 +48,7 @@ double oracle_depth(const PosedShape& a, const PosedShape& b, Vec3* best_c = nul
     for (int k = 0; k < 8; ++k) {
       const double ang = k * M_PI / 4;
       const Vec3 c = (bc + step * (std::cos(ang) * t1 + std::sin(ang) * t2)).normalized();
-      const double h = h_C(a, b, c);
+      const double h = support_overlap(a, b, c);
       if (h < best) best = h, bc = c, moved = true;
     }
     if (!moved) step *= 0.5;
@@ -89,12 +84,12 @@ void check_pair(const PosedShape& a, const PosedShape& b, double size, const std
     return;
   }
   if (r.touching) {
-    // Never deeper than the oracle's (a shallower one is fine: h_C(normal) = depth below
+    // Never deeper than the oracle's (a shallower one is fine: support_overlap(normal) = depth below
     // proves it is a real upper bound of the depth, so the oracle missed that minimum).
     EXPECT_LE(r.depth, D + tol * size + 1e-4 * std::abs(D)) << what << " method " << to_string(r.method);
     EXPECT_GE(r.depth, D - 0.05 * std::abs(D)) << what << " far shallower than the oracle: check the oracle";
-    // The returned normal really has that depth: h_C(normal) == depth.
-    EXPECT_NEAR(h_C(a, b, r.normal), r.depth, 1e-9 * size) << what;
+    // The returned normal really has that depth: support_overlap(normal) == depth.
+    EXPECT_NEAR(support_overlap(a, b, r.normal), r.depth, 1e-9 * size) << what;
     EXPECT_LT((r.point_a - r.point_b - r.depth * r.normal).norm(), 1e-3 * size + 1e3 * std::abs(r.depth))
         << what << " contact points not along the normal";
   }
@@ -128,7 +123,7 @@ TEST(ContactHard, FlatFaceToFaceParallelAndTilted) {
 // Cold detections of shallow overlaps between pointed grains (e1, e2 in [1.4, 1.95]), checked
 // against a bound that needs no oracle: B's support point along -n is put delta inside A's
 // along n, so translating B by delta n separates the pair and the depth is at most delta,
-// while h_C(n) = delta makes delta the depth whenever n is a common normal. From the
+// while support_overlap(n) = delta makes delta the depth whenever n is a common normal. From the
 // centre direction alone LM stopped at a deeper local minimum (a corner of C has one per
 // face) in 0.8 % of 1 %-deep pairs, up to 29 % too deep.
 TEST(ContactHard, ShallowOverlapsOfPointedShapes) {
@@ -281,7 +276,7 @@ TEST(ContactHard, IdenticalShapesMirrorPoses) {
     PosedShape b = posed(S, Vec3::Zero(), half * qa);
     b.position = half.toRotationMatrix() * a.position;
     // Bring them to a small overlap along z.
-    const double gap = h_C(a, b, Vec3::UnitZ());
+    const double gap = support_overlap(a, b, Vec3::UnitZ());
     b.position.z() -= (0.004 - gap) * 0.5, const_cast<Vec3&>(a.position).z() += (0.004 - gap) * 0.5;
     check_pair(a, b, 1.0, "mirror #" + std::to_string(i), &ck);
   }

@@ -39,11 +39,6 @@ std::vector<PolySuperellipsoid> families() {
   };
 }
 
-// h_C(c) = c.(S_A(c) - S_B(-c)): < 0 proves c separates the real shapes by at least -h_C.
-double h_C(const PosedShape& a, const PosedShape& b, const Vec3& c) {
-  return c.dot(a.support_local(c) - ((b.position - a.position) + b.support_local(-c)));
-}
-
 }  // namespace
 
 TEST(ContactPrefilter, ExactBoundMatchesDenseSurfaceSampling) {
@@ -148,7 +143,7 @@ TEST(ContactPrefilter, EveryRejectionIsASeparatingAxisOfTheRealShapes) {
     EXPECT_EQ(r.method, Method::None);
     EXPECT_EQ(r.support_calls, 0);
     // The real shapes' support planes along the normal are at least |depth| apart.
-    EXPECT_LE(h_C(a, b, r.normal), r.depth + 1e-9 * reach) << pair_json(a, b);
+    EXPECT_LE(support_overlap(a, b, r.normal), r.depth + 1e-9 * reach) << pair_json(a, b);
     // The reported points lie on the bounding volumes' planes: |depth| apart along the normal.
     EXPECT_NEAR((r.point_b - r.point_a).dot(r.normal), -r.depth, 1e-9 * reach);
     // And it is exactly what collide() returns, cached bounds or not.
@@ -179,7 +174,7 @@ TEST(ContactPrefilter, RejectsPairsTheOldRadiusKept) {
       EXPECT_EQ(r.method, Method::None) << "exact spheres are apart: no support call needed";
       EXPECT_EQ(r.support_calls, 0);
       EXPECT_FALSE(r.touching);
-      EXPECT_LE(h_C(a, b, r.normal), r.depth + 1e-12);
+      EXPECT_LE(support_overlap(a, b, r.normal), r.depth + 1e-12);
       EXPECT_EQ(collide(a, b).method, Method::None) << "without cached bounds: computed, same answer";
     }
   }
@@ -213,7 +208,7 @@ TEST(ContactPrefilter, RejectsPairsTheOldRadiusKept) {
     EXPECT_EQ(r.method, Method::None);
     EXPECT_NEAR(r.depth, -0.3, 1e-9);
     EXPECT_LT((r.normal - across).norm(), 1e-9);
-    EXPECT_LE(h_C(a, b, r.normal), r.depth + 1e-9);
+    EXPECT_LE(support_overlap(a, b, r.normal), r.depth + 1e-9);
     // Just touching (a real contact of depth 0 up to rounding at 1e6): kept.
     const PosedShape t = posed(needle, Vec3(1e6, 0, 0) + (1.0 - 1e-9) * across, q);
     EXPECT_FALSE(prefilter_rejects(a, t, bn, bn));

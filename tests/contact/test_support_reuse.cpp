@@ -67,7 +67,7 @@ Walk walk(double e_lo, double e_hi, double d_rel, double turn, double push, doub
         EXPECT_EQ(a.reused, 0) << "pair " << i << " step " << s;
         const PosedShape pa = k.a(), pb = k.b();
         const Vec3 c = a.normal;
-        const double h = c.dot((pa.position + pa.support_local(c)) - (pb.position + pb.support_local(-c)));
+        const double h = support_overlap(pa, pb, c);
         EXPECT_NEAR(a.depth, h, 1e-12 * size) << "pair " << i << " step " << s;
         continue;
       }

@@ -36,8 +36,7 @@ struct DepthCheck : Observer {
   long checked = 0, bad = 0, wall_checked = 0, wall_bad = 0;
   double worst = 0, wall_worst = 0;  // largest |d - d_exact| / d
   void stepped(const World& w, const Stage&, int, std::int64_t) override {
-    // Plane walls (PlaneContacts::cache): the stored contact point is midway between the
-    // grain's deepest point and the plane, so the depth used is 2 (wall point - point).n.
+    // Plane walls (PlaneContacts::cache): the depth used against the exact support's.
     const std::size_t n = w.p.size();
     for (std::size_t wi = 0; wi < w.walls.size(); ++wi) {
       const Wall& W = w.walls[wi];
@@ -45,9 +44,8 @@ struct DepthCheck : Observer {
       for (std::size_t k = 0; k < n; ++k) {
         if (!w.plane_contacts.touching[wi * n + k]) continue;
         const PosedShape a = w.posed(k);
-        const double d = 2 * (W.point - w.plane_contacts.point[wi * n + k]).dot(W.normal);
-        const double h = (W.point - (a.position + a.support_local(-W.normal))).dot(W.normal);
-        const double e = std::abs(d - h);
+        const double h = contact::collide_plane(a, W.point, W.normal).depth;
+        const double e = std::abs(w.plane_contact_depth(wi, k) - h);
         ++wall_checked;
         wall_worst = std::max(wall_worst, e / h);
         if (!(e <= tol * h + 1e-12 * a.shape->max_radius())) ++wall_bad;
@@ -57,7 +55,7 @@ struct DepthCheck : Observer {
       if (!w.pairs.touching[k]) continue;
       const PosedShape a = w.posed(w.pairs.i[k]), b = w.posed(w.pairs.j[k]);
       const Vec3& c = w.pairs.normal[k];
-      const double h = c.dot((a.position + a.support_local(c)) - (b.position + b.support_local(-c)));
+      const double h = contact::support_overlap(a, b, c);
       const double d = w.pairs.depth[k];
       const double size = a.shape->max_radius() + b.shape->max_radius();
       ++checked;

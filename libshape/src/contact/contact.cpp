@@ -449,6 +449,10 @@ Vec3 plane_contact_point(const PosedShape& a, const Vec3& point, const Vec3& n, 
   return pa;
 }
 
+double support_overlap(const PosedShape& a, const PosedShape& b, const Vec3& c) {
+  return c.dot(a.support_local(c) - ((b.position - a.position) + b.support_local(-c)));
+}
+
 Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n_in) {
   const Vec3 n = n_in.normalized();
   const Vec3 c = -n;

@@ -175,6 +175,12 @@ class World {
     return PosedShape(e.shape, e.mass_centre(), p.x[k], p.rot[k]);
   }
   const ShapeEntry& shape_of(std::size_t k) const { return shapes[p.shape[k]]; }
+  // The depth the last step gave the touching contact of particle k with plane wall `wall`:
+  // its stored point lies midway between the grain's deepest point and the plane.
+  double plane_contact_depth(std::size_t wall, std::size_t k) const {
+    const Wall& W = walls[wall];
+    return 2 * (W.point - plane_contacts.point[wall * p.size() + k]).dot(W.normal);
+  }
   bool has_friction() const { return !pairs.spring.empty() || !plane_contacts.spring.empty(); }
 
   // sqrt(m_min / k_max): the time scale of the stiffest, lightest contact. A linear

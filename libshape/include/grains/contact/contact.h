@@ -161,6 +161,13 @@ struct SupportCache {
   void clear() { *this = SupportCache{}; }
 };
 
+// The overlap of the two shapes' support planes along the unit direction c (from A towards
+// B): c.(S_A(c) - S_B(-c)), from exact support points, relative to A's mass centre. Any c
+// gives an upper bound of the penetration depth (< 0: c separates the shapes by at least
+// minus it); a common normal gives the depth itself. What a check of a detector's (or a
+// cache's) depth at the normal it reported compares against.
+double support_overlap(const PosedShape& a, const PosedShape& b, const Vec3& c);
+
 // Particle against an infinite plane through `point` with outward unit normal `n` (the side
 // particles live on). One support call; analytic for spheres.
 Result collide_plane(const PosedShape& a, const Vec3& point, const Vec3& n);
