@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The paper's full triaxial runs (data/scenes/triaxial_<G>.toml: 5000 grains to 40 % axial
+# strain, 8-30 h of one core each) in parts that fit a working session, carried between
+# build machines through the repository: the run directory of each group is kept in
+# bench/results/triaxial/full/resumable/<G>/ (CSVs, log, the parts' CPU times and the last
+# checkpoint, xz-compressed).
+#
+#   bash bench/triaxial/full_run.sh run  G SECONDS [GRAINS]   start or resume G for SECONDS
+#   bash bench/triaxial/full_run.sh save G                      copy the run back (after it ended)
+#
+# G: poly | ellipsoids | superellipsoids | spheres. GRAINS: default build/bin/grains.
+# `run` works in build/full_runs/<G>/ (created from the committed state when missing), one
+# thread, nice 19; at SECONDS it stops with SIGTERM, on which grains writes its checkpoint.
+# A checkpoint is tied to its scene (hash of the file and the overrides below): resuming
+# fails with a named error if data/scenes/triaxial_<G>.toml changed since it was written.
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+cmd=${1:?run or save}
+G=${2:?group}
+case "$G" in poly | ellipsoids | superellipsoids | spheres) ;; *) echo "full_run.sh: unknown group '$G'" >&2; exit 2 ;; esac
+scene="data/scenes/triaxial_$G.toml"
+keep="$ROOT/bench/results/triaxial/full/resumable/$G"
+work=${WORK:-$ROOT/build/full_runs/$G}  # WORK: another run directory of the same layout
+files=(triaxial.csv series.csv coordination.csv log.txt)
+
+case "$cmd" in
+  run)
+    seconds=${3:?seconds}
+    grains=$(realpath "${4:-$ROOT/build/bin/grains}")
+    [ -x "$grains" ] || { echo "full_run.sh: no grains binary at $grains" >&2; exit 2; }
+    mkdir -p "$work/run"
+    if [ ! -f "$work/run/checkpoint.bin" ] && [ -f "$keep/checkpoint.bin.xz" ]; then
+      for f in "${files[@]}"; do [ -f "$keep/$f" ] && cp "$keep/$f" "$work/run/"; done
+      for f in parts.log cpu.log; do [ -f "$keep/$f" ] && cp "$keep/$f" "$work/"; done
+      xz -dc "$keep/checkpoint.bin.xz" > "$work/run/checkpoint.bin.tmp"
+      mv "$work/run/checkpoint.bin.tmp" "$work/run/checkpoint.bin"
+    fi
+    args=(run "$scene" -o "$work/run" --threads 1 --no-progress --set output.checkpoint_every=50000)
+    [ -f "$work/run/checkpoint.bin" ] && args+=(--resume "$work/run/checkpoint.bin")
+    echo "start $(date -u) ${args[*]}" >> "$work/parts.log"
+    echo "binary $grains ($(git -C "$ROOT" rev-parse --short HEAD))" >> "$work/parts.log"
+    cd "$ROOT"
+    # nice alone does not order processes across login sessions (autogroup): lower ours too.
+    echo 19 > /proc/self/autogroup 2> /dev/null || true
+    rc=0
+    OMP_NUM_THREADS=1 nice -n 19 /usr/bin/time -f "%U %S %e" -a -o "$work/cpu.log" \
+      timeout -s TERM "$seconds" "$grains" "${args[@]}" >> "$work/stdout.log" 2>&1 || rc=$?
+    echo "end $(date -u) rc=$rc" >> "$work/parts.log"
+    # 0: the run finished; 124 (timeout's) or 3 (grains' own, on a SIGTERM from elsewhere):
+    # stopped, with its checkpoint written.
+    [ "$rc" = 0 ] || [ "$rc" = 124 ] || [ "$rc" = 3 ] || { echo "full_run.sh: grains exited with $rc (see $work/stdout.log)" >&2; exit 1; }
+    ;;
+  save)
+    [ -f "$work/run/checkpoint.bin" ] || { echo "full_run.sh: no checkpoint in $work/run" >&2; exit 1; }
+    if pgrep -f -- "-o $work/run" > /dev/null || fuser -s "$work/run/series.csv" 2> /dev/null; then
+      echo "full_run.sh: the run in $work is still going; stop it first (SIGTERM)" >&2; exit 1
+    fi
+    mkdir -p "$keep"
+    for f in "${files[@]}"; do [ -f "$work/run/$f" ] && cp "$work/run/$f" "$keep/$f.tmp" && mv "$keep/$f.tmp" "$keep/$f"; done
+    for f in parts.log cpu.log; do [ -f "$work/$f" ] && cp "$work/$f" "$keep/$f"; done
+    xz -T2 -6 -c "$work/run/checkpoint.bin" > "$keep/checkpoint.bin.xz.tmp"
+    mv "$keep/checkpoint.bin.xz.tmp" "$keep/checkpoint.bin.xz"
+    ls -l "$keep"
+    ;;
+  *) echo "full_run.sh: run or save, not '$cmd'" >&2; exit 2 ;;
+esac
