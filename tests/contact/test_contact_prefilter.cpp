@@ -239,3 +239,19 @@ TEST(ContactPrefilter, CachedBoundsGiveTheSameResultAsComputedOnes) {
     EXPECT_EQ(r1.support_calls, r2.support_calls);
   }
 }
+
+// collide_unfiltered reads only the bounds' length scale (the solvers' tolerances), which
+// must be the number it computes without them: the same answer to the bit.
+TEST(ContactPrefilter, UnfilteredSolveIsTheSameWithOrWithoutBounds) {
+  const auto cases = validation::random_cases(validation::Group::PolySuperellipsoid, 12, -0.01, 0.05, 6);
+  for (const auto& k : cases) {
+    const PosedShape a = k.a(), b = k.b();
+    const Bound ba = bound(a), bb = bound(b);
+    EXPECT_EQ(ba.length_scale, cheap_bounding_radius(a));
+    const Result r1 = collide_unfiltered(a, b), r2 = collide_unfiltered(a, b, Options{}, nullptr, nullptr, &ba, &bb);
+    EXPECT_EQ(r1.status, r2.status);
+    EXPECT_EQ(r1.depth, r2.depth);
+    EXPECT_EQ(r1.normal, r2.normal);
+    EXPECT_EQ(r1.iterations, r2.iterations);
+  }
+}

@@ -207,8 +207,8 @@ bool prefilter_rejects(const PosedShape& a, const PosedShape& b, const Bound& bo
 
 // The former O(1) prefilter radius, kept for comparison (bench, tests): a ball about the
 // mass centre that contains the shape, 8-50 % larger than the exact one (largest radius +
-// |mass centre| for e1, e2 >= 1, else the octant box's farthest corner). Not used by
-// collide() any more.
+// |mass centre| for e1, e2 >= 1, else the octant box's farthest corner). No longer the
+// prefilter's: the solvers' length scale (Bound::length_scale).
 double cheap_bounding_radius(const PolySuperellipsoid& shape, const Vec3& mass_centre);
 inline double cheap_bounding_radius(const PosedShape& a) { return cheap_bounding_radius(*a.shape, a.mass_centre); }
 
