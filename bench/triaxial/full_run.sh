@@ -26,6 +26,7 @@ files=(triaxial.csv series.csv coordination.csv log.txt)
 case "$cmd" in
   run)
     seconds=${3:?seconds}
+    [[ "$seconds" =~ ^[1-9][0-9]*$ ]] || { echo "full_run.sh: SECONDS must be a whole number of seconds, not '$seconds'" >&2; exit 2; }
     grains=$(realpath "${4:-$ROOT/build/bin/grains}")
     [ -x "$grains" ] || { echo "full_run.sh: no grains binary at $grains" >&2; exit 2; }
     mkdir -p "$work/run"
