@@ -104,6 +104,12 @@ void run(const RunArgs& a) {
     std::cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
               << w.opt.detector.reuse_tol << "): " << 100.0 * reused / (2.0 * support)
               << " %; pairs solved again exactly: " << contact::counters().reuse_resolves.load() << "\n";
+  if (w.carry.carried + w.carry.checks > 0)
+    std::cout << "  touching contacts carried between exact solves (contact carry_steps " << w.opt.carry_steps
+              << ", carry_tol " << w.opt.carry_tol << "): " << 100.0 * double(w.carry.carried) / std::max(1.0, touching)
+              << " % of contact-steps; at the " << w.carry.checks << " exact solves that ended carried stretches the normal was within "
+              << w.carry.max_angle << " rad and the depth within " << w.carry.max_depth_error << " of the exact ones, "
+              << w.carry.over << " beyond carry_tol, " << w.carry.apart << " carried overlaps that were none\n";
   if (a.profile) {
     double total = 0;
     for (double s : w.profile.seconds) total += s;

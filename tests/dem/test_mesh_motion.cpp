@@ -397,6 +397,11 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
     std::memcpy(&stored, bytes.data() + k + v5.size(), 8);
     ASSERT_EQ(stored, nc);
     bytes.erase(k + v5.size(), 8 + sizeof(grains::contact::PlaneCache) * nc);
+    // Version 8 added the pairs' carried contacts right after those (carry off here: an
+    // empty array): cut it.
+    ASSERT_TRUE(first.sim.world.pairs.carry.empty());
+    ASSERT_EQ(bytes.compare(k + v5.size(), 8, std::string(8, '\0')), 0);
+    bytes.erase(k + v5.size(), 8);
   }
   const std::uint32_t v3 = 3;
   std::memcpy(bytes.data() + 8, &v3, 4);

@@ -82,6 +82,12 @@ TEST(DemScene, ImpossibleValuesAreRefused) {
     EXPECT_NE(r.find("contact.reuse_tol"), std::string::npos) << r;
     EXPECT_NE(r.find(line), std::string::npos) << "names line " << line << ": " << r;
   }
+  for (const char* v : {"carry_steps = 0", "carry_steps = 1001", "carry_steps = 2.5", "carry_tol = 0", "carry_tol = 1"}) {
+    const std::string r = error_of(base + "[contact]\n" + v + "\n");
+    const std::string key = std::string("contact.") + std::string(v).substr(0, std::string(v).find(' '));
+    EXPECT_NE(r.find(key), std::string::npos) << r;
+    EXPECT_NE(r.find(line), std::string::npos) << "names line " << line << ": " << r;
+  }
 }
 
 TEST(DemScene, MissingFilesAndSectionsAreNamed) {

@@ -19,12 +19,8 @@ using testdem::scratch_dir;
 
 namespace {
 
-// The gap test's dropped grains (another seed), with a spatial sort at every second
-// neighbour rebuild so that the caches are carried through many re-orderings.
-std::string scene(const std::string& stage) {
-  return testdem::dropped_grains_scene(9, 1.0) + "[contact]\nsort_every = 2\n[[effects]]\ntype = \"gravity\"\n" +
-         "[[effects]]\ntype = \"local_damping\"\n" + stage;
-}
+// The dropped grains falling, colliding and settling (testdem::settling_grains_scene).
+std::string scene(const std::string& stage) { return testdem::settling_grains_scene(stage); }
 
 // After every step, every touching pair's depth against the exact depth along the same
 // normal (the support planes' overlap along it, from exact support points): what the reuse

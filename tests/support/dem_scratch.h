@@ -74,4 +74,12 @@ shape = { kind = "poly_superellipsoid", e1 = [0.3, 1.7], e2 = [0.3, 1.7], lx = 0
 initial_scale = )" + std::to_string(initial_scale) + "\n";
 }
 
+// The dropped grains of seed 9 under gravity and local damping, with a spatial sort at every
+// second neighbour rebuild (the pairs' state is carried through many re-orderings), followed
+// by `stage`: the scene of the support-cache and carried-contact tests.
+inline std::string settling_grains_scene(const std::string& stage) {
+  return dropped_grains_scene(9, 1.0) + "[contact]\nsort_every = 2\n[[effects]]\ntype = \"gravity\"\n" +
+         "[[effects]]\ntype = \"local_damping\"\n" + stage;
+}
+
 }  // namespace grains::testdem

@@ -226,6 +226,7 @@ void World::spatial_sort() {
       pairs.force[k] = -pairs.force[k];
       std::swap(pairs.torque_i[k], pairs.torque_j[k]);
       if (!pairs.cache.empty()) std::swap(pairs.cache[k].a, pairs.cache[k].b);
+      if (!pairs.carry.empty()) std::swap(pairs.carry[k].a, pairs.carry[k].b);
     }
     pairs.i[k] = a;
     pairs.j[k] = b;
@@ -234,7 +235,7 @@ void World::spatial_sort() {
   }
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys2[a] < keys2[b]; });
   PairStore sorted;
-  sorted.resize(np, !pairs.spring.empty(), !pairs.cache.empty());
+  sorted.resize(np, !pairs.spring.empty(), !pairs.cache.empty(), !pairs.carry.empty());
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint32_t o = order[k];
     sorted.i[k] = pairs.i[o]; sorted.j[k] = pairs.j[o];
@@ -258,7 +259,7 @@ void World::rebuild_neighbours() {
   else build_sap_pairs(ni, nj);
   const bool fric = materials.any_friction;
   PairStore next;
-  next.resize(ni.size(), fric, uses_support_cache());
+  next.resize(ni.size(), fric, uses_support_cache(), uses_carry());
   next.i = std::move(ni);
   next.j = std::move(nj);
   // Carry the state of pairs that stay candidates (both lists sorted by (i, j)).

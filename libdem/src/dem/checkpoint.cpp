@@ -110,6 +110,7 @@ struct CheckpointIO {
     o.pod(w.skin_);
     o.pod(w.stats);
     o.vec(w.plane_contacts.cache);  // v7
+    o.vec(s.carry);  // v8
     // Effects of the current stage, by position and name.
     const auto fx = sim.effects_of(sim.stage_index);
     o.pod(static_cast<std::uint64_t>(fx.size()));
@@ -240,6 +241,12 @@ struct CheckpointIO {
     const std::size_t nplane = w.walls.size() * w.p.size();
     if (w.uses_support_cache() && pc.cache.size() != nplane) pc.cache.assign(nplane, contact::PlaneCache{});
     if (!w.uses_support_cache()) pc.cache.clear();
+    // Before v8 nothing was carried: every touching pair is solved on the first step. A scene
+    // that turned the carry on or off since keeps its pairs' other state.
+    if (version >= 8) in.vec(s.carry);
+    else s.carry.clear();
+    if (w.uses_carry() && s.carry.size() != s.i.size()) s.carry.assign(s.i.size(), CarriedContact{});
+    if (!w.uses_carry()) s.carry.clear();
     // The stage's effects attach, then read their own state back.
     sim.begin_stage(sim.stage_index);
     w.opt.dt = dt;

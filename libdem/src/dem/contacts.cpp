@@ -82,13 +82,18 @@ void World::contact_phase() {
   const bool rolling = materials.any_rolling;
   const double dt = opt.dt;
   const bool track_gaps = !all_spheres_;  // sphere-only worlds never set a gap
-  long long calls = 0, supp = 0, touching = 0, reused = 0;
+  long long calls = 0, supp = 0, touching = 0, reused = 0, carried = 0, checks = 0, over = 0, apart = 0;
+  double max_angle = carry.max_angle, max_depth_error = carry.max_depth_error;
+  const bool carry_on = !pairs.carry.empty();
+  const int carry_max = opt.carry_steps;
+  const double carry_tol = opt.carry_tol;
   const bool parallel = np > par_min_pairs() && omp_get_max_threads() > 1;
   // A touching non-spherical pair costs ~30 apart ones (a narrow-phase solve against a
   // distance test or a gap decrement); two touching spheres ~3.
   const double w_touch = all_spheres_ ? 3.0 : 30.0;
   if (parallel) split_by_cost(np, [&](std::ptrdiff_t k) { return pairs.touching[k] ? w_touch : 1.0; }, &pair_bounds_);
-#pragma omp parallel reduction(+ : calls, supp, touching, reused) if (parallel)
+#pragma omp parallel reduction(+ : calls, supp, touching, reused, carried, checks, over, apart) \
+    reduction(max : max_angle, max_depth_error) if (parallel)
   {
   std::ptrdiff_t k_begin = 0, k_end = np;
   if (parallel) thread_range(pair_bounds_, np, omp_get_thread_num(), omp_get_num_threads(), &k_begin, &k_end);
@@ -131,6 +136,29 @@ void World::contact_phase() {
         if (gap > 0) continue;
         gap = 0;
       }
+      // A carried contact (WorldOptions::carry_steps): the last exact normal, the depth and
+      // point from the last exact surface points moved with the grains. A carried depth
+      // that is no overlap is not trusted: the pair is solved.
+      double carried_depth = -1;
+      bool carried_now = false;
+      if (carry_on && pairs.touching[k]) {
+        CarriedContact& cc = pairs.carry[k];
+        const Vec3 pa = p.x[i] + p.rot[i] * cc.a, pb = p.x[j] + p.rot[j] * cc.b;
+        carried_depth = pairs.normal[k].dot(pa - pb);
+        if (cc.left > 0 && carried_depth > 0) {
+          --cc.left;
+          ++carried;
+          n = pairs.normal[k];
+          depth = carried_depth;
+          cp = 0.5 * (pa + pb);
+          carried_now = true;
+        } else if (cc.left > 0) {
+          ++apart;  // the carried overlap vanished mid-stretch: solved now, carried again from 1 step
+          cc.stretch = 1;
+        }
+      }
+      if (!carried_now) {
+      const Vec3 carried_normal = pairs.normal[k];
       Vec3 warm = pairs.normal[k];
       contact::SupportCache* cache = pairs.cache.empty() ? nullptr : &pairs.cache[k];
       const contact::Result res =
@@ -141,6 +169,7 @@ void World::contact_phase() {
       reused += res.reused;
       pairs.normal[k] = warm;
       if (!res.touching || !(res.depth > 0)) {
+        if (carry_on && carried_depth > 0) ++apart;  // the carry said overlap, the solve says apart
         if (pairs.touching[k]) clear();
         // Separated results carry minus a lower bound of the distance (prefilter: bounding
         // spheres or box axes; solver: a separating axis' gap); a relative 1e-9 is left
@@ -151,6 +180,35 @@ void World::contact_phase() {
       n = res.normal;
       depth = res.depth;
       cp = 0.5 * (res.point_a + res.point_b);
+      if (carry_on) {
+        // What the carry from the last solve is off by at this one (the end of its stretch,
+        // where the grains have moved furthest), and from that the next stretch's length. At
+        // a stretch of 1 nothing was carried (the error is what a carry would have made); a
+        // pair that has just touched starts there (the approach turns its normal fastest).
+        CarriedContact& cc = pairs.carry[k];
+        if (carried_depth > 0) {
+          const double angle = std::acos(std::min(1.0, carried_normal.dot(n)));
+          const double derr = std::abs(carried_depth - depth) / depth;
+          const bool within = angle <= carry_tol && derr <= carry_tol;
+          if (cc.stretch > 1) {  // a carried stretch ends here: what the carry cost
+            ++checks;
+            over += !within;
+            max_angle = std::max(max_angle, angle);
+            max_depth_error = std::max(max_depth_error, derr);
+          }
+          if (!within) {
+            cc.stretch = std::max(1, cc.stretch / 4);
+          } else if (angle <= 0.25 * carry_tol && derr <= 0.25 * carry_tol) {
+            cc.stretch = std::min(2 * cc.stretch, carry_max);
+          }
+        } else {
+          cc.stretch = 1;
+        }
+        cc.a = p.rot[i].transpose() * (res.point_a - p.x[i]);
+        cc.b = p.rot[j].transpose() * (res.point_b - p.x[j]);
+        cc.left = cc.stretch - 1;
+      }
+      }
     }
     ++touching;
     const PairParams& pp = materials.pair(p.material[i], p.material[j]);
@@ -183,6 +241,14 @@ void World::contact_phase() {
   stats.support_calls = supp;
   stats.reused_supports = reused;
   stats.touching_pairs = touching;
+  if (carry_on) {
+    carry.carried += carried;
+    carry.checks += checks;
+    carry.over += over;
+    carry.apart += apart;
+    carry.max_angle = max_angle;
+    carry.max_depth_error = max_depth_error;
+  }
 }
 
 void World::reduce() {

@@ -28,7 +28,7 @@ void PhaseLists::build(const std::vector<Effect*>& effects) {
       if (e->phases() & (1u << k)) list[k].push_back(e);
 }
 
-void PairStore::resize(std::size_t n, bool with_spring, bool with_cache) {
+void PairStore::resize(std::size_t n, bool with_spring, bool with_cache, bool with_carry) {
   i.resize(n); j.resize(n);
   normal.resize(n, Vec3::Zero());
   if (with_spring) spring.resize(n, Vec3::Zero()); else spring.clear();
@@ -41,6 +41,7 @@ void PairStore::resize(std::size_t n, bool with_spring, bool with_cache) {
   fn.resize(n, 0);
   gap.resize(n, 0);
   if (with_cache) cache.resize(n); else cache.clear();
+  if (with_carry) carry.resize(n); else carry.clear();
 }
 
 bool WorldOptions::is_valid(std::string* why) const {
@@ -48,6 +49,8 @@ bool WorldOptions::is_valid(std::string* why) const {
   if (!(dt > 0) || !std::isfinite(dt)) o << "dt = " << dt << " must be > 0";
   else if (!(skin >= 0) || !std::isfinite(skin)) o << "skin = " << skin << " must be >= 0";
   else if (sort_every < 0) o << "sort_every = " << sort_every << " must be >= 0";
+  else if (carry_steps < 1 || carry_steps > 1000) o << "carry_steps = " << carry_steps << " must lie in [1, 1000]";
+  else if (!(carry_tol > 0 && carry_tol < 1)) o << "carry_tol = " << carry_tol << " must lie in (0, 1)";
   else if (!detector.is_valid(why)) return false;
   else return true;
   if (why) *why = o.str();

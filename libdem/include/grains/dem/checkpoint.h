@@ -23,7 +23,7 @@ namespace grains::dem {
 //    gaps, and the step counters' reuse fields.
 // 7: adds the plane walls' support caches (PlaneContacts::cache, empty unless reuse is on)
 //    after the step counters.
-inline constexpr std::uint32_t kCheckpointVersion = 7;
+inline constexpr std::uint32_t kCheckpointVersion = 8;
 
 class CheckpointError : public std::runtime_error {
  public:

@@ -48,6 +48,16 @@ inline constexpr std::ptrdiff_t kParallelMinSpherePairs = 6000;
 
 // Particle-particle candidate pairs (the neighbour list) with their persistent contact
 // state. Sorted by (i, j), i < j. `spring` exists only when some pair has friction.
+// A touching pair's contact carried between exact solves (WorldOptions::carry_steps): the two
+// surface points of its last exact solve as body-fixed points (each grain's shape axes, about
+// its mass centre), how many more steps it may take its contact from them (0: solved next
+// step), and the length of its carried stretches, set from what the last one was off by.
+struct CarriedContact {
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero();
+  std::int32_t left = 0;
+  std::int32_t stretch = 1;
+};
+
 struct PairStore {
   std::vector<std::uint32_t> i, j;
   std::vector<Vec3> normal;    // unit, i -> j: warm start of non-sphere pairs, zero = cold
@@ -66,8 +76,10 @@ struct PairStore {
   // Non-sphere pairs, only with contact::Options::reuse_tol > 0: the last exact support
   // evaluations of both shapes (contact::SupportCache), reused while the grains barely turn.
   std::vector<contact::SupportCache> cache;
+  // Non-sphere pairs, only with WorldOptions::carry_steps > 1 (CarriedContact).
+  std::vector<CarriedContact> carry;
   std::size_t size() const { return i.size(); }
-  void resize(std::size_t n, bool with_spring, bool with_cache = false);
+  void resize(std::size_t n, bool with_spring, bool with_cache = false, bool with_carry = false);
   // Copies pair `from`'s contact state (everything but i, j) into slot `to`: the one place that
   // lists the state, so the neighbour rebuild and the spatial sort cannot drift apart.
   void copy_state(std::size_t to, const PairStore& src, std::size_t from) {
@@ -82,6 +94,7 @@ struct PairStore {
     fn[to] = src.fn[from];
     gap[to] = src.gap[from];
     if (!cache.empty() && !src.cache.empty()) cache[to] = src.cache[from];
+    if (!carry.empty() && !src.carry.empty()) carry[to] = src.carry[from];
   }
 };
 
@@ -106,7 +119,31 @@ struct WorldOptions {
   int sort_every = 20;          // spatial sort every this many neighbour-list rebuilds (0: never)
   BroadPhaseKind broad_phase = BroadPhaseKind::Grid;
   contact::Options detector;
+  // Carried contacts: a non-spherical touching pair may skip its exact solve for up to
+  // carry_steps - 1 steps; meanwhile it keeps its normal and takes its depth and point from
+  // its two last surface points carried with the grains (body-fixed), n.(pa' - pb'). Each
+  // pair's stretch between solves is set from what the last one was off by, measured at the
+  // solve that ends it: the carried normal's angle to the exact one (rad) and the carried
+  // depth's error relative to the exact depth. Above carry_tol the stretch is cut to a
+  // quarter; within carry_tol / 4 it doubles (up to carry_steps); a new contact starts at 1.
+  // carry_steps = 1: every pair solved every step (the default). bench/dem.md ("Carrying
+  // touching contacts between solves") gives the accuracy against time.
+  int carry_steps = 1;
+  double carry_tol = 1e-4;
   bool is_valid(std::string* why) const;
+};
+
+// What the carried contacts (WorldOptions::carry_steps) cost in accuracy, counted since the
+// world was made or loaded (not checkpointed): at each exact solve that ends a carried
+// stretch, the carried normal's angle to the exact one and the carried depth's error
+// relative to the exact depth.
+struct CarryStats {
+  std::int64_t carried = 0;  // touching contact-steps taken from carried points
+  std::int64_t checks = 0;   // exact solves that ended a carried stretch (one of 2 steps or more)
+  std::int64_t over = 0;     // of those: off by more than carry_tol (the stretch was cut)
+  std::int64_t apart = 0;    // carried overlaps that were none (the solve found the pair apart, or the carried depth vanished)
+  double max_angle = 0;      // rad
+  double max_depth_error = 0;  // |carried - exact| / exact depth
 };
 
 // Time per phase (and per effect), filled only when enabled.
@@ -151,6 +188,7 @@ class World {
   MeshContacts mesh_contacts;  // facet walls (mesh_wall.cpp)
   Profile profile;
   StepStats stats;
+  CarryStats carry;
   // Effects of the running stage (set by the stage runner): told when particles are re-ordered.
   std::vector<Effect*> active_effects;
 
@@ -216,7 +254,10 @@ class World {
     forget_gaps();
     for (contact::SupportCache& c : pairs.cache) c.clear();
     for (contact::PlaneCache& c : plane_contacts.cache) c.clear();
+    for (CarriedContact& c : pairs.carry) c = CarriedContact{};  // points of the old size
   }
+  // Whether pairs carry their contacts between exact solves.
+  bool uses_carry() const { return !all_spheres_ && opt.carry_steps > 1; }
   // Whether pairs keep support caches: non-sphere worlds with reuse on.
   bool uses_support_cache() const { return !all_spheres_ && opt.detector.reuse_tol > 0; }
 

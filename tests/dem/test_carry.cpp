@@ -1,0 +1,150 @@
+// Carried contacts (WorldOptions::carry_steps, [contact] carry_steps): between exact solves a
+// touching non-spherical pair keeps its normal and takes its depth from its last surface
+// points moved with the grains. Off by default and then nothing is kept; on, the carried
+// points stay on the grains (their depth along the normal is never more than the support
+// planes' overlap there), what the carry was off by is measured, and a resumed run stays
+// bit-identical (the carried state is in the checkpoint), and a resize drops the carried points.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "grains/contact/contact.h"
+#include "grains/dem/checkpoint.h"
+#include "grains/dem/scene.h"
+#include "support/dem_scratch.h"
+
+using namespace grains;
+using namespace grains::dem;
+using testdem::scratch_dir;
+
+namespace {
+
+// The dropped grains falling, colliding and settling (testdem::settling_grains_scene).
+std::string scene(const std::string& stage) { return testdem::settling_grains_scene(stage); }
+
+// After every step, every touching pair's depth against the support planes' overlap along
+// its normal (exact support points). A carried depth comes from two points of the grains'
+// surfaces, so along any direction it is at most that overlap (up to rounding); how far
+// below it lies is what the carry changed.
+struct CarriedDepthCheck : Observer {
+  long checked = 0, above = 0;
+  double worst_above = 0;  // relative to the depth
+  double worst_below = 0;  // relative to the pair's size (sum of largest radii)
+  void stepped(const World& w, const Stage&, int, std::int64_t) override {
+    for (std::size_t k = 0; k < w.pairs.size(); ++k) {
+      if (!w.pairs.touching[k]) continue;
+      const PosedShape a = w.posed(w.pairs.i[k]), b = w.posed(w.pairs.j[k]);
+      const double h = contact::support_overlap(a, b, w.pairs.normal[k]);
+      const double d = w.pairs.depth[k];
+      const double size = a.shape->max_radius() + b.shape->max_radius();
+      ++checked;
+      if (d > h + 1e-12 * size) ++above, worst_above = std::max(worst_above, (d - h) / h);
+      worst_below = std::max(worst_below, (h - d) / size);
+    }
+  }
+};
+
+}  // namespace
+
+TEST(DemCarry, OffKeepsNothing) {
+  Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 200 }\n"), "t.toml");
+  EXPECT_EQ(sc.sim.world.opt.carry_steps, 1);
+  sc.sim.run();
+  EXPECT_TRUE(sc.sim.world.pairs.carry.empty());
+  EXPECT_EQ(sc.sim.world.carry.carried + sc.sim.world.carry.checks, 0);
+}
+
+namespace {
+struct CarryRun {
+  CarryStats stats;
+  CarriedDepthCheck depth;
+  std::int64_t touching = 0;
+};
+// The grains' fall, collisions and settling (0.75 s) with carried contacts.
+CarryRun run_carried(const std::string& tol) {
+  Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 15000 }\n"), "t.toml", ".",
+                             {"contact.carry_steps=8", "contact.carry_tol=" + tol});
+  CarryRun r;
+  sc.sim.run(&r.depth);
+  r.stats = sc.sim.world.carry;
+  r.touching = sc.sim.world.stats.total_touching;
+  return r;
+}
+}  // namespace
+
+TEST(DemCarry, CarriedPointsStayOnTheGrainsAndTheToleranceHolds) {
+  const CarryRun r = run_carried("1e-4");
+  const CarryStats& c = r.stats;
+  // The carry was used (41 % of the touching contact-steps of falling and landing grains) ...
+  EXPECT_GT(c.carried, r.touching / 4);
+  EXPECT_GT(c.checks, 1000);
+  EXPECT_GT(r.depth.checked, 4000);
+  // ... its depths are those of points on the grains ...
+  EXPECT_EQ(r.depth.above, 0) << "worst " << r.depth.worst_above;
+  // ... and the stretches follow the tolerance: few carried stretches end beyond it (2.5 %:
+  // the first after a sudden change, a collision; each cuts its pair's stretch), and the
+  // worst of those stays near it (normals within 7e-4 rad).
+  EXPECT_LT(c.over, c.checks / 20) << c.over << " of " << c.checks;
+  EXPECT_LT(c.max_angle, 1e-2);
+}
+
+TEST(DemCarry, ALooserToleranceCarriesMoreAndErrsMore) {
+  // The control is what keeps the error down: with carry_tol 0.5 the stretches grow to 8
+  // almost regardless (a fixed carry), and through the grains' landing (~2 m/s, dt 5e-5) the
+  // carried normals and depths drift far more than with 1e-4 (normals 0.064 against 6.8e-4
+  // rad, carried points 1.4e-2 against 1.1e-6 of the pair's size inside the overlap).
+  const CarryRun tight = run_carried("1e-4"), loose = run_carried("0.5");
+  EXPECT_GT(loose.stats.carried, tight.stats.carried);
+  EXPECT_GT(loose.stats.max_angle, 10 * tight.stats.max_angle);
+  EXPECT_GT(loose.depth.worst_below, 10 * tight.depth.worst_below);
+}
+
+TEST(DemCarry, ResumeIsBitIdentical) {
+  const auto dir = scratch_dir("carry", "dem");
+  const std::string text = scene("[[stages]]\nstop = { steps = 14000 }\n");
+  const std::vector<std::string> set{"contact.carry_steps=8"};
+  Scene straight = load_scene_text(text, "t.toml", ".", set);
+  straight.sim.run();
+  Scene first = load_scene_text(text, "t.toml", ".", set);
+  testdem::StopAt stop(first.sim, 12003);
+  first.sim.run(&stop);
+  const PairStore& ps = first.sim.world.pairs;
+  ASSERT_EQ(ps.carry.size(), ps.size());
+  long live = 0;
+  for (std::size_t k = 0; k < ps.size(); ++k) live += ps.touching[k] && ps.carry[k].left > 0;
+  ASSERT_GT(live, 10);  // the checkpoint must hold carried stretches, or this proves nothing
+  const std::string path = (dir / "c.bin").string();
+  save_checkpoint(path, first.sim, first.hash);
+  Scene second = load_scene_text(text, "t.toml", ".", set);
+  load_checkpoint(path, second.sim, second.hash);
+  second.sim.run();
+  const World &a = straight.sim.world, &b = second.sim.world;
+  ASSERT_EQ(a.step_count, b.step_count);
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
+    EXPECT_EQ(a.p.q[k].coeffs(), b.p.q[k].coeffs()) << k;
+  }
+}
+
+
+TEST(DemCarry, ShrinkingGrainsDropTheirCarriedPoints) {
+  // The grains settle with carried contacts, then shrink by 5 % in 0.05 s: a carried point
+  // of the larger shape lies outside the shrunken one, its depth above the support planes'
+  // overlap. Every resize drops the carried points (World::shapes_rescaled).
+  Scene sc = load_scene_text(scene(R"([[stages]]
+stop = { steps = 12000 }
+[[stages]]
+stop = { steps = 1500 }
+[[stages.effects]]
+type = "radius_expansion"
+target_scale = 0.95
+duration = 0.05
+)"),
+                             "t.toml", ".", {"contact.carry_steps=8"});
+  CarriedDepthCheck ck;
+  sc.sim.run(&ck);
+  EXPECT_GT(sc.sim.world.carry.carried, 10000);
+  EXPECT_GT(ck.checked, 10000);
+  EXPECT_EQ(ck.above, 0) << "worst " << ck.worst_above;
+}
