@@ -119,12 +119,7 @@ TEST(DemCarry, ResumeIsBitIdentical) {
   Scene second = load_scene_text(text, "t.toml", ".", set);
   load_checkpoint(path, second.sim, second.hash);
   second.sim.run();
-  const World &a = straight.sim.world, &b = second.sim.world;
-  ASSERT_EQ(a.step_count, b.step_count);
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
-    EXPECT_EQ(a.p.q[k].coeffs(), b.p.q[k].coeffs()) << k;
-  }
+  testdem::expect_same_state(straight.sim.world, second.sim.world);
 }
 
 

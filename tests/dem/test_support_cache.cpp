@@ -94,13 +94,8 @@ TEST(DemSupportCache, ResumeIsBitIdenticalWithReusedSupports) {
   Scene second = load_scene_text(text, "t.toml");
   load_checkpoint(path, second.sim, second.hash);
   second.sim.run();
-  const World &a = straight.sim.world, &b = second.sim.world;
-  ASSERT_EQ(a.step_count, b.step_count);
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
-    EXPECT_EQ(a.p.q[k].coeffs(), b.p.q[k].coeffs()) << k;
-  }
-  EXPECT_EQ(a.stats.total_reused, b.stats.total_reused);
+  testdem::expect_same_state(straight.sim.world, second.sim.world);
+  EXPECT_EQ(straight.sim.world.stats.total_reused, second.sim.world.stats.total_reused);
 }
 
 TEST(DemSupportCache, ReuseOffKeepsNoCaches) {

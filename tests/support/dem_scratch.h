@@ -3,8 +3,11 @@
 // for inspection), a whole file as bytes (byte-identity checks of resumed outputs), and
 // the exception the resume tests throw from an observer to "kill" a run mid-stage, an
 // observer that stops a run after a given stage step (to checkpoint it there), and the
-// small box of dropped blocky-to-sharp grains the gap and support-cache tests share.
+// small box of dropped blocky-to-sharp grains the gap and support-cache tests share, and
+// the resume tests' check that two runs ended in the same state to the bit.
 #pragma once
+
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
@@ -80,6 +83,19 @@ initial_scale = )" + std::to_string(initial_scale) + "\n";
 inline std::string settling_grains_scene(const std::string& stage) {
   return dropped_grains_scene(9, 1.0) + "[contact]\nsort_every = 2\n[[effects]]\ntype = \"gravity\"\n" +
          "[[effects]]\ntype = \"local_damping\"\n" + stage;
+}
+
+// Two runs ended at the same step with every particle's position, velocity, orientation and
+// angular velocity equal to the bit (what "a resumed run is bit-identical" asks).
+inline void expect_same_state(const dem::World& a, const dem::World& b) {
+  ASSERT_EQ(a.step_count, b.step_count);
+  ASSERT_EQ(a.p.size(), b.p.size());
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
+    EXPECT_EQ(a.p.v[k], b.p.v[k]) << k;
+    EXPECT_EQ(a.p.q[k].coeffs(), b.p.q[k].coeffs()) << k;
+    EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
+  }
 }
 
 }  // namespace grains::testdem
