@@ -241,6 +241,11 @@ TEST(Triaxial, SceneKeysAreChecked) {
   EXPECT_NE(bad("stages[7] = { name = \"x\" }").find("no element [7]"), std::string::npos);
   EXPECT_NE(bad("particles[0].count").find("expected PATH=VALUE"), std::string::npos);
   EXPECT_NE(bad("stages[7].stop.time = 1").find("no 'stages[7].stop'"), std::string::npos);
+  // A top-level table the file leaves out is made for the override, and checked as usual.
+  EXPECT_NE(bad("contact.carry_step = 8").find("carry_step: unknown key"), std::string::npos);
+  EXPECT_NE(bad("contct.carry_steps = 8").find("contct"), std::string::npos);
+  EXPECT_NE(bad("contact.x.y = 8").find("no 'contact.x'"), std::string::npos);
+  EXPECT_EQ(reduced_scene("drained", 0.04, 5.0, {"contact.carry_steps = 8"}).sim.world.opt.carry_steps, 8);
 }
 
 TEST(Triaxial, MeasureWritesItsCsvIntoTheRunFolder) {

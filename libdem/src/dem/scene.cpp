@@ -874,6 +874,10 @@ void apply_override(toml::table& root, const std::string& name, const std::strin
   const auto cut = path.find_last_of(".[");
   const std::string parent_path = cut == std::string::npos ? "" : path.substr(0, cut);
   toml::node* parent = parent_path.empty() ? &root : root.at_path(parent_path).node();
+  // A top-level table the file leaves out (e.g. [contact] for `--set contact.carry_steps=8`)
+  // is made empty; its key is then checked like the file's own. Deeper paths must exist.
+  if (!parent && parent_path.find_first_of(".[") == std::string::npos)
+    parent = root.insert_or_assign(parent_path, toml::table{}).first->second.as_table();
   if (!parent) err("no '" + parent_path + "' in the scene");
   if (cut != std::string::npos && path[cut] == '[') {
     toml::array* a = parent->as_array();

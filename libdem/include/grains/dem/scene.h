@@ -43,8 +43,8 @@ struct Scene {
 // file before it is read, PATH in toml++ path syntax (particles[0].count,
 // stages[2].stop.time, stages[2].effects[0].mode) and VALUE a TOML value (300, 2.5,
 // "undrained", [1, 2]): the way tests and benches run a shipped scene smaller or longer
-// without a copy of its text. The parent of PATH must exist; every value is then checked
-// like the file's own.
+// without a copy of its text. The parent of PATH must exist, or be a top-level table the
+// file leaves out (then made empty); every value is then checked like the file's own.
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 // The same from text; `name` stands for the file in messages and relative paths resolve
 // against `base_dir`.
