@@ -158,56 +158,56 @@ void World::contact_phase() {
         }
       }
       if (!carried_now) {
-      const Vec3 carried_normal = pairs.normal[k];
-      Vec3 warm = pairs.normal[k];
-      contact::SupportCache* cache = pairs.cache.empty() ? nullptr : &pairs.cache[k];
-      const contact::Result res =
-          pairs.touching[k] ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm, cache, &A.bound, &B.bound)
-                            : contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
-      ++calls;
-      supp += res.support_calls;
-      reused += res.reused;
-      pairs.normal[k] = warm;
-      if (!res.touching || !(res.depth > 0)) {
-        if (carry_on && carried_depth > 0) ++apart;  // the carry said overlap, the solve says apart
-        if (pairs.touching[k]) clear();
-        // Separated results carry minus a lower bound of the distance (prefilter: bounding
-        // spheres or box axes; solver: a separating axis' gap); a relative 1e-9 is left
-        // for the rounding in it.
-        if (!res.touching && res.depth < 0) gap = -res.depth * (1 - 1e-9);
-        continue;
-      }
-      n = res.normal;
-      depth = res.depth;
-      cp = 0.5 * (res.point_a + res.point_b);
-      if (carry_on) {
-        // What the carry from the last solve is off by at this one (the end of its stretch,
-        // where the grains have moved furthest), and from that the next stretch's length. At
-        // a stretch of 1 nothing was carried (the error is what a carry would have made); a
-        // pair that has just touched starts there (the approach turns its normal fastest).
-        CarriedContact& cc = pairs.carry[k];
-        if (carried_depth > 0) {
-          const double angle = std::acos(std::min(1.0, carried_normal.dot(n)));
-          const double derr = std::abs(carried_depth - depth) / depth;
-          const bool within = angle <= carry_tol && derr <= carry_tol;
-          if (cc.stretch > 1) {  // a carried stretch ends here: what the carry cost
-            ++checks;
-            over += !within;
-            max_angle = std::max(max_angle, angle);
-            max_depth_error = std::max(max_depth_error, derr);
-          }
-          if (!within) {
-            cc.stretch = std::max(1, cc.stretch / 4);
-          } else if (angle <= 0.25 * carry_tol && derr <= 0.25 * carry_tol) {
-            cc.stretch = std::min(2 * cc.stretch, carry_max);
-          }
-        } else {
-          cc.stretch = 1;
+        const Vec3 carried_normal = pairs.normal[k];
+        Vec3 warm = pairs.normal[k];
+        contact::SupportCache* cache = pairs.cache.empty() ? nullptr : &pairs.cache[k];
+        const contact::Result res =
+            pairs.touching[k] ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm, cache, &A.bound, &B.bound)
+                              : contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
+        ++calls;
+        supp += res.support_calls;
+        reused += res.reused;
+        pairs.normal[k] = warm;
+        if (!res.touching || !(res.depth > 0)) {
+          if (carry_on && carried_depth > 0) ++apart;  // the carry said overlap, the solve says apart
+          if (pairs.touching[k]) clear();
+          // Separated results carry minus a lower bound of the distance (prefilter: bounding
+          // spheres or box axes; solver: a separating axis' gap); a relative 1e-9 is left
+          // for the rounding in it.
+          if (!res.touching && res.depth < 0) gap = -res.depth * (1 - 1e-9);
+          continue;
         }
-        cc.a = p.rot[i].transpose() * (res.point_a - p.x[i]);
-        cc.b = p.rot[j].transpose() * (res.point_b - p.x[j]);
-        cc.left = cc.stretch - 1;
-      }
+        n = res.normal;
+        depth = res.depth;
+        cp = 0.5 * (res.point_a + res.point_b);
+        if (carry_on) {
+          // What the carry from the last solve is off by at this one (the end of its stretch,
+          // where the grains have moved furthest), and from that the next stretch's length. At
+          // a stretch of 1 nothing was carried (the error is what a carry would have made); a
+          // pair that has just touched starts there (the approach turns its normal fastest).
+          CarriedContact& cc = pairs.carry[k];
+          if (carried_depth > 0) {
+            const double angle = std::acos(std::min(1.0, carried_normal.dot(n)));
+            const double derr = std::abs(carried_depth - depth) / depth;
+            const bool within = angle <= carry_tol && derr <= carry_tol;
+            if (cc.stretch > 1) {  // a carried stretch ends here: what the carry cost
+              ++checks;
+              over += !within;
+              max_angle = std::max(max_angle, angle);
+              max_depth_error = std::max(max_depth_error, derr);
+            }
+            if (!within) {
+              cc.stretch = std::max(1, cc.stretch / 4);
+            } else if (angle <= 0.25 * carry_tol && derr <= 0.25 * carry_tol) {
+              cc.stretch = std::min(2 * cc.stretch, carry_max);
+            }
+          } else {
+            cc.stretch = 1;
+          }
+          cc.a = p.rot[i].transpose() * (res.point_a - p.x[i]);
+          cc.b = p.rot[j].transpose() * (res.point_b - p.x[j]);
+          cc.left = cc.stretch - 1;
+        }
       }
     }
     ++touching;
