@@ -72,6 +72,15 @@ struct LawOut {
 }
 
 inline double reduced(double a, double b) { return a * b / (a + b); }
+
+// A carried contact's next stretch from what the carry was off by at the end of the last
+// one (the normal's angle, the depth's relative error): cut to a quarter beyond tol, doubled
+// within a quarter of it, kept in between (the band keeps a pair from flipping each check).
+inline std::int32_t next_stretch(std::int32_t stretch, double angle, double derr, double tol, std::int32_t max) {
+  if (!(angle <= tol && derr <= tol)) return std::max<std::int32_t>(1, stretch / 4);  // NaN: cut
+  if (angle <= 0.25 * tol && derr <= 0.25 * tol) return std::min<std::int32_t>(2 * stretch, max);
+  return stretch;
+}
 }  // namespace
 
 void World::contact_phase() {
@@ -189,18 +198,13 @@ void World::contact_phase() {
           if (carried_depth > 0) {
             const double angle = std::acos(std::min(1.0, carried_normal.dot(n)));
             const double derr = std::abs(carried_depth - depth) / depth;
-            const bool within = angle <= carry_tol && derr <= carry_tol;
             if (cc.stretch > 1) {  // a carried stretch ends here: what the carry cost
               ++checks;
-              over += !within;
+              over += !(angle <= carry_tol && derr <= carry_tol);
               max_angle = std::max(max_angle, angle);
               max_depth_error = std::max(max_depth_error, derr);
             }
-            if (!within) {
-              cc.stretch = std::max(1, cc.stretch / 4);
-            } else if (angle <= 0.25 * carry_tol && derr <= 0.25 * carry_tol) {
-              cc.stretch = std::min(2 * cc.stretch, carry_max);
-            }
+            cc.stretch = next_stretch(cc.stretch, angle, derr, carry_tol, carry_max);
           } else {
             cc.stretch = 1;
           }
