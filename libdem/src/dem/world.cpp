@@ -161,19 +161,26 @@ inline void small_sin_cos(double x, double* s, double* c) {
 // the body, and the body-frame angular momentum turns the other way (world L is constant).
 // The full angle's sine and cosine from the half angle's (double-angle formulas): one
 // sin/cos pair per sub-rotation (these were three quarters of a free-falling
-// non-spherical step, 20 libm calls per grain).
-inline void rotate_about(int a, double h, const Vec3& inv_I, Vec3& pi, Quat& q) {
+// non-spherical step, 20 libm calls per grain). The axis is a template argument: with
+// constant indices pi and q stay in registers.
+template <int a>
+inline void rotate_about(double h, const Vec3& inv_I, Vec3& pi, Quat& q) {
   const double th = h * pi[a] * inv_I[a];
   double sh, ch;
   small_sin_cos(0.5 * th, &sh, &ch);
   const double s = 2 * sh * ch, c = (ch - sh) * (ch + sh);
-  const int b = (a + 1) % 3, d = (a + 2) % 3;
+  constexpr int b = (a + 1) % 3, d = (a + 2) % 3;
   const double pb = pi[b], pd = pi[d];
   pi[b] = c * pb + s * pd;
   pi[d] = -s * pb + c * pd;
-  Quat r(ch, 0, 0, 0);
-  r.vec()[a] = sh;
-  q = q * r;
+  // q <- q * (ch + sh e_a). The rotation's quaternion has two non-zero components, so each
+  // of the product's is a sum of two products, not four (Eigen's general product adds the
+  // other two as exact zeros: the same rounding; 13 % of the drift's instructions).
+  const double w = q.w(), va = q.vec()[a], vb = q.vec()[b], vd = q.vec()[d];
+  q.w() = w * ch - va * sh;
+  q.vec()[a] = va * ch + w * sh;
+  q.vec()[b] = vb * ch + vd * sh;
+  q.vec()[d] = vd * ch - vb * sh;
 }
 }  // namespace
 
@@ -228,11 +235,11 @@ void World::drift(double h) {
       Quat q = p.q[k];
       const Vec3 inv_I = I.cwiseInverse();
       Vec3 pi = I.cwiseProduct(q.toRotationMatrix().transpose() * p.w[k]);
-      rotate_about(0, 0.5 * h, inv_I, pi, q);
-      rotate_about(1, 0.5 * h, inv_I, pi, q);
-      rotate_about(2, h, inv_I, pi, q);
-      rotate_about(1, 0.5 * h, inv_I, pi, q);
-      rotate_about(0, 0.5 * h, inv_I, pi, q);
+      rotate_about<0>(0.5 * h, inv_I, pi, q);
+      rotate_about<1>(0.5 * h, inv_I, pi, q);
+      rotate_about<2>(h, inv_I, pi, q);
+      rotate_about<1>(0.5 * h, inv_I, pi, q);
+      rotate_about<0>(0.5 * h, inv_I, pi, q);
       q.normalize();
       p.q[k] = q;
       const Mat3 Rq = q.toRotationMatrix();
