@@ -15,7 +15,7 @@ const char* phase_name(unsigned k) {
 }
 
 const char* Profile::slot_name(int k) {
-  static const char* names[] = {"before_step effects", "half kick 1", "drift", "broad phase",
+  static const char* names[] = {"before_step effects", "half kick 1 + drift", "broad phase",
                                 "contacts (narrow + law)", "reduction + walls", "force effects",
                                 "damping effects", "half kick 2", "after_step effects"};
   return k >= 0 && k < kSlots ? names[k] : "?";
@@ -123,20 +123,28 @@ void World::initialise() {
   rebuild_neighbours();
 }
 
+namespace {
+// One particle's half kick by h (inv_mass != 0). For a grain of unequal moments R receives
+// its orientation matrix (world <- principal), which the drift after the first kick reuses.
+inline void kick_one(Particles& p, std::ptrdiff_t k, double h, Mat3* R) {
+  p.v[k] += (h * p.inv_mass[k]) * p.f[k];
+  const Vec3& I = p.inertia[k];
+  if (I.x() == I.y() && I.y() == I.z()) {
+    p.w[k] += (h / I.x()) * p.t[k];
+  } else {
+    // dL = T h in the body frame, with the full (principal) inertia.
+    *R = p.q[k].toRotationMatrix();
+    p.w[k] += *R * (h * (R->transpose() * p.t[k]).cwiseQuotient(I));
+  }
+}
+}  // namespace
+
 void World::kick(double h) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    if (p.inv_mass[k] == 0) continue;
-    p.v[k] += (h * p.inv_mass[k]) * p.f[k];
-    const Vec3& I = p.inertia[k];
-    if (I.x() == I.y() && I.y() == I.z()) {
-      p.w[k] += (h / I.x()) * p.t[k];
-    } else {
-      // dL = T h in the body frame, with the full (principal) inertia.
-      const Mat3 R = p.q[k].toRotationMatrix();
-      p.w[k] += R * (h * (R.transpose() * p.t[k]).cwiseQuotient(I));
-    }
+    Mat3 R;
+    if (p.inv_mass[k] != 0) kick_one(p, k, h, &R);
   }
 }
 
@@ -184,7 +192,10 @@ inline void rotate_about(double h, const Vec3& inv_I, Vec3& pi, Quat& q) {
 }
 }  // namespace
 
-void World::drift(double h) {
+void World::kick_drift(double h) {
+  // The first half kick (h/2) and the drift (h) in one pass: per particle neither needs
+  // another particle, so fusing them is bit-identical to two loops, reads the particle's
+  // columns once, forks the threads once, and forms the orientation matrix once.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   // The motion bound behind the pairs' proven gaps (contact_phase): translation plus, for
   // a rotation taking q to q', at most 2 |q' - q| times the bounding radius (a point at
@@ -197,6 +208,9 @@ void World::drift(double h) {
       if (track) p.motion[k] = 0;
       continue;
     }
+    Mat3 R_old;  // world <- principal before the drift: set by kick_one for unequal moments
+    if (p.inv_mass[k] != 0) kick_one(p, k, 0.5 * h, &R_old);
+    else R_old = p.q[k].toRotationMatrix();
     const Quat q_old = p.q[k];
     p.x[k] += h * p.v[k];
     const Vec3& I = p.inertia[k];
@@ -234,7 +248,7 @@ void World::drift(double h) {
       // rotation about one principal axis; symplectic, time-reversible, |L| conserved.
       Quat q = p.q[k];
       const Vec3 inv_I = I.cwiseInverse();
-      Vec3 pi = I.cwiseProduct(q.toRotationMatrix().transpose() * p.w[k]);
+      Vec3 pi = I.cwiseProduct(R_old.transpose() * p.w[k]);
       rotate_about<0>(0.5 * h, inv_I, pi, q);
       rotate_about<1>(0.5 * h, inv_I, pi, q);
       rotate_about<2>(h, inv_I, pi, q);
@@ -314,12 +328,8 @@ void World::step(const PhaseLists& fx) {
     run_effects(*this, fx.list[0], &Effect::before_step);
   }
   {
-    Timer t(profile, Profile::Kick1);
-    kick(0.5 * h);
-  }
-  {
-    Timer t(profile, Profile::Drift);
-    drift(h);
+    Timer t(profile, Profile::KickDrift);
+    kick_drift(h);
   }
   time += h;
   {

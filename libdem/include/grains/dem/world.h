@@ -5,7 +5,7 @@
 //   1. BeforeStep effects        servo walls set wall velocities, expansion grows shapes
 //   2. half kick                 v += dt/2 F/m ;  L += dt/2 T   (full inertia, body frame)
 //   3. drift                     x += dt v ; free-rotor splitting R1(h/2)R2(h/2)R3(h)R2(h/2)R1(h/2)
-//                                walls move with their velocities
+//                                walls move with their velocities (2 and 3 in one pass)
 //   4. broad phase               neighbour list (cell grid, Verlet skin) rebuilt only when
 //                                something moved more than skin/2; spatial sort now and then
 //   5. contacts                  per pair: analytic sphere-sphere, else contact::collide with
@@ -149,11 +149,11 @@ struct CarryStats {
 // Time per phase (and per effect), filled only when enabled.
 struct Profile {
   bool enabled = false;
-  static constexpr int kSlots = 10;
+  static constexpr int kSlots = 9;
   std::array<double, kSlots> seconds{};  // see slot names in slot_name()
   std::vector<std::pair<std::string, double>> effect_seconds;
   static const char* slot_name(int k);
-  enum Slot { BeforeStepFx, Kick1, Drift, Broad, Contacts, Reduce, ForceFx, DampingFx, Kick2, AfterStepFx };
+  enum Slot { BeforeStepFx, KickDrift, Broad, Contacts, Reduce, ForceFx, DampingFx, Kick2, AfterStepFx };
 };
 
 // Counters of the last step and cumulative ones (for support calls per contact per step).
@@ -267,7 +267,7 @@ class World {
 
  private:
   void kick(double h);
-  void drift(double h);
+  void kick_drift(double h);  // the first half kick (h / 2) and the drift (h), fused
   void refresh_rotation_cache();
   bool need_rebuild() const;
   void spatial_sort();
