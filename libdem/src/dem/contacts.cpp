@@ -287,8 +287,9 @@ void World::plane_phase() {
   long long touching = 0;
   // One thread: the per-wall sums are taken in the particle loop itself, in the same
   // particle order as the separate pass below (bit-identical): that pass reads every
-  // (wall, particle) entry and was a tenth of a settled sphere step.
-  const bool parallel = static_cast<std::ptrdiff_t>(n) > par_min();
+  // (wall, particle) entry and was a tenth of a settled sphere step. One thread also when
+  // only one is allowed (the full triaxial runs: 5000 grains on one core).
+  const bool parallel = static_cast<std::ptrdiff_t>(n) > par_min() && omp_get_max_threads() > 1;
   if (!parallel)
     for (Wall& W : walls) {
       W.force.setZero();
