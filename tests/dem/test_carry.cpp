@@ -127,16 +127,8 @@ TEST(DemCarry, ShrinkingGrainsDropTheirCarriedPoints) {
   // The grains settle with carried contacts, then shrink by 5 % in 0.05 s: a carried point
   // of the larger shape lies outside the shrunken one, its depth above the support planes'
   // overlap. Every resize drops the carried points (World::shapes_rescaled).
-  Scene sc = load_scene_text(scene(R"([[stages]]
-stop = { steps = 12000 }
-[[stages]]
-stop = { steps = 1500 }
-[[stages.effects]]
-type = "radius_expansion"
-target_scale = 0.95
-duration = 0.05
-)"),
-                             "t.toml", ".", {"contact.carry_steps=8"});
+  Scene sc = load_scene_text(scene(testdem::settle_then_rescale_stages(12000, 0.95)), "t.toml", ".",
+                             {"contact.carry_steps=8"});
   CarriedDepthCheck ck;
   sc.sim.run(&ck);
   EXPECT_GT(sc.sim.world.carry.carried, 10000);

@@ -256,14 +256,9 @@ TEST(DemMeshMotion, TurningMeshCheckpointResumesBitIdentically) {
   EXPECT_EQ(second.sim.world.walls[0].orientation.coeffs(), first.sim.world.walls[0].orientation.coeffs());
   second.sim.run();
   const World &a = straight.sim.world, &b = second.sim.world;
-  ASSERT_EQ(a.step_count, b.step_count);
   EXPECT_EQ(a.walls[0].orientation.coeffs(), b.walls[0].orientation.coeffs());
   EXPECT_EQ(a.walls[0].rot, b.walls[0].rot);
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
-    EXPECT_EQ(a.p.v[k], b.p.v[k]) << k;
-    EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
-  }
+  grains::testdem::expect_same_state(a, b);
 }
 
 TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {

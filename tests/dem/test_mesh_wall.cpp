@@ -336,12 +336,7 @@ TEST(DemMeshWall, CheckpointWithFacetContactsResumesBitIdentically) {
   Scene second = load_scene_text(text, "cyl.toml", d.string());
   load_checkpoint((d / "c.bin").string(), second.sim, second.hash);
   second.sim.run();
-  const World &a = straight.sim.world, &b = second.sim.world;
-  ASSERT_EQ(a.step_count, b.step_count);
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
-    EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
-  }
+  grains::testdem::expect_same_state(straight.sim.world, second.sim.world);
 }
 
 namespace {

@@ -115,15 +115,6 @@ TEST(DemSupportCache, RadiusGrowthVoidsTheCaches) {
   // The grains settle (caches fill and are reused), then grow by 10 % in 0.05 s: a cached
   // support point of the smaller shape would be off by the growth since, far more than
   // the depth. The check runs through both stages.
-  Scene sc = load_scene_text(scene(R"([[stages]]
-stop = { steps = 4000 }
-[[stages]]
-stop = { steps = 1500 }
-[[stages.effects]]
-type = "radius_expansion"
-target_scale = 1.1
-duration = 0.05
-)"),
-                             "t.toml");
+  Scene sc = load_scene_text(scene(testdem::settle_then_rescale_stages(4000, 1.1)), "t.toml");
   expect_depths_within_tolerance(sc);
 }

@@ -139,14 +139,7 @@ TEST(DemWorld, CheckpointResumesBitIdentically) {
   Scene second = load_scene_text(text, "t.toml");
   load_checkpoint(path, second.sim, second.hash);
   second.sim.run();
-  const World &a = straight.sim.world, &b = second.sim.world;
-  ASSERT_EQ(a.step_count, b.step_count);
-  ASSERT_EQ(a.p.size(), b.p.size());
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    EXPECT_EQ(a.p.x[k], b.p.x[k]);
-    EXPECT_EQ(a.p.v[k], b.p.v[k]);
-    EXPECT_EQ(a.p.q[k].coeffs(), b.p.q[k].coeffs());
-  }
+  testdem::expect_same_state(straight.sim.world, second.sim.world);
   // Another scene's checkpoint is refused.
   Scene other = load_scene_text(falling_scene(4, 4, 5, false, 0.2), "t.toml");
   EXPECT_THROW(load_checkpoint(path, other.sim, other.hash), CheckpointError);

@@ -85,6 +85,15 @@ inline std::string settling_grains_scene(const std::string& stage) {
          "[[effects]]\ntype = \"local_damping\"\n" + stage;
 }
 
+// Two stages: `settle_steps` steps as they are, then 1500 steps in which every shape is
+// scaled to `target_scale` within 0.05 s (a radius expansion, or a shrink below 1): what a
+// state kept per contact must survive.
+inline std::string settle_then_rescale_stages(int settle_steps, double target_scale) {
+  return "[[stages]]\nstop = { steps = " + std::to_string(settle_steps) +
+         " }\n[[stages]]\nstop = { steps = 1500 }\n[[stages.effects]]\ntype = \"radius_expansion\"\n"
+         "target_scale = " + std::to_string(target_scale) + "\nduration = 0.05\n";
+}
+
 // Two runs ended at the same step with every particle's position, velocity, orientation and
 // angular velocity equal to the bit (what "a resumed run is bit-identical" asks).
 inline void expect_same_state(const dem::World& a, const dem::World& b) {
