@@ -5,6 +5,8 @@
 # Packings (settled once, kept in build/threads/):
 #   poly     the 1000 settled poly-superellipsoids of bench/dem.md (bench/reuse/poly_e05.toml
 #            plus a "timed" stage of STEPS steps)
+#   polyc    the same packing with carried contacts (`carry_steps = 8` in its [contact]), settled
+#            with them (bench/dem.md, "Carrying touching contacts between solves")
 #   spheres  data/scenes/expansion_spheres.toml stopped as its consolidation starts (5000
 #            spheres, servo walls), then STEPS consolidation steps
 # Each repetition runs every binary of GRAINS (space-separated; default build/bin/grains)
@@ -42,6 +44,12 @@ poly_scene="$work/poly.toml"
 cmp -s "$poly_scene.tmp" "$poly_scene" 2> /dev/null || { mv "$poly_scene.tmp" "$poly_scene"; rm -f "$work/poly.bin"; }
 rm -f "$poly_scene.tmp"
 settle poly "$poly_scene" timed
+polyc_scene="$work/polyc.toml"
+sed 's/^model = "hertz"$/model = "hertz"\ncarry_steps = 8/' "$poly_scene" > "$polyc_scene.tmp"
+grep -q '^carry_steps = 8$' "$polyc_scene.tmp" || { echo "run.sh: no [contact] model line to add carry_steps to in $poly_scene" >&2; exit 1; }
+cmp -s "$polyc_scene.tmp" "$polyc_scene" 2> /dev/null || { mv "$polyc_scene.tmp" "$polyc_scene"; rm -f "$work/polyc.bin"; }
+rm -f "$polyc_scene.tmp"
+settle polyc "$polyc_scene" timed
 sphere_set=(--set "stages[1].stop.steps=$steps")
 # The checkpoint carries the scene's hash, --set included: one per STEPS.
 settle "spheres_$steps" data/scenes/expansion_spheres.toml consolidate "${sphere_set[@]}"
@@ -62,8 +70,9 @@ tmp_rows="$rows.tmp"
 echo "scene,binary,repeat,threads1,threads2,speedup,load" > "$tmp_rows"
 for r in $(seq "$repeats"); do
   for b in "${bins[@]}"; do
-    for s in poly spheres; do
-      if [ "$s" = poly ]; then args=("$poly_scene" "$work/poly.bin"); else args=(data/scenes/expansion_spheres.toml "$work/spheres_$steps.bin" "${sphere_set[@]}"); fi
+    for s in poly polyc spheres; do
+      if [ "$s" = poly ]; then args=("$poly_scene" "$work/poly.bin");
+      elif [ "$s" = polyc ]; then args=("$polyc_scene" "$work/polyc.bin"); else args=(data/scenes/expansion_spheres.toml "$work/spheres_$steps.bin" "${sphere_set[@]}"); fi
       one=$(rate "$b" 1 "${args[@]}")
       two=$(rate "$b" 2 "${args[@]}")
       [ -n "$one" ] && [ -n "$two" ] || { echo "no rate from grains ($b, $s): see $work/out" >&2; exit 1; }
