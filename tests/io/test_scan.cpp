@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <filesystem>
 #include <string>
@@ -299,11 +300,30 @@ TEST(ScanRead, BadInputsNameFileAndReason) {
 }
 
 TEST(ScanRead, UnreadableFile) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root reads any file";
   tmesh::TempDir dir("scanio");
-  tmesh::write_text(dir.file("locked.xyz"), "1 2 3\n");
-  fs::permissions(dir.file("locked.xyz"), fs::perms::none);
-  expect_error(dir.file("locked.xyz"), "cannot open");
+  const std::string path = dir.file("locked.xyz");
+  tmesh::write_text(path, "1 2 3\n");
+  fs::permissions(path, fs::perms::none);
+  if (::geteuid() != 0) {
+    expect_error(path, "cannot open");
+    return;
+  }
+  // Root reads any file (CI runs as root): the read runs in a forked child that has dropped
+  // to an unprivileged user, and exits 0 only on the error that names the file.
+  EXPECT_EXIT(
+      {
+        if (::setgid(65534) != 0 || ::setuid(65534) != 0) std::_Exit(2);
+        int code = 3;
+        try {
+          read_scan(path);
+          code = 4;  // read: no error
+        } catch (const ScanError& e) {
+          const std::string msg = e.what();
+          code = msg.find(path) != std::string::npos && msg.find("cannot open") != std::string::npos ? 0 : 5;
+        }
+        std::_Exit(code);
+      },
+      ::testing::ExitedWithCode(0), "");
 }
 
 TEST(ScanInputs, ExpandDirectoriesGlobsAndFiles) {
