@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "grains/io/scan.h"
@@ -309,7 +310,13 @@ TEST(ScanRead, UnreadableFile) {
     return;
   }
   // Root reads any file (CI runs as root): the read runs in a forked child that has dropped
-  // to an unprivileged user, and exits 0 only on the error that names the file.
+  // to an unprivileged user, and exits 0 only on the error that names the file. Where even
+  // that is refused (a user namespace without uid 65534), nothing here can be unreadable.
+  const pid_t probe = ::fork();
+  if (probe == 0) std::_Exit(::setgid(65534) == 0 && ::setuid(65534) == 0 ? 0 : 1);
+  int status = 0;
+  ASSERT_EQ(::waitpid(probe, &status, 0), probe);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) GTEST_SKIP() << "root, and cannot drop to uid 65534 here";
   EXPECT_EXIT(
       {
         if (::setgid(65534) != 0 || ::setuid(65534) != 0) std::_Exit(2);
