@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
           }();
           const double broad_s = s[Profile::Broad];
           const double cont = s[Profile::Contacts] + s[Profile::Reduce];
-          const double integ = s[Profile::Kick1] + s[Profile::Drift] + s[Profile::Kick2];
+          const double integ = s[Profile::KickDrift] + s[Profile::Kick2];
           std::printf("%-7s %-6s %-5s %3d %10.3e %9.2f %9.2f %8.1f %8.1f %8.1f\n", poly ? "poly" : "sphere",
                       hertz ? "hertz" : "linear", broad, threads, r.rate, r.contacts_per_particle, r.support_per_contact,
                       100 * broad_s / total, 100 * cont / total, 100 * integ / total);
