@@ -7,6 +7,7 @@
 #
 #   bash bench/triaxial/full_run.sh run  G SECONDS [GRAINS]   start or resume G for SECONDS
 #   bash bench/triaxial/full_run.sh save G                      copy the run back (after it ended)
+#   python3 bench/triaxial/full_status.py                        where the kept runs stand, CPU left
 #
 # G: poly | ellipsoids | superellipsoids | spheres. GRAINS: default build/bin/grains.
 # `run` works in build/full_runs/<G>/ (created from the committed state when missing), one

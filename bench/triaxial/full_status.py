@@ -1,0 +1,48 @@
+#!/usr/bin/env python3
+"""Where the full triaxial runs stand (bench/triaxial/full_run.sh), one line per group:
+   python3 bench/triaxial/full_status.py [RUN_KEEP_DIR ...]
+   (default: every group in bench/results/triaxial/full/resumable/)
+Per group: the stage the run is in and its step; in the shear, the axial strain, q/p (contact
+and walls), eps_v, coordination number and the highest q/p so far; the CPU time the parts
+recorded (cpu.log), the last part's CPU time per step (its cpu.log line over the steps its
+log.txt part ran), and from that the CPU hours left to 40 % axial strain at the strain per
+step of the last two rows. A part whose CPU time was not recorded (see parts.log) is missing
+from the total."""
+import csv, glob, os, re, sys
+
+TARGET = 0.40
+dirs = sys.argv[1:] or sorted(d for d in glob.glob(os.path.join(os.path.dirname(__file__), "../results/triaxial/full/resumable/*"))
+                              if os.path.exists(os.path.join(d, "log.txt")))
+for d in dirs:
+    g = os.path.basename(os.path.normpath(d))
+    log = open(os.path.join(d, "log.txt")).read().splitlines()
+    # The last part: from its last 'starts at step' / 'resumed at step' to its last 'ends at step'.
+    ends = [int(m.group(1)) for m in (re.search(r"ends at step (\d+)", l) for l in log) if m]
+    begins = [int(m.group(1)) for m in (re.search(r"(?:starts|resumed) at step (\d+)", l) for l in log) if m]
+    stage = next((l for l in reversed(log) if "starts at step" in l), "no stage")
+    cpu = []
+    cpu_log = os.path.join(d, "cpu.log")
+    if os.path.exists(cpu_log):
+        cpu = [float(l.split()[0]) + float(l.split()[1]) for l in open(cpu_log) if re.match(r"^[0-9.]+ [0-9.]+ [0-9.]+$", l.strip())]
+    last_steps = 0
+    if ends:
+        b = [s for s in begins if s < ends[-1]]
+        last_steps = ends[-1] - (b[-1] if b else 0)
+    per_step = cpu[-1] / last_steps if cpu and last_steps > 0 else float("nan")
+    line = f"{g:16s} {re.sub(r' at step.*', '', stage).strip():28s} step {ends[-1] if ends else 0:>8d}"
+    tri = os.path.join(d, "triaxial.csv")
+    rows = list(csv.DictReader(open(tri))) if os.path.exists(tri) else []
+    if len(rows) >= 2 and "shear" in stage:
+        r, r0 = rows[-1], rows[-2]
+        eps = float(r["axial_strain"])
+        d_eps = (eps - float(r0["axial_strain"])) / max(1.0, float(r["step"]) - float(r0["step"]))
+        peak = max(rows, key=lambda x: float(x["q_over_p"]))
+        left = max(0.0, TARGET - eps) / d_eps if d_eps > 0 else float("nan")
+        line += (f"  eps_a {100*eps:6.2f} %  q/p {float(r['q_over_p']):.3f} (walls {float(r['q_over_p_wall']):.3f})"
+                 f"  eps_v {100*float(r['volumetric_strain']):+.2f} %  Z {float(r['coordination_number']):.2f}"
+                 f"  peak q/p {float(peak['q_over_p']):.3f} at {100*float(peak['axial_strain']):.2f} %"
+                 f"  | CPU {sum(cpu)/3600:.2f} h recorded, last part {1e3*per_step:.1f} ms/step"
+                 f" -> {left:.3g} steps, {left*per_step/3600:.1f} h to {100*TARGET:.0f} %")
+    else:
+        line += f"  | CPU {sum(cpu)/3600:.2f} h recorded, last part {1e3*per_step:.1f} ms/step (not shearing yet)"
+    print(line)
