@@ -34,8 +34,11 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
+# The benches are compiled too (not run: that is `make bench`): they are outside the default
+# build, and an API change once broke bench_dem unnoticed.
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
+	cmake --build $(BUILD) -j $(JOBS) --target benchmarks
 	$(MAKE) --no-print-directory test-asan
 
 # Fast geometry unit tests under AddressSanitizer + UBSan (no heavy dependencies).
