@@ -229,7 +229,9 @@ void RunOutput::stage_ended(const World& w, const Stage& s, int index, const std
 
 void RunOutput::write_row(const World& w, int index) {
   if (w.step_count == last_row_step_ && index == last_row_stage_) return;
-  csv_ << csv_row(w, index, fx_) << "\n";
+  // Flushed per row (one write per csv_every steps), as triaxial.csv is: a long run's
+  // progress shows in the file, not only at the next checkpoint.
+  csv_ << csv_row(w, index, fx_) << "\n" << std::flush;
   ++csv_rows_;
   last_row_step_ = w.step_count;
   last_row_stage_ = index;
