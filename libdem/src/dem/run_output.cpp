@@ -198,8 +198,7 @@ void RunOutput::stage_ended(const World& w, const Stage& s, int index, const std
   // stopped, for the reader) is cut again on resume: the resumed run continues this stage
   // and an uninterrupted run has no row here.
   if (interrupted) checkpoint(scene_.sim, false);
-  write_row(w, index);
-  csv_.flush();
+  write_row(w, index);  // flushed there
   if (vtk_) write_vtk(w);
   log_ << "stage " << index << " '" << s.name << "' ends at step " << w.step_count << ", t = " << w.time
        << " (stop: " << why << "), coordination " << w.mean_coordination() << ", void ratio " << w.void_ratio();

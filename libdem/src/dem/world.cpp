@@ -124,8 +124,8 @@ void World::initialise() {
 }
 
 namespace {
-// One particle's half kick by h (inv_mass != 0). For a grain of unequal moments R receives
-// its orientation matrix (world <- principal), which the drift after the first kick reuses.
+// One particle's half kick by h (inv_mass != 0). For a grain of unequal moments R (when
+// given) receives its orientation matrix (world <- principal), which the drift reuses.
 inline void kick_one(Particles& p, std::ptrdiff_t k, double h, Mat3* R) {
   p.v[k] += (h * p.inv_mass[k]) * p.f[k];
   const Vec3& I = p.inertia[k];
@@ -133,8 +133,9 @@ inline void kick_one(Particles& p, std::ptrdiff_t k, double h, Mat3* R) {
     p.w[k] += (h / I.x()) * p.t[k];
   } else {
     // dL = T h in the body frame, with the full (principal) inertia.
-    *R = p.q[k].toRotationMatrix();
-    p.w[k] += *R * (h * (R->transpose() * p.t[k]).cwiseQuotient(I));
+    const Mat3 Rq = p.q[k].toRotationMatrix();
+    p.w[k] += Rq * (h * (Rq.transpose() * p.t[k]).cwiseQuotient(I));
+    if (R) *R = Rq;
   }
 }
 }  // namespace
@@ -143,8 +144,7 @@ void World::kick(double h) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    Mat3 R;
-    if (p.inv_mass[k] != 0) kick_one(p, k, h, &R);
+    if (p.inv_mass[k] != 0) kick_one(p, k, h, nullptr);
   }
 }
 
