@@ -13,8 +13,12 @@ import csv, glob, os, re, sys
 TARGET = 0.40
 dirs = sys.argv[1:] or sorted(d for d in glob.glob(os.path.join(os.path.dirname(__file__), "../results/triaxial/full/resumable/*"))
                               if os.path.exists(os.path.join(d, "log.txt")))
+if not dirs:
+    sys.exit("full_status.py: no kept runs (no */log.txt) in bench/results/triaxial/full/resumable/")
 for d in dirs:
     g = os.path.basename(os.path.normpath(d))
+    if not os.path.isfile(os.path.join(d, "log.txt")):
+        sys.exit(f"full_status.py: {os.path.join(d, 'log.txt')}: no such file (not a run directory)")
     log = open(os.path.join(d, "log.txt")).read().splitlines()
     # The last part: from its last 'starts at step' / 'resumed at step' to its last 'ends at step'.
     ends = [int(m.group(1)) for m in (re.search(r"ends at step (\d+)", l) for l in log) if m]
