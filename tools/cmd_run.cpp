@@ -50,7 +50,9 @@ void run(const RunArgs& a) {
   std::string outputs_record;
   if (!a.resume.empty()) {
     try {
-      dem::load_checkpoint(a.resume, sim, scene.hash, &outputs_record);
+      std::vector<std::string> notes;
+      dem::load_checkpoint(a.resume, sim, scene.hash, &outputs_record, &notes);
+      for (const auto& n : notes) std::cerr << n << "\n";
     } catch (const dem::CheckpointError& e) {
       throw Exit(BadInput, e.what());
     }

@@ -4,9 +4,10 @@
 #   bash bench/threads/run.sh [REPEATS] [STEPS]
 # Packings (settled once, kept in build/threads/):
 #   poly     the 1000 settled poly-superellipsoids of bench/dem.md (bench/reuse/poly_e05.toml
-#            plus a "timed" stage of STEPS steps)
-#   polyc    the same packing with carried contacts (`carry_steps = 8` in its [contact]), settled
-#            with them (bench/dem.md, "Carrying touching contacts between solves")
+#            plus a "timed" stage of STEPS steps), with the default carried contacts
+#            (carry_steps 8: bench/dem.md, "Carrying touching contacts between solves")
+#   polyu    the same packing with every contact solved every step (`carry_steps = 1` in its
+#            [contact], the default before 21 Dec 2026), settled so
 #   spheres  data/scenes/expansion_spheres.toml stopped as its consolidation starts (5000
 #            spheres, servo walls), then STEPS consolidation steps
 # Each repetition runs every binary of GRAINS (space-separated; default build/bin/grains)
@@ -44,12 +45,12 @@ poly_scene="$work/poly.toml"
 cmp -s "$poly_scene.tmp" "$poly_scene" 2> /dev/null || { mv "$poly_scene.tmp" "$poly_scene"; rm -f "$work/poly.bin"; }
 rm -f "$poly_scene.tmp"
 settle poly "$poly_scene" timed
-polyc_scene="$work/polyc.toml"
-sed 's/^model = "hertz"$/model = "hertz"\ncarry_steps = 8/' "$poly_scene" > "$polyc_scene.tmp"
-grep -q '^carry_steps = 8$' "$polyc_scene.tmp" || { echo "run.sh: no [contact] model line to add carry_steps to in $poly_scene" >&2; exit 1; }
-cmp -s "$polyc_scene.tmp" "$polyc_scene" 2> /dev/null || { mv "$polyc_scene.tmp" "$polyc_scene"; rm -f "$work/polyc.bin"; }
-rm -f "$polyc_scene.tmp"
-settle polyc "$polyc_scene" timed
+polyu_scene="$work/polyu.toml"
+sed 's/^model = "hertz"$/model = "hertz"\ncarry_steps = 1/' "$poly_scene" > "$polyu_scene.tmp"
+grep -q '^carry_steps = 1$' "$polyu_scene.tmp" || { echo "run.sh: no [contact] model line to add carry_steps to in $poly_scene" >&2; exit 1; }
+cmp -s "$polyu_scene.tmp" "$polyu_scene" 2> /dev/null || { mv "$polyu_scene.tmp" "$polyu_scene"; rm -f "$work/polyu.bin"; }
+rm -f "$polyu_scene.tmp"
+settle polyu "$polyu_scene" timed
 sphere_set=(--set "stages[1].stop.steps=$steps")
 # The checkpoint carries the scene's hash, --set included: one per STEPS.
 settle "spheres_$steps" data/scenes/expansion_spheres.toml consolidate "${sphere_set[@]}"
@@ -60,7 +61,13 @@ rate() {
   shift 4
   [ "$t" = 1 ] || cores=0,1
   OMP_NUM_THREADS=$t taskset -c "$cores" "$b" run "$scene" --threads "$t" --no-progress -o "$work/out" --resume "$ck" "$@" \
-    | sed -n 's/^grains run: .* s (\([0-9.e+]*\) particle-steps\/s.*/\1/p'
+    2> "$work/rate.err" | sed -n 's/^grains run: .* s (\([0-9.e+]*\) particle-steps\/s.*/\1/p'
+  # A packing settled by an older build keeps the options it ran with (checkpoint v9): it
+  # would time that build's defaults, not this one's. Settle again (remove build/threads/).
+  if grep -q "as the run ran" "$work/rate.err"; then
+    echo "run.sh: $ck was settled with other options than $b's defaults: $(head -1 "$work/rate.err"); remove $work and run again" >&2
+    exit 1
+  fi
 }
 
 # Rows go to a temporary file, renamed when every repetition has run (an interrupted bench
@@ -70,9 +77,9 @@ tmp_rows="$rows.tmp"
 echo "scene,binary,repeat,threads1,threads2,speedup,load" > "$tmp_rows"
 for r in $(seq "$repeats"); do
   for b in "${bins[@]}"; do
-    for s in poly polyc spheres; do
+    for s in poly polyu spheres; do
       if [ "$s" = poly ]; then args=("$poly_scene" "$work/poly.bin");
-      elif [ "$s" = polyc ]; then args=("$polyc_scene" "$work/polyc.bin"); else args=(data/scenes/expansion_spheres.toml "$work/spheres_$steps.bin" "${sphere_set[@]}"); fi
+      elif [ "$s" = polyu ]; then args=("$polyu_scene" "$work/polyu.bin"); else args=(data/scenes/expansion_spheres.toml "$work/spheres_$steps.bin" "${sphere_set[@]}"); fi
       one=$(rate "$b" 1 "${args[@]}")
       two=$(rate "$b" 2 "${args[@]}")
       [ -n "$one" ] && [ -n "$two" ] || { echo "no rate from grains ($b, $s): see $work/out" >&2; exit 1; }

@@ -1,9 +1,10 @@
 // Carried contacts (WorldOptions::carry_steps, [contact] carry_steps): between exact solves a
 // touching non-spherical pair keeps its normal and takes its depth from its last surface
-// points moved with the grains. Off by default and then nothing is kept; on, the carried
+// points moved with the grains. On by default (carry_steps 8); off, nothing is kept; on, the carried
 // points stay on the grains (their depth along the normal is never more than the support
 // planes' overlap there), what the carry was off by is measured, and a resumed run stays
-// bit-identical (the carried state is in the checkpoint), and a resize drops the carried points.
+// bit-identical (the carried state is in the checkpoint) and keeps the carry it ran with,
+// and a resize drops the carried points.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -47,8 +48,16 @@ struct CarriedDepthCheck : Observer {
 
 }  // namespace
 
+TEST(DemCarry, OnByDefault) {
+  Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 8000 }\n"), "t.toml");
+  EXPECT_EQ(sc.sim.world.opt.carry_steps, 8);
+  EXPECT_EQ(sc.sim.world.opt.carry_tol, 1e-4);
+  sc.sim.run();
+  EXPECT_GT(sc.sim.world.carry.carried, 0);
+}
+
 TEST(DemCarry, OffKeepsNothing) {
-  Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 200 }\n"), "t.toml");
+  Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 200 }\n"), "t.toml", ".", {"contact.carry_steps=1"});
   EXPECT_EQ(sc.sim.world.opt.carry_steps, 1);
   sc.sim.run();
   EXPECT_TRUE(sc.sim.world.pairs.carry.empty());
@@ -122,6 +131,45 @@ TEST(DemCarry, ResumeIsBitIdentical) {
   testdem::expect_same_state(straight.sim.world, second.sim.world);
 }
 
+TEST(DemCarry, AResumedRunKeepsTheCarryItRanWith) {
+  // A build whose default changed since a run began (played here by setting the resuming
+  // world's option by hand, as a new default would): the same scene text, so the checkpoint's
+  // record (version 9) decides, and the run goes on as it ran -- bit-identically -- with a
+  // note naming the option. Without a scene hash (a deliberate change) the scene's stands.
+  const auto dir = scratch_dir("carry_default", "dem");
+  const std::string text = scene("[[stages]]\nstop = { steps = 14000 }\n");
+  for (const int ran : {1, 8}) {
+    const int other = ran == 1 ? 8 : 1;
+    const std::vector<std::string> set{"contact.carry_steps=" + std::to_string(ran)};
+    Scene straight = load_scene_text(text, "t.toml", ".", set);
+    straight.sim.run();
+    Scene first = load_scene_text(text, "t.toml", ".", set);
+    testdem::StopAt stop(first.sim, 12003);
+    first.sim.run(&stop);
+    const std::string path = (dir / ("c" + std::to_string(ran) + ".bin")).string();
+    save_checkpoint(path, first.sim, first.hash);
+    Scene second = load_scene_text(text, "t.toml", ".", set);
+    second.sim.world.opt.carry_steps = other;
+    std::vector<std::string> notes;
+    load_checkpoint(path, second.sim, second.hash, nullptr, &notes);
+    EXPECT_EQ(second.sim.world.opt.carry_steps, ran);
+    ASSERT_EQ(notes.size(), 1u);
+    EXPECT_NE(notes[0].find("carry_steps = " + std::to_string(ran)), std::string::npos) << notes[0];
+    EXPECT_NE(notes[0].find(path), std::string::npos) << notes[0];
+    EXPECT_EQ(second.sim.world.pairs.carry.empty(), ran == 1);
+    second.sim.run();
+    testdem::expect_same_state(straight.sim.world, second.sim.world);
+    // Unchanged options give no note.
+    Scene third = load_scene_text(text, "t.toml", ".", set);
+    notes.clear();
+    load_checkpoint(path, third.sim, third.hash, nullptr, &notes);
+    EXPECT_TRUE(notes.empty());
+    Scene fourth = load_scene_text(text, "t.toml", ".", set);
+    fourth.sim.world.opt.carry_steps = other;
+    load_checkpoint(path, fourth.sim, 0);
+    EXPECT_EQ(fourth.sim.world.opt.carry_steps, other);
+  }
+}
 
 TEST(DemCarry, ShrinkingGrainsDropTheirCarriedPoints) {
   // The grains settle with carried contacts, then shrink by 5 % in 0.05 s: a carried point

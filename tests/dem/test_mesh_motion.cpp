@@ -333,9 +333,13 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
   std::string text = drum_scene(0.0, 2000);
   text.insert(text.find("file = \"drum.stl\"\n") + 18, "translate = [0.000123, -0.000456, 0.000789]\n");
+  // The runs of version-3 days solved every contact every step (carry_steps 1, the default
+  // until version 9): run so, with the scene text leaving it to the default.
   Scene straight = load_scene_text(text, "drum.toml", d.string());
+  straight.sim.world.opt.carry_steps = 1;
   straight.sim.run();
   Scene first = load_scene_text(text, "drum.toml", d.string());
+  first.sim.world.opt.carry_steps = 1;
   grains::testdem::StopAt stop(first.sim, 1200);
   first.sim.run(&stop);
   ASSERT_GT(first.sim.world.walls[0].contacts, 0);
@@ -346,6 +350,16 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
     std::ostringstream ss;
     ss << is.rdbuf();
     bytes = ss.str();
+  }
+  // Version 9 added the numerical options' record (a string, "skin=..." first) after the
+  // stage position: cut it.
+  {
+    const std::size_t r = bytes.find("skin=");
+    ASSERT_NE(r, std::string::npos);
+    std::uint64_t len = 0;
+    std::memcpy(&len, bytes.data() + r - 8, 8);
+    ASSERT_LT(len, 4096u);
+    bytes.erase(r - 8, 8 + len);
   }
   const Wall& W = first.sim.world.walls[0];
   std::string key(48, '\0');
@@ -402,8 +416,14 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   std::memcpy(bytes.data() + 8, &v3, 4);
   std::ofstream(d / "c3.bin", std::ios::binary) << bytes;
   Scene second = load_scene_text(text, "drum.toml", d.string());
-  load_checkpoint((d / "c3.bin").string(), second.sim, second.hash);
+  ASSERT_EQ(second.sim.world.opt.carry_steps, 8);  // this build's default ...
+  std::vector<std::string> notes;
+  load_checkpoint((d / "c3.bin").string(), second.sim, second.hash, nullptr, &notes);
   EXPECT_EQ(second.sim.world.walls[0].orientation.coeffs(), grains::Quat::Identity().coeffs());
+  // ... gives way to the run's: a file before version 9 ran with carry_steps 1.
+  EXPECT_EQ(second.sim.world.opt.carry_steps, 1);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("carry_steps = 1"), std::string::npos) << notes[0];
   second.sim.run();
   const World &a = straight.sim.world, &b = second.sim.world;
   ASSERT_EQ(a.step_count, b.step_count);

@@ -1,6 +1,7 @@
 #include "grains/dem/checkpoint.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -59,6 +60,88 @@ struct In {
     check();
   }
 };
+// v9: the numerical options the run ran with (WorldOptions apart from dt, which has its own
+// field), one "key=value" line each, numbers to 17 digits. A checkpoint of the same scene
+// resumes with these rather than with this build's defaults: the scene text is the same
+// (its hash is checked), so a difference can only be a default that changed since the run
+// began, and keeping the run's own makes the resumed run the same run. A value per name
+// keeps the record readable whatever WorldOptions' layout.
+struct Numeric {
+  const char* key;
+  double (*get)(const WorldOptions&);
+  void (*set)(WorldOptions&, double);
+};
+template <class T>
+double to_number(T v) {
+  if constexpr (std::is_enum_v<T>) return static_cast<double>(static_cast<long long>(v));
+  else return static_cast<double>(v);
+}
+template <class T>
+T from_number(double v) {
+  if constexpr (std::is_enum_v<T>) return static_cast<T>(static_cast<long long>(v));
+  else return static_cast<T>(v);
+}
+#define GRAINS_NUMERIC(key, field, type)                                                          \
+  Numeric {                                                                                        \
+    key, [](const WorldOptions& o) { return to_number(o.field); },                                 \
+        [](WorldOptions& o, double v) { o.field = from_number<type>(v); }                          \
+  }
+const Numeric kNumerics[] = {
+    GRAINS_NUMERIC("skin", skin, double),
+    GRAINS_NUMERIC("sort_every", sort_every, int),
+    GRAINS_NUMERIC("broad_phase", broad_phase, BroadPhaseKind),
+    GRAINS_NUMERIC("algorithm", detector.algorithm, contact::Options::Algorithm),
+    GRAINS_NUMERIC("eps_l", detector.eps_l, double),
+    GRAINS_NUMERIC("eps_m", detector.eps_m, double),
+    GRAINS_NUMERIC("eps_t", detector.eps_t, double),
+    GRAINS_NUMERIC("eps_c", detector.eps_c, double),
+    GRAINS_NUMERIC("reuse_tol", detector.reuse_tol, double),
+    GRAINS_NUMERIC("cold_multistart", detector.cold_multistart, bool),
+    GRAINS_NUMERIC("max_iterations", detector.max_iterations, int),
+    GRAINS_NUMERIC("max_gjk_iterations", detector.max_gjk_iterations, int),
+    GRAINS_NUMERIC("carry_steps", carry_steps, int),
+    GRAINS_NUMERIC("carry_tol", carry_tol, double),
+};
+#undef GRAINS_NUMERIC
+
+std::string numerics_record(const WorldOptions& o) {
+  std::string r;
+  char buf[64];
+  for (const Numeric& n : kNumerics) {
+    std::snprintf(buf, sizeof buf, "%.17g", n.get(o));
+    r += std::string(n.key) + "=" + buf + "\n";
+  }
+  return r;
+}
+
+// Takes the run's options from `record` into `o` where they differ, one note per change.
+void apply_numerics(const std::string& path, const std::string& record, WorldOptions& o,
+                    std::vector<std::string>* notes) {
+  std::istringstream is(record);
+  std::string line;
+  while (std::getline(is, line)) {
+    const auto eq = line.find('=');
+    const Numeric* n = nullptr;
+    for (const Numeric& c : kNumerics)
+      if (eq != std::string::npos && line.compare(0, eq, c.key) == 0 && std::strlen(c.key) == eq) n = &c;
+    char* end = nullptr;
+    const double v = n ? std::strtod(line.c_str() + eq + 1, &end) : 0;
+    if (!n || end == line.c_str() + eq + 1 || *end != '\0')
+      throw CheckpointError(path + ": corrupt checkpoint (numerical option record line '" + line + "')");
+    const double now = n->get(o);
+    if (v == now) continue;
+    n->set(o, v);
+    if (notes) {
+      std::ostringstream m;
+      m.precision(17);
+      m << path << ": resumed with " << n->key << " = " << v << " as the run ran (this build's default gives " << now
+        << ")";
+      notes->push_back(m.str());
+    }
+  }
+  std::string why;
+  if (!o.is_valid(&why)) throw CheckpointError(path + ": the run's numerical options are invalid here: " + why);
+}
 }  // namespace
 
 struct CheckpointIO {
@@ -74,6 +157,7 @@ struct CheckpointIO {
     o.pod(sim.stage_step);
     o.pod(sim.stage_start_time);
     o.pod(static_cast<std::uint8_t>(sim.forces_ready));
+    o.str(numerics_record(w.opt));  // v9
     // Shapes: base parameters and scale (mass properties are recomputed, deterministically).
     o.pod(static_cast<std::uint64_t>(w.shapes.size()));
     for (const ShapeEntry& e : w.shapes.entries) {
@@ -124,7 +208,8 @@ struct CheckpointIO {
     o.os.write(kMagic, 8);
   }
 
-  static void read(In& in, Simulation& sim, std::uint64_t want_hash, std::string* outputs) {
+  static void read(In& in, Simulation& sim, std::uint64_t want_hash, std::string* outputs,
+                   std::vector<std::string>* notes) {
     World& w = sim.world;
     char magic[8];
     in.is.read(magic, 8);
@@ -150,6 +235,13 @@ struct CheckpointIO {
     std::uint8_t ready = 0;
     in.pod(ready);
     sim.forces_ready = ready != 0;
+    // Before v9 the record was not written; those runs ran with carry_steps 1, the default
+    // then, and every other option at the value it has now.
+    std::string numerics = "carry_steps=1\n";
+    if (version >= 9) in.str(numerics);
+    // Without a scene hash to check (a caller applying a scene's options to another run's
+    // state on purpose, as bench/support_reuse.cpp does) the scene's options stand.
+    if (want_hash) apply_numerics(in.path, numerics, w.opt, notes);
     std::uint64_t ns = 0;
     in.pod(ns);
     w.shapes.entries.clear();
@@ -288,11 +380,11 @@ void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64
 }
 
 void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash,
-                     std::string* outputs) {
+                     std::string* outputs, std::vector<std::string>* notes) {
   std::ifstream is(path, std::ios::binary);
   if (!is) throw CheckpointError(path + ": cannot open");
   In in{is, path};
-  CheckpointIO::read(in, sim, scene_hash, outputs);
+  CheckpointIO::read(in, sim, scene_hash, outputs, notes);
 }
 
 }  // namespace grains::dem

@@ -957,7 +957,7 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
     if (!(w.opt.detector.eps_t < 1)) c->bad("eps_t", "must lie in [0, 1) (a fraction of the pair's size)");
     w.opt.detector.reuse_tol = c->nonneg("reuse_tol", w.opt.detector.reuse_tol);
     if (!(w.opt.detector.reuse_tol < 1)) c->bad("reuse_tol", "must lie in [0, 1) (a fraction of the contact's depth)");
-    w.opt.carry_steps = static_cast<int>(c->integer("carry_steps", 1));
+    w.opt.carry_steps = static_cast<int>(c->integer("carry_steps", w.opt.carry_steps));
     if (w.opt.carry_steps < 1 || w.opt.carry_steps > 1000) c->bad("carry_steps", "must lie in [1, 1000] (1: every contact solved every step)");
     w.opt.carry_tol = c->positive("carry_tol", w.opt.carry_tol);
     if (!(w.opt.carry_tol < 1)) c->bad("carry_tol", "must lie in (0, 1) (rad, and a fraction of the contact's depth)");

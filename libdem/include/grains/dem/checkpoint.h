@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "grains/dem/stage.h"
 
@@ -23,7 +24,10 @@ namespace grains::dem {
 //    gaps, and the step counters' reuse fields.
 // 7: adds the plane walls' support caches (PlaneContacts::cache, empty unless reuse is on)
 //    after the step counters.
-inline constexpr std::uint32_t kCheckpointVersion = 8;
+// 8: adds the pairs' carried contacts (PairStore::carry, empty unless carry_steps > 1).
+// 9: adds the numerical options the run ran with (carry, detector, broad phase) after the
+//    stage position; resuming the same scene keeps them (a version 1-8 file: carry_steps 1).
+inline constexpr std::uint32_t kCheckpointVersion = 9;
 
 class CheckpointError : public std::runtime_error {
  public:
@@ -37,7 +41,11 @@ void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64
                      const std::string& outputs = {});
 // `sim` must come from the same scene (same stages and effects); its world is replaced.
 // `outputs` (if given) receives the record saved with it (empty for a version-1 file).
+// With scene_hash given, the run's numerical options (carry, detector, broad phase) come
+// from the checkpoint: a build whose defaults changed since the run began continues it as it
+// ran; `notes` (if given) gets one line per option so kept that differs from the scene's.
+// With scene_hash 0 the scene's options stand.
 void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash,
-                     std::string* outputs = nullptr);
+                     std::string* outputs = nullptr, std::vector<std::string>* notes = nullptr);
 
 }  // namespace grains::dem

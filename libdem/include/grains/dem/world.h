@@ -126,9 +126,12 @@ struct WorldOptions {
   // solve that ends it: the carried normal's angle to the exact one (rad) and the carried
   // depth's error relative to the exact depth. Above carry_tol the stretch is cut to a
   // quarter; within carry_tol / 4 it doubles (up to carry_steps); a new contact starts at 1.
-  // carry_steps = 1: every pair solved every step (the default). bench/dem.md ("Carrying
-  // touching contacts between solves") gives the accuracy against time.
-  int carry_steps = 1;
+  // carry_steps = 1: every pair solved every step. The default 8 with carry_tol 1e-4 takes
+  // 1.85x off a settled poly step at a 99th-percentile depth error of 5e-6 of the depth and
+  // normals within 1.1e-4 rad (the detector's own spread is up to 3e-3), and kept the reduced
+  // triaxial within the spread of the uncarried runs: bench/dem.md ("Carrying touching
+  // contacts between solves", "Carried contacts by default") gives the accuracy against time.
+  int carry_steps = 8;
   double carry_tol = 1e-4;
   bool is_valid(std::string* why) const;
 };
