@@ -3,7 +3,9 @@
 //   build/bin/bench_support_reuse SCENE.toml CHECKPOINT [steps] [tol ...]
 // (defaults: 3000 steps; tol 0 1e-6 1e-5 1e-4 1e-3 1e-2). Environment: REPEAT (timing
 // passes), CSV (rows), SET (further scene overrides, ';'-separated, e.g.
-// "contact.eps_m=1e-5"), ACCURACY=0 (no accuracy pass: its columns print as zero).
+// "contact.eps_m=1e-5"), ACCURACY=0 (no accuracy pass: its columns print as zero), THREADS
+// (default 1; with more the CPU time sums the threads': for instruction counts per thread
+// under callgrind, not for timing).
 // For each tolerance, from the same checkpoint:
 //   timing    the steps run on one thread, best of $REPEAT passes (default 3: the fastest
 //             pass is the one least disturbed on a shared machine): process CPU time per
@@ -156,7 +158,7 @@ int run(int argc, char** argv) {
     tols.push_back(t);
   }
   if (tols.empty()) tols = {0, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2};
-  omp_set_num_threads(1);
+  omp_set_num_threads(std::getenv("THREADS") ? std::max(1, std::atoi(std::getenv("THREADS"))) : 1);
   const int repeats = std::getenv("REPEAT") ? std::max(1, std::atoi(std::getenv("REPEAT"))) : 3;
   // The CSV is written to a temporary beside $CSV and renamed at the end: an interrupted
   // bench leaves the previous file.

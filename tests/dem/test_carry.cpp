@@ -146,7 +146,7 @@ TEST(DemCarry, AResumedRunKeepsTheCarryItRanWith) {
     Scene first = load_scene_text(text, "t.toml", ".", set);
     testdem::StopAt stop(first.sim, 12003);
     first.sim.run(&stop);
-    const std::string path = (dir / ("c" + std::to_string(ran) + ".bin")).string();
+    const std::string path = (dir / (ran == 1 ? "c1.bin" : "c8.bin")).string();
     save_checkpoint(path, first.sim, first.hash);
     Scene second = load_scene_text(text, "t.toml", ".", set);
     second.sim.world.opt.carry_steps = other;

@@ -78,7 +78,16 @@ TEST(DemParallel, TwoThreadsMatchOneBitForBit) {
     ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
     ASSERT_EQ(a.p.w[k], b.p.w[k]) << k;
   }
-  EXPECT_EQ(a.walls.back().force, b.walls.back().force);
+  // Every wall's sums (the plane walls' come from the threads' lists of touching entries).
+  ASSERT_EQ(a.walls.size(), b.walls.size());
+  for (std::size_t w = 0; w < a.walls.size(); ++w) {
+    EXPECT_EQ(a.walls[w].force, b.walls[w].force) << w;
+    EXPECT_EQ(a.walls[w].stiffness_sum, b.walls[w].stiffness_sum) << w;
+    EXPECT_EQ(a.walls[w].contacts, b.walls[w].contacts) << w;
+  }
+  int plane = 0;
+  for (std::size_t w = 0; w + 1 < a.walls.size(); ++w) plane += a.walls[w].contacts;
+  EXPECT_GT(plane, 100);  // the box's side walls touch the lattice's outer grains
 }
 
 TEST(DemParallel, NonSphericalTwoThreadsMatchOneBitForBit) {
@@ -130,8 +139,15 @@ stop = { steps = 40 }
   EXPECT_GT(gaps, 100u) << "proven gaps in use";
   ASSERT_EQ(a.pairs.size(), b.pairs.size());
   for (std::size_t k = 0; k < a.pairs.size(); ++k) ASSERT_EQ(a.pairs.gap[k], b.pairs.gap[k]) << k;
+  EXPECT_GT(a.carry.carried, 1000) << "carried contacts (the default) in the parallel loop";
+  EXPECT_EQ(a.carry.carried, b.carry.carried);
   for (std::size_t k = 0; k < a.p.size(); ++k) {
     ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
     ASSERT_EQ(a.p.w[k], b.p.w[k]) << k;
+  }
+  for (std::size_t w = 0; w < a.walls.size(); ++w) {
+    EXPECT_EQ(a.walls[w].force, b.walls[w].force) << w;
+    EXPECT_EQ(a.walls[w].stiffness_sum, b.walls[w].stiffness_sum) << w;
+    EXPECT_EQ(a.walls[w].contacts, b.walls[w].contacts) << w;
   }
 }

@@ -21,16 +21,10 @@ inline std::uint64_t key(std::uint32_t i, std::uint32_t j) {
 }
 }  // namespace
 
-bool World::need_rebuild() const {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-  if (x_at_build_.size() != p.size()) return true;
-  double d2 = 0, grow = 0;
-#pragma omp parallel for schedule(static) reduction(max : d2, grow) if (n > par_min())
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    d2 = std::max(d2, (p.x[k] - x_at_build_[k]).squaredNorm());
-    grow = std::max(grow, p.radius[k] - radius_at_build_[k]);
-  }
-  return 2 * (std::sqrt(d2) + grow) > skin_;
+bool World::need_rebuild(const MotionBound& m) const {
+  // m: the largest displacement and radius growth since the last build, taken by the drift.
+  if (!m.valid) return true;
+  return 2 * (std::sqrt(m.d2) + m.grow) > skin_;
 }
 
 void World::build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const {

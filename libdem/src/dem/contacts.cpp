@@ -97,10 +97,28 @@ void World::contact_phase() {
   const int carry_max = opt.carry_steps;
   const double carry_tol = opt.carry_tol;
   const bool parallel = np > par_min_pairs() && omp_get_max_threads() > 1;
-  // A touching non-spherical pair costs ~30 apart ones (a narrow-phase solve against a
-  // distance test or a gap decrement); two touching spheres ~3.
-  const double w_touch = all_spheres_ ? 3.0 : 30.0;
-  if (parallel) split_by_cost(np, [&](std::ptrdiff_t k) { return pairs.touching[k] ? w_touch : 1.0; }, &pair_bounds_);
+  // A touching non-spherical pair's solve costs ~30 apart pairs (a distance test or a gap
+  // decrement); two touching spheres ~3. With the carry on, a touching pair is solved once
+  // per stretch and carried between: callgrind of the settled poly packing gives a carried
+  // step (the contact law with the carried points) ~25 apart pairs and a solve ~110 more,
+  // so over the next steps it costs 25 + 110 / stretch a step.
+  // The split is made at each neighbour rebuild and every kResplitSteps steps, not every
+  // step: no result depends on it (each pair is computed on its own; the counters are sums
+  // and maxima), the pairs' costs change slowly, and making it was a serial pass over the
+  // pairs per step (3 % of the master thread's instructions in a two-thread carried step).
+  constexpr int kResplitSteps = 8;
+  if (parallel && (split_rebuilds_ != stats.rebuilds || ++split_age_ >= kResplitSteps ||
+                   pair_bounds_.size() != static_cast<std::size_t>(omp_get_max_threads()) + 1 ||
+                   pair_bounds_.back() != np)) {
+    const double w_touch = all_spheres_ ? 3.0 : 30.0;
+    if (carry_on)
+      split_by_cost(np, [&](std::ptrdiff_t k) { return pairs.touching[k] ? 25.0 + 110.0 / pairs.carry[k].stretch : 1.0; },
+                    &pair_bounds_);
+    else
+      split_by_cost(np, [&](std::ptrdiff_t k) { return pairs.touching[k] ? w_touch : 1.0; }, &pair_bounds_);
+    split_rebuilds_ = stats.rebuilds;
+    split_age_ = 0;
+  }
 #pragma omp parallel reduction(+ : calls, supp, touching, reused, carried, checks, over, apart) \
     reduction(max : max_angle, max_depth_error) if (parallel)
   {
@@ -255,40 +273,49 @@ void World::contact_phase() {
   }
 }
 
+inline void World::pair_sum(std::ptrdiff_t k) {
+  Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+  for (std::uint32_t e = off_[k]; e < off_[k + 1]; ++e) {
+    const std::uint32_t r = ref_[e], c = r >> 1;
+    if (!pairs.touching[c]) continue;
+    if (r & 1u) {
+      f += pairs.force[c];
+      t += pairs.torque_j[c];
+    } else {
+      f -= pairs.force[c];
+      t += pairs.torque_i[c];
+    }
+  }
+  p.f[k] = f;
+  p.t[k] = t;
+}
+
 void World::reduce() {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) if (n > par_min())
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (std::uint32_t e = off_[k]; e < off_[k + 1]; ++e) {
-      const std::uint32_t r = ref_[e], c = r >> 1;
-      if (!pairs.touching[c]) continue;
-      if (r & 1u) {
-        f += pairs.force[c];
-        t += pairs.torque_j[c];
-      } else {
-        f -= pairs.force[c];
-        t += pairs.torque_i[c];
-      }
-    }
-    p.f[k] = f;
-    p.t[k] = t;
-  }
+  for (std::ptrdiff_t k = 0; k < n; ++k) pair_sum(k);
 }
 
 void World::plane_phase() {
   const std::size_t nw = walls.size();
-  if (nw == 0) return;
+  if (nw == 0) {
+    reduce();
+    return;
+  }
   const std::size_t n = p.size();
   const bool fric = !plane_contacts.spring.empty();
   const bool hertz = law.normal == NormalModel::Hertz;
   const bool tdamp = law.tangential_damping;
   const double dt = opt.dt;
   long long touching = 0;
-  // One thread: the per-wall sums are taken in the particle loop itself, in the same
-  // particle order as the separate pass below (bit-identical): that pass reads every
-  // (wall, particle) entry and was a tenth of a settled sphere step. One thread also when
-  // only one is allowed (the full triaxial runs: 5000 grains on one core).
+  // One thread: the per-wall sums are taken in the particle loop itself, in particle order.
+  // Several: each thread lists the entries it found touching (its particles are one
+  // contiguous ascending range: schedule(static)), and the sums walk the lists in thread
+  // order, which is particle order again: the same additions as one thread's (an entry
+  // not touching holds exact zeros, which change no sum), bit-identical, and a few hundred
+  // entries instead of walls x particles (that serial pass was 3 % of the master thread's
+  // instructions in a two-thread carried step). One thread also when only one is allowed
+  // (the full triaxial runs: 5000 grains on one core).
   const bool parallel = static_cast<std::ptrdiff_t>(n) > par_min() && omp_get_max_threads() > 1;
   if (!parallel)
     for (Wall& W : walls) {
@@ -296,9 +323,18 @@ void World::plane_phase() {
       W.stiffness_sum = 0;
       W.contacts = 0;
     }
+  else {
+    if (wall_touch_.size() < static_cast<std::size_t>(omp_get_max_threads()))
+      wall_touch_.resize(static_cast<std::size_t>(omp_get_max_threads()));
+    for (auto& list : wall_touch_) list.clear();
+  }
+  // The particle's pair sum (reduce) first, then its wall contacts: one pass and one fork
+  // for both, the same additions in the same order as the two passes were.
 #pragma omp parallel for schedule(static) reduction(+ : touching) if (parallel)
   for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
     const std::size_t k = static_cast<std::size_t>(kk);
+    pair_sum(kk);
+    std::vector<std::uint32_t>* touched = parallel ? &wall_touch_[static_cast<std::size_t>(omp_get_thread_num())] : nullptr;
     for (std::size_t w = 0; w < nw; ++w) {
       const Wall& W = walls[w];
       if (W.kind != Wall::Kind::Plane) continue;
@@ -358,34 +394,25 @@ void World::plane_phase() {
         Ws.force -= out.force;
         Ws.stiffness_sum += out.kn;
         ++Ws.contacts;
+      } else {
+        touched->push_back(static_cast<std::uint32_t>(idx));
       }
     }
   }
   stats.wall_contacts = touching;
   if (!parallel) return;
-  // Per-wall sums in particle order: deterministic. Branch-free and in locals: force and
-  // kn are exactly zero where a particle does not touch (clear() above), so adding them
-  // leaves the sums bit-identical, and a branch on `touching` mispredicted at random for
-  // every (wall, particle).
-  for (std::size_t w = 0; w < nw; ++w) {
-    Wall& W = walls[w];
-    Vec3 force = Vec3::Zero();
-    double stiffness = 0;
-    int contacts = 0;
-    if (W.kind == Wall::Kind::Plane) {
-      const std::uint8_t* touching_w = plane_contacts.touching.data() + w * n;
-      const Vec3* force_w = plane_contacts.force.data() + w * n;
-      const double* kn_w = plane_contacts.kn.data() + w * n;
-      for (std::size_t k = 0; k < n; ++k) {
-        force -= force_w[k];
-        stiffness += kn_w[k];
-        contacts += touching_w[k];
-      }
-    }
-    W.force = force;
-    W.stiffness_sum = stiffness;
-    W.contacts = contacts;
+  for (Wall& W : walls) {
+    W.force.setZero();
+    W.stiffness_sum = 0;
+    W.contacts = 0;
   }
+  for (const auto& list : wall_touch_)
+    for (const std::uint32_t idx : list) {
+      Wall& W = walls[idx / n];
+      W.force -= plane_contacts.force[idx];
+      W.stiffness_sum += plane_contacts.kn[idx];
+      ++W.contacts;
+    }
 }
 
 }  // namespace grains::dem

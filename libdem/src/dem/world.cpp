@@ -192,20 +192,29 @@ inline void rotate_about(double h, const Vec3& inv_I, Vec3& pi, Quat& q) {
 }
 }  // namespace
 
-void World::kick_drift(double h) {
+World::MotionBound World::kick_drift(double h) {
   // The first half kick (h/2) and the drift (h) in one pass: per particle neither needs
   // another particle, so fusing them is bit-identical to two loops, reads the particle's
-  // columns once, forks the threads once, and forms the orientation matrix once.
+  // columns once, forks the threads once, and forms the orientation matrix once. The
+  // neighbour list's motion bound (need_rebuild) is taken in the same pass: maxima, so the
+  // same for any order and thread count.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  MotionBound bound;
+  bound.valid = x_at_build_.size() == p.size() && radius_at_build_.size() == p.size();
+  const bool bounded = bound.valid;
+  double d2 = 0, grow = 0;
   // The motion bound behind the pairs' proven gaps (contact_phase): translation plus, for
   // a rotation taking q to q', at most 2 |q' - q| times the bounding radius (a point at
   // distance r moves 2 sin(t/2) r <= 4 sin(t/4) r = 2 |q' - q| r for a turn by t).
   const bool track = !all_spheres_;
   if (track && p.motion.size() != p.size()) p.motion.assign(p.size(), 0.0);
-#pragma omp parallel for schedule(static) if (n > par_min())
+#pragma omp parallel for schedule(static) reduction(max : d2, grow) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
+    if (bounded) grow = std::max(grow, p.radius[k] - radius_at_build_[k]);
     if (p.fixed[k]) {
       if (track) p.motion[k] = 0;
+      // An effect may have moved a fixed particle: it counts for the neighbour list.
+      if (bounded) d2 = std::max(d2, (p.x[k] - x_at_build_[k]).squaredNorm());
       continue;
     }
     Mat3 R_old;  // world <- principal before the drift: set by kick_one for unequal moments
@@ -262,11 +271,15 @@ void World::kick_drift(double h) {
       if (!e.sphere) p.rot[k] = shape_rotation(Rq, e);
     }
     if (track) p.motion[k] = h * p.v[k].norm() + 2 * (p.q[k].coeffs() - q_old.coeffs()).norm() * p.radius[k];
+    if (bounded) d2 = std::max(d2, (p.x[k] - x_at_build_[k]).squaredNorm());
   }
+  bound.d2 = d2;
+  bound.grow = grow;
   // The rotation cache (p.rot) was refreshed in the loop above for every particle that
   // turned (the same product refresh_rotation_cache() forms, on the quaternion just written):
   // one parallel pass fewer per step, and the quaternion's matrix formed once, not twice.
   for (Wall& w : walls) w.move(h);  // translation (bit-identical to point += h v), rotation of meshes
+  return bound;
 }
 
 namespace {
@@ -307,8 +320,7 @@ void World::compute_forces(const PhaseLists& fx) {
   }
   {
     Timer t(profile, Profile::Reduce);
-    reduce();
-    plane_phase();
+    plane_phase();  // with the pair sums (reduce) when there are plane walls
     mesh_phase();
   }
   {
@@ -327,14 +339,15 @@ void World::step(const PhaseLists& fx) {
     Timer t(profile, Profile::BeforeStepFx);
     run_effects(*this, fx.list[0], &Effect::before_step);
   }
+  MotionBound moved;
   {
     Timer t(profile, Profile::KickDrift);
-    kick_drift(h);
+    moved = kick_drift(h);
   }
   time += h;
   {
     Timer t(profile, Profile::Broad);
-    if (need_rebuild()) rebuild_neighbours();
+    if (need_rebuild(moved)) rebuild_neighbours();
   }
   compute_forces(fx);
   {

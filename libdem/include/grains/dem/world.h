@@ -269,24 +269,38 @@ class World {
   double skin() const { return skin_; }
 
  private:
+  // The largest squared displacement and radius growth since the last neighbour rebuild,
+  // for need_rebuild(); `valid` false when no rebuild was made for these particles yet.
+  struct MotionBound {
+    double d2 = 0, grow = 0;
+    bool valid = false;
+  };
   void kick(double h);
-  void kick_drift(double h);  // the first half kick (h / 2) and the drift (h), fused
+  // The first half kick (h / 2) and the drift (h), fused; returns the motion bound of the
+  // particles' new positions (taken in the same pass).
+  MotionBound kick_drift(double h);
   void refresh_rotation_cache();
-  bool need_rebuild() const;
+  bool need_rebuild(const MotionBound& m) const;
   void spatial_sort();
   void contact_phase();
-  void plane_phase();
+  void plane_phase();       // the particles' pair sums (as reduce()) and their plane-wall contacts
   void init_mesh_walls();   // mesh_wall.cpp: facet grids, contact slots
   void mesh_phase();        // mesh_wall.cpp: particle-facet contacts, after plane_phase
   void permute_mesh_contacts(const std::vector<std::uint32_t>& perm);
-  void reduce();
+  void reduce();  // the pair sums alone (no plane walls)
+  void pair_sum(std::ptrdiff_t k);  // p.f[k], p.t[k] <- particle k's pair forces, in pair order
   void build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
   void build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
 
   double skin_ = 0;
-  // Contiguous cost-balanced thread ranges of the pair loop (src/dem/balance.h), remade
-  // each step from the last step's contacts.
+  // Contiguous cost-balanced thread ranges of the pair loop (src/dem/balance.h), remade at
+  // each neighbour rebuild and every kResplitSteps steps from the pairs' contacts.
   std::vector<std::ptrdiff_t> pair_bounds_;
+  std::int64_t split_rebuilds_ = -1;  // stats.rebuilds when pair_bounds_ was made
+  int split_age_ = 0;                 // steps since
+  // Per thread, the (wall, particle) entries of the plane contacts touching this step, in
+  // loop order: the per-wall sums in particle order read these, not every entry.
+  std::vector<std::vector<std::uint32_t>> wall_touch_;
   std::vector<Vec3> x_at_build_;
   std::vector<Vec3> wall_at_build_;
   std::vector<double> radius_at_build_;
