@@ -8,7 +8,10 @@ recorded (cpu.log), the last part's CPU time per step (its cpu.log line over the
 log.txt part ran), and from that the CPU hours left to 40 % axial strain at the strain per
 step of the last two rows. A part whose CPU time was not recorded (see parts.log) is missing
 from the total."""
-import csv, glob, os, re, sys
+import glob, os, re, sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from triaxial_rows import peak, read_rows
 
 TARGET = 0.40
 dirs = sys.argv[1:] or sorted(d for d in glob.glob(os.path.join(os.path.dirname(__file__), "../results/triaxial/full/resumable/*"))
@@ -35,16 +38,16 @@ for d in dirs:
     per_step = cpu[-1] / last_steps if cpu and last_steps > 0 else float("nan")
     line = f"{g:16s} {re.sub(r' at step.*', '', stage).strip():28s} step {ends[-1] if ends else 0:>8d}"
     tri = os.path.join(d, "triaxial.csv")
-    rows = list(csv.DictReader(open(tri))) if os.path.exists(tri) else []
+    rows = read_rows(tri)
     if len(rows) >= 2 and "shear" in stage:
         r, r0 = rows[-1], rows[-2]
-        eps = float(r["axial_strain"])
-        d_eps = (eps - float(r0["axial_strain"])) / max(1.0, float(r["step"]) - float(r0["step"]))
-        peak = max(rows, key=lambda x: float(x["q_over_p"]))
+        eps = r["axial_strain"]
+        d_eps = (eps - r0["axial_strain"]) / max(1.0, r["step"] - r0["step"])
+        pk = peak(rows)
         left = max(0.0, TARGET - eps) / d_eps if d_eps > 0 else float("nan")
-        line += (f"  eps_a {100*eps:6.2f} %  q/p {float(r['q_over_p']):.3f} (walls {float(r['q_over_p_wall']):.3f})"
-                 f"  eps_v {100*float(r['volumetric_strain']):+.2f} %  Z {float(r['coordination_number']):.2f}"
-                 f"  peak q/p {float(peak['q_over_p']):.3f} at {100*float(peak['axial_strain']):.2f} %"
+        line += (f"  eps_a {100*eps:6.2f} %  q/p {r['q_over_p']:.3f} (walls {r['q_over_p_wall']:.3f})"
+                 f"  eps_v {100*r['volumetric_strain']:+.2f} %  Z {r['coordination_number']:.2f}"
+                 f"  peak q/p {pk['q_over_p']:.3f} at {100*pk['axial_strain']:.2f} %"
                  f"  | CPU {sum(cpu)/3600:.2f} h recorded, last part {1e3*per_step:.1f} ms/step"
                  f" -> {left:.3g} steps, {left*per_step/3600:.1f} h to {100*TARGET:.0f} %")
     else:

@@ -10,6 +10,9 @@ time and, labelled as an extrapolation, the time of the paper's full run (5000 g
 the wall time where a times.csv has none)."""
 import csv, os, re, statistics, sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from triaxial_rows import peak, read_rows, shear_checks
+
 paper_e = {"spheres": 0.633, "ellipsoids": 0.583, "superellipsoids": 0.481, "poly": 0.502}
 
 
@@ -29,20 +32,15 @@ def critical(root, window):
         f = os.path.join(d, "triaxial.csv")
         if not os.path.exists(f):
             continue
-        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(f))]
-        pk = max(rows, key=lambda r: r["q_over_p"])
+        rows = read_rows(f)
+        pk = peak(rows)
         last = rows[-1]
         end = last["axial_strain"]
         win = [r for r in rows if r["axial_strain"] >= end - window]
         qp = [r["q_over_p"] for r in win]
         qpw = statistics.mean(r["q_over_p_wall"] for r in win)
         dil = (last["volumetric_strain"] - win[0]["volumetric_strain"]) / max(end - win[0]["axial_strain"], 1e-12)
-        late = [r for r in rows if r["axial_strain"] > 0.002]
-        agree = max(abs(r["p"] / r["p_wall"] - 1) for r in late)
-        imax = max(r["inertial_number"] for r in late)
-        ser = list(csv.DictReader(open(os.path.join(d, "series.csv"))))
-        shear = [r for r in ser if r["stage"] == "2"][1:]
-        err = max(abs(float(r[f"wall_{w}_stress"]) / 1e5 - 1) for r in shear for w in ["x-", "x+", "y-", "y+"])
+        err, agree, imax = shear_checks(d, rows)
         cpu = float(t["cpu_seconds"]) if t.get("cpu_seconds") else float(t["seconds"])
         print(f"| {t['group']} | {rows[0]['void_ratio']:.3f} | {rows[0]['coordination_number']:.2f} |"
               f" {pk['q_over_p']:.3f} at {100*pk['axial_strain']:.1f} % | {100*end:.1f} % |"
@@ -80,15 +78,10 @@ for g in ["spheres", "ellipsoids", "superellipsoids", "poly"]:
     f = os.path.join(d, "triaxial.csv")
     if not os.path.exists(f) or g not in times:
         continue
-    rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(f))]
-    pk = max(rows, key=lambda r: r["q_over_p"])
+    rows = read_rows(f)
+    pk = peak(rows)
     last = rows[-1]
-    late = [r for r in rows if r["axial_strain"] > 0.002]
-    agree = max(abs(r["p"] / r["p_wall"] - 1) for r in late)
-    imax = max(r["inertial_number"] for r in late)
-    ser = list(csv.DictReader(open(os.path.join(d, "series.csv"))))
-    shear = [r for r in ser if r["stage"] == "2"][1:]
-    err = max(abs(float(r[f"wall_{w}_stress"]) / 1e5 - 1) for r in shear for w in ["x-", "x+", "y-", "y+"])
+    err, agree, imax = shear_checks(d, rows)
     t = times[g]
     n, sec, steps = int(t["particles"]), float(t["seconds"]), int(t["steps"])
     cpu = float(t["cpu_seconds"]) if t.get("cpu_seconds") else sec
