@@ -1,4 +1,4 @@
-// grains run SCENE.toml [--profile] [--threads N] [-o RUN_DIR] [--resume CHECKPOINT]:
+// grains run SCENE.toml [--profile] [--threads N] [-o RUN_DIR] [--resume CHECKPOINT [--numerics run|scene]]:
 // simulate a scene (docs/scene.md), writing series.csv, coordination.csv, checkpoints,
 // VTK frames and a log into the run folder.
 #include <omp.h>
@@ -26,7 +26,7 @@ extern "C" void on_signal(int) {
 }
 
 struct RunArgs {
-  std::string scene, out, resume;
+  std::string scene, out, resume, numerics = "run";
   std::vector<std::string> set;
   bool profile = false, no_progress = false;
   int threads = 0;
@@ -51,7 +51,8 @@ void run(const RunArgs& a) {
   if (!a.resume.empty()) {
     try {
       std::vector<std::string> notes;
-      dem::load_checkpoint(a.resume, sim, scene.hash, &outputs_record, &notes);
+      dem::load_checkpoint(a.resume, sim, scene.hash, &outputs_record, &notes,
+                           a.numerics == "scene" ? dem::ResumeNumerics::Scene : dem::ResumeNumerics::Run);
       for (const auto& n : notes) std::cerr << n << "\n";
     } catch (const dem::CheckpointError& e) {
       throw Exit(BadInput, e.what());
@@ -137,7 +138,13 @@ void setup(CLI::App& app) {
   app.add_flag("--profile", a->profile, "print the time per phase and per effect");
   app.add_option("--threads", a->threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
   app.add_option("-o,--out", a->out, "run folder (default: the scene's output.dir, else runs/SCENE)");
-  app.add_option("--resume", a->resume, "continue from a checkpoint written by an earlier run of this scene");
+  CLI::Option* resume = app.add_option("--resume", a->resume, "continue from a checkpoint written by an earlier run of this scene");
+  app.add_option("--numerics", a->numerics,
+                 "with --resume: whose numerical options ([contact] carry, detector, broad phase) the run goes on with: "
+                 "'run' (the checkpoint's, default: a newer build continues the run as it ran) or 'scene' (the scene's "
+                 "as this build reads it: a deliberate change from here on)")
+      ->check(CLI::IsMember({"run", "scene"}))
+      ->needs(resume);
   app.add_flag("--no-progress", a->no_progress, "no progress bar");
   app.add_option("--set", a->set,
                  "PATH=VALUE: override one value of the scene before it is read, e.g. --set particles[0].count=300 "

@@ -6,6 +6,7 @@
 # checkpoint, xz-compressed).
 #
 #   bash bench/triaxial/full_run.sh run  G SECONDS [GRAINS]   start or resume G for SECONDS
+#                                     (NUMERICS=scene: resume with the scene's numerical options)
 #   bash bench/triaxial/full_run.sh save G                      copy the run back (after it ended)
 #   python3 bench/triaxial/full_status.py                        where the kept runs stand, CPU left
 #
@@ -39,6 +40,12 @@ case "$cmd" in
     fi
     args=(run "$scene" -o "$work/run" --threads 1 --no-progress --set output.checkpoint_every=50000)
     [ -f "$work/run/checkpoint.bin" ] && args+=(--resume "$work/run/checkpoint.bin")
+    # NUMERICS=scene: this part takes the scene's numerical options as this build reads them
+    # instead of the run's (grains run --numerics; later parts keep what it ran with).
+    if [ -n "${NUMERICS:-}" ]; then
+      [ -f "$work/run/checkpoint.bin" ] || { echo "full_run.sh: NUMERICS needs a run to resume" >&2; exit 2; }
+      args+=(--numerics "$NUMERICS")
+    fi
     echo "start $(date -u) ${args[*]}" >> "$work/parts.log"
     echo "binary $grains ($(git -C "$ROOT" rev-parse --short HEAD))" >> "$work/parts.log"
     cd "$ROOT"

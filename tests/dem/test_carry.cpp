@@ -168,6 +168,18 @@ TEST(DemCarry, AResumedRunKeepsTheCarryItRanWith) {
     fourth.sim.world.opt.carry_steps = other;
     load_checkpoint(path, fourth.sim, 0);
     EXPECT_EQ(fourth.sim.world.opt.carry_steps, other);
+    // Asked for (grains run --numerics scene): the scene's value from here on, noted, and
+    // the carried state follows it (none kept when it turns the carry off, fresh when on).
+    Scene fifth = load_scene_text(text, "t.toml", ".", set);
+    fifth.sim.world.opt.carry_steps = other;
+    notes.clear();
+    load_checkpoint(path, fifth.sim, fifth.hash, nullptr, &notes, ResumeNumerics::Scene);
+    EXPECT_EQ(fifth.sim.world.opt.carry_steps, other);
+    ASSERT_EQ(notes.size(), 1u);
+    EXPECT_NE(notes[0].find("carry_steps = " + std::to_string(other) + " from the scene"), std::string::npos) << notes[0];
+    EXPECT_EQ(fifth.sim.world.pairs.carry.empty(), other == 1);
+    fifth.sim.run();
+    EXPECT_EQ(fifth.sim.world.carry.carried > 0, other > 1);
   }
 }
 

@@ -124,6 +124,8 @@ TEST_F(Cli, BadValuesExitTwoWithOneLineNamingTheValue) {
       {"props --shape \"1,1,1,1,1,1,1,1\" --density abc", "abc"},
       {"mesh --shape \"1,1,1,1,1,1,1,1\" --resolution x -o x.stl", "--resolution"},
       {"props", "--shape"},
+      {"run x.toml --numerics scene", "--resume"},
+      {"run x.toml --resume c.bin --numerics both", "--numerics"},
   };
   for (const auto& [args, name] : bad) {
     const auto r = run(args);

@@ -114,9 +114,10 @@ std::string numerics_record(const WorldOptions& o) {
   return r;
 }
 
-// Takes the run's options from `record` into `o` where they differ, one note per change.
+// Compares the run's options in `record` with `o`, one note per difference; with `take`,
+// the run's values go into `o`, else `o` (the scene's) stands.
 void apply_numerics(const std::string& path, const std::string& record, WorldOptions& o,
-                    std::vector<std::string>* notes) {
+                    std::vector<std::string>* notes, bool take) {
   std::istringstream is(record);
   std::string line;
   while (std::getline(is, line)) {
@@ -130,12 +131,15 @@ void apply_numerics(const std::string& path, const std::string& record, WorldOpt
       throw CheckpointError(path + ": corrupt checkpoint (numerical option record line '" + line + "')");
     const double now = n->get(o);
     if (v == now) continue;
-    n->set(o, v);
+    if (take) n->set(o, v);
     if (notes) {
       std::ostringstream m;
       m.precision(17);
-      m << path << ": resumed with " << n->key << " = " << v << " as the run ran (this build's default gives " << now
-        << ")";
+      if (take)
+        m << path << ": resumed with " << n->key << " = " << v << " as the run ran (this build's default gives " << now
+          << ")";
+      else
+        m << path << ": resumed with " << n->key << " = " << now << " from the scene (the run ran with " << v << ")";
       notes->push_back(m.str());
     }
   }
@@ -209,7 +213,7 @@ struct CheckpointIO {
   }
 
   static void read(In& in, Simulation& sim, std::uint64_t want_hash, std::string* outputs,
-                   std::vector<std::string>* notes) {
+                   std::vector<std::string>* notes, ResumeNumerics numerics_from) {
     World& w = sim.world;
     char magic[8];
     in.is.read(magic, 8);
@@ -241,7 +245,7 @@ struct CheckpointIO {
     if (version >= 9) in.str(numerics);
     // Without a scene hash to check (a caller applying a scene's options to another run's
     // state on purpose, as bench/support_reuse.cpp does) the scene's options stand.
-    if (want_hash) apply_numerics(in.path, numerics, w.opt, notes);
+    if (want_hash) apply_numerics(in.path, numerics, w.opt, notes, numerics_from == ResumeNumerics::Run);
     std::uint64_t ns = 0;
     in.pod(ns);
     w.shapes.entries.clear();
@@ -380,11 +384,11 @@ void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64
 }
 
 void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash,
-                     std::string* outputs, std::vector<std::string>* notes) {
+                     std::string* outputs, std::vector<std::string>* notes, ResumeNumerics numerics) {
   std::ifstream is(path, std::ios::binary);
   if (!is) throw CheckpointError(path + ": cannot open");
   In in{is, path};
-  CheckpointIO::read(in, sim, scene_hash, outputs, notes);
+  CheckpointIO::read(in, sim, scene_hash, outputs, notes, numerics);
 }
 
 }  // namespace grains::dem

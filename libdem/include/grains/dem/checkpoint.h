@@ -41,11 +41,18 @@ void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64
                      const std::string& outputs = {});
 // `sim` must come from the same scene (same stages and effects); its world is replaced.
 // `outputs` (if given) receives the record saved with it (empty for a version-1 file).
-// With scene_hash given, the run's numerical options (carry, detector, broad phase) come
-// from the checkpoint: a build whose defaults changed since the run began continues it as it
-// ran; `notes` (if given) gets one line per option so kept that differs from the scene's.
-// With scene_hash 0 the scene's options stand.
+// Whose numerical options (carry, detector, broad phase) a resumed run takes.
+enum class ResumeNumerics {
+  Run,    // the checkpoint's: a build whose defaults changed since the run began continues
+          // it as it ran (the default)
+  Scene,  // the scene's as this build reads it (its keys, this build's defaults): a
+          // deliberate change from here on, e.g. at a stage boundary
+};
+// With scene_hash given, `numerics` decides (above); `notes` (if given) gets one line per
+// option where the two differ, saying which value the run goes on with. With scene_hash 0
+// the scene's options stand.
 void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash,
-                     std::string* outputs = nullptr, std::vector<std::string>* notes = nullptr);
+                     std::string* outputs = nullptr, std::vector<std::string>* notes = nullptr,
+                     ResumeNumerics numerics = ResumeNumerics::Run);
 
 }  // namespace grains::dem
