@@ -16,6 +16,10 @@
 # A checkpoint is tied to its scene (hash of the file and the overrides below): resuming
 # fails with a named error if data/scenes/triaxial_<G>.toml changed since it was written.
 set -euo pipefail
+# Everything runs inside main(), read whole before it starts: bash reads a script as it goes,
+# so editing this file while a part runs (hours) made the waiting shell go on at its old byte
+# offset in the new text (on 21 Dec it ran the `save` branch at a part's end).
+main() {
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 cmd=${1:?run or save}
 G=${2:?group}
@@ -73,3 +77,6 @@ case "$cmd" in
     ;;
   *) echo "full_run.sh: run or save, not '$cmd'" >&2; exit 2 ;;
 esac
+}
+main "$@"
+exit
