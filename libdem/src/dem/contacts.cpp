@@ -317,13 +317,12 @@ void World::plane_phase() {
   // instructions in a two-thread carried step). One thread also when only one is allowed
   // (the full triaxial runs: 5000 grains on one core).
   const bool parallel = static_cast<std::ptrdiff_t>(n) > par_min() && omp_get_max_threads() > 1;
-  if (!parallel)
-    for (Wall& W : walls) {
-      W.force.setZero();
-      W.stiffness_sum = 0;
-      W.contacts = 0;
-    }
-  else {
+  for (Wall& W : walls) {
+    W.force.setZero();
+    W.stiffness_sum = 0;
+    W.contacts = 0;
+  }
+  if (parallel) {
     if (wall_touch_.size() < static_cast<std::size_t>(omp_get_max_threads()))
       wall_touch_.resize(static_cast<std::size_t>(omp_get_max_threads()));
     for (auto& list : wall_touch_) list.clear();
@@ -401,11 +400,6 @@ void World::plane_phase() {
   }
   stats.wall_contacts = touching;
   if (!parallel) return;
-  for (Wall& W : walls) {
-    W.force.setZero();
-    W.stiffness_sum = 0;
-    W.contacts = 0;
-  }
   for (const auto& list : wall_touch_)
     for (const std::uint32_t idx : list) {
       Wall& W = walls[idx / n];
