@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <string>
 
 #include "grains/contact/contact.h"
@@ -194,4 +195,85 @@ TEST(DemCarry, ShrinkingGrainsDropTheirCarriedPoints) {
   EXPECT_GT(sc.sim.world.carry.carried, 10000);
   EXPECT_GT(ck.checked, 10000);
   EXPECT_EQ(ck.above, 0) << "worst " << ck.worst_above;
+}
+
+namespace {
+// The checkpoint at `path` with the first `from` in its bytes replaced by `to` (the same
+// length, so every other field keeps its place), written to `out`.
+void patch_checkpoint(const std::string& path, const std::string& from, const std::string& to, const std::string& out) {
+  ASSERT_EQ(from.size(), to.size());
+  std::string bytes = testdem::slurp(path);
+  const auto at = bytes.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  bytes.replace(at, from.size(), to);
+  std::ofstream(out, std::ios::binary) << bytes;
+}
+
+// The error load_checkpoint throws for the checkpoint at `path`, or "" when none.
+std::string load_error(const std::string& text, const std::string& path) {
+  Scene sc = load_scene_text(text, "t.toml");
+  try {
+    load_checkpoint(path, sc.sim, sc.hash);
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(DemCarry, ACorruptOptionRecordIsRefusedByName) {
+  // The v9 record of the run's numerical options, damaged in three ways: a value that is no
+  // number, a name this build does not know, a value the options refuse. Each is a named
+  // error (the file, the line or the option), never a run going on with a guessed option.
+  const auto dir = scratch_dir("carry_record", "dem");
+  const std::string text = scene("[[stages]]\nstop = { steps = 400 }\n");
+  Scene first = load_scene_text(text, "t.toml");
+  testdem::StopAt stop(first.sim, 200);
+  first.sim.run(&stop);
+  const std::string good = (dir / "good.bin").string();
+  save_checkpoint(good, first.sim, first.hash);
+  EXPECT_EQ(load_error(text, good), "");
+  const std::string bad = (dir / "bad.bin").string();
+
+  patch_checkpoint(good, "carry_steps=8\n", "carry_steps=x\n", bad);
+  std::string e = load_error(text, bad);
+  EXPECT_NE(e.find(bad), std::string::npos) << e;
+  EXPECT_NE(e.find("'carry_steps=x'"), std::string::npos) << e;
+
+  patch_checkpoint(good, "carry_tol=", "carry_toX=", bad);
+  e = load_error(text, bad);
+  EXPECT_NE(e.find(bad), std::string::npos) << e;
+  EXPECT_NE(e.find("'carry_toX="), std::string::npos) << e;
+
+  patch_checkpoint(good, "carry_steps=8\n", "carry_steps=0\n", bad);
+  e = load_error(text, bad);
+  EXPECT_NE(e.find(bad), std::string::npos) << e;
+  EXPECT_NE(e.find("numerical options are invalid"), std::string::npos) << e;
+  EXPECT_NE(e.find("carry_steps"), std::string::npos) << e;
+}
+
+TEST(DemCarry, ASphereOnlyRunTakesTheGeneralPathsOptionsUnnoted) {
+  // Spheres never take the general contact path: the carry and the detector's options change
+  // nothing there, so a changed default of theirs is taken from the run without a note (it
+  // used to print one on every resume of a pre-v9 sphere checkpoint); the spatial sort's
+  // period, which acts on spheres too, is still noted.
+  const auto dir = scratch_dir("carry_spheres", "dem");
+  const std::string text = testdem::dropped_grains_scene(3, 1.0, "{ kind = \"sphere\", radius = 0.01 }") +
+                           "[[effects]]\ntype = \"gravity\"\n[[stages]]\nstop = { steps = 300 }\n";
+  Scene first = load_scene_text(text, "t.toml");
+  testdem::StopAt stop(first.sim, 100);
+  first.sim.run(&stop);
+  const std::string path = (dir / "s.bin").string();
+  save_checkpoint(path, first.sim, first.hash);
+  Scene second = load_scene_text(text, "t.toml");
+  second.sim.world.opt.carry_steps = 1;
+  second.sim.world.opt.detector.eps_l *= 2;
+  second.sim.world.opt.sort_every += 1;
+  std::vector<std::string> notes;
+  load_checkpoint(path, second.sim, second.hash, nullptr, &notes);
+  EXPECT_EQ(second.sim.world.opt.carry_steps, first.sim.world.opt.carry_steps);
+  EXPECT_EQ(second.sim.world.opt.detector.eps_l, first.sim.world.opt.detector.eps_l);
+  EXPECT_EQ(second.sim.world.opt.sort_every, first.sim.world.opt.sort_every);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("sort_every"), std::string::npos) << notes[0];
 }

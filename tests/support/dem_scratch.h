@@ -49,8 +49,12 @@ struct StopAt : dem::Observer {
 
 // 60 random blocky-to-sharp (e 0.3-1.7), elongated, eccentric poly-superellipsoids in a
 // 0.12 x 0.12 x 0.3 m box, randomly placed and oriented (the `seed`), at `initial_scale`:
-// the scene up to and including [[particles]]; the caller adds effects and stages.
-inline std::string dropped_grains_scene(int seed, double initial_scale) {
+// the scene up to and including [[particles]]; the caller adds effects and stages. `shape`:
+// another [[particles]] shape in their place (spheres, say).
+inline constexpr const char* kDroppedGrainsShape =
+    "{ kind = \"poly_superellipsoid\", e1 = [0.3, 1.7], e2 = [0.3, 1.7], lx = 0.02, ly = [0.008, 0.02], "
+    "lz = [0.008, 0.02], ex = [0.2, 0.8], ey = [0.2, 0.8], ez = [0.2, 0.8] }";
+inline std::string dropped_grains_scene(int seed, double initial_scale, const std::string& shape = kDroppedGrainsShape) {
   return R"([domain]
 min = [0, 0, 0]
 max = [0.12, 0.12, 0.3]
@@ -73,8 +77,7 @@ placement = "random"
 seed = )" + std::to_string(seed) + R"(
 orientation = "random"
 region = { min = [0.01, 0.01, 0.01], max = [0.11, 0.11, 0.29] }
-shape = { kind = "poly_superellipsoid", e1 = [0.3, 1.7], e2 = [0.3, 1.7], lx = 0.02, ly = [0.008, 0.02], lz = [0.008, 0.02], ex = [0.2, 0.8], ey = [0.2, 0.8], ez = [0.2, 0.8] }
-initial_scale = )" + std::to_string(initial_scale) + "\n";
+shape = )" + shape + "\ninitial_scale = " + std::to_string(initial_scale) + "\n";
 }
 
 // The dropped grains of seed 9 under gravity and local damping, with a spatial sort at every

@@ -70,6 +70,7 @@ struct Numeric {
   const char* key;
   double (*get)(const WorldOptions&);
   void (*set)(WorldOptions&, double);
+  bool shaped_only;  // acts on non-spherical pairs only: a sphere-only run takes it unnoted
 };
 template <class T>
 double to_number(T v) {
@@ -81,26 +82,26 @@ T from_number(double v) {
   if constexpr (std::is_enum_v<T>) return static_cast<T>(static_cast<long long>(v));
   else return static_cast<T>(v);
 }
-#define GRAINS_NUMERIC(key, field, type)                                                          \
+#define GRAINS_NUMERIC(key, field, type, shaped_only)                                             \
   Numeric {                                                                                        \
     key, [](const WorldOptions& o) { return to_number(o.field); },                                 \
-        [](WorldOptions& o, double v) { o.field = from_number<type>(v); }                          \
+        [](WorldOptions& o, double v) { o.field = from_number<type>(v); }, shaped_only             \
   }
 const Numeric kNumerics[] = {
-    GRAINS_NUMERIC("skin", skin, double),
-    GRAINS_NUMERIC("sort_every", sort_every, int),
-    GRAINS_NUMERIC("broad_phase", broad_phase, BroadPhaseKind),
-    GRAINS_NUMERIC("algorithm", detector.algorithm, contact::Options::Algorithm),
-    GRAINS_NUMERIC("eps_l", detector.eps_l, double),
-    GRAINS_NUMERIC("eps_m", detector.eps_m, double),
-    GRAINS_NUMERIC("eps_t", detector.eps_t, double),
-    GRAINS_NUMERIC("eps_c", detector.eps_c, double),
-    GRAINS_NUMERIC("reuse_tol", detector.reuse_tol, double),
-    GRAINS_NUMERIC("cold_multistart", detector.cold_multistart, bool),
-    GRAINS_NUMERIC("max_iterations", detector.max_iterations, int),
-    GRAINS_NUMERIC("max_gjk_iterations", detector.max_gjk_iterations, int),
-    GRAINS_NUMERIC("carry_steps", carry_steps, int),
-    GRAINS_NUMERIC("carry_tol", carry_tol, double),
+    GRAINS_NUMERIC("skin", skin, double, false),
+    GRAINS_NUMERIC("sort_every", sort_every, int, false),
+    GRAINS_NUMERIC("broad_phase", broad_phase, BroadPhaseKind, false),
+    GRAINS_NUMERIC("algorithm", detector.algorithm, contact::Options::Algorithm, true),
+    GRAINS_NUMERIC("eps_l", detector.eps_l, double, true),
+    GRAINS_NUMERIC("eps_m", detector.eps_m, double, true),
+    GRAINS_NUMERIC("eps_t", detector.eps_t, double, true),
+    GRAINS_NUMERIC("eps_c", detector.eps_c, double, true),
+    GRAINS_NUMERIC("reuse_tol", detector.reuse_tol, double, true),
+    GRAINS_NUMERIC("cold_multistart", detector.cold_multistart, bool, true),
+    GRAINS_NUMERIC("max_iterations", detector.max_iterations, int, true),
+    GRAINS_NUMERIC("max_gjk_iterations", detector.max_gjk_iterations, int, true),
+    GRAINS_NUMERIC("carry_steps", carry_steps, int, true),
+    GRAINS_NUMERIC("carry_tol", carry_tol, double, true),
 };
 #undef GRAINS_NUMERIC
 
@@ -115,9 +116,10 @@ std::string numerics_record(const WorldOptions& o) {
 }
 
 // Compares the run's options in `record` with `o`, one note per difference; with `take`,
-// the run's values go into `o`, else `o` (the scene's) stands.
+// the run's values go into `o`, else `o` (the scene's) stands. In a sphere-only run the
+// options of the general contact path change nothing, so their differences go unnoted.
 void apply_numerics(const std::string& path, const std::string& record, WorldOptions& o,
-                    std::vector<std::string>* notes, bool take) {
+                    std::vector<std::string>* notes, bool take, bool sphere_only) {
   std::istringstream is(record);
   std::string line;
   while (std::getline(is, line)) {
@@ -132,7 +134,7 @@ void apply_numerics(const std::string& path, const std::string& record, WorldOpt
     const double now = n->get(o);
     if (v == now) continue;
     if (take) n->set(o, v);
-    if (notes) {
+    if (notes && !(sphere_only && n->shaped_only)) {
       std::ostringstream m;
       m.precision(17);
       if (take)
@@ -243,9 +245,6 @@ struct CheckpointIO {
     // then, and every other option at the value it has now.
     std::string numerics = "carry_steps=1\n";
     if (version >= 9) in.str(numerics);
-    // Without a scene hash to check (a caller applying a scene's options to another run's
-    // state on purpose, as bench/support_reuse.cpp does) the scene's options stand.
-    if (want_hash) apply_numerics(in.path, numerics, w.opt, notes, numerics_from == ResumeNumerics::Run);
     std::uint64_t ns = 0;
     in.pod(ns);
     w.shapes.entries.clear();
@@ -257,6 +256,10 @@ struct CheckpointIO {
       w.shapes.entries.emplace_back(PolySuperellipsoid::from_params(prm));
       w.shapes.entries.back().set_scale(scale);
     }
+    // Without a scene hash to check (a caller applying a scene's options to another run's
+    // state on purpose, as bench/support_reuse.cpp does) the scene's options stand.
+    if (want_hash)
+      apply_numerics(in.path, numerics, w.opt, notes, numerics_from == ResumeNumerics::Run, w.shapes.all_spheres());
     std::uint64_t nm = 0;
     in.pod(nm);
     if (nm != w.materials.materials.size()) throw CheckpointError(in.path + ": material count differs from the scene");

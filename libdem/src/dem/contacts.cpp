@@ -107,7 +107,8 @@ void World::contact_phase() {
   // and maxima), the pairs' costs change slowly, and making it was a serial pass over the
   // pairs per step (3 % of the master thread's instructions in a two-thread carried step).
   constexpr int kResplitSteps = 8;
-  if (parallel && (split_rebuilds_ != stats.rebuilds || ++split_age_ >= kResplitSteps ||
+  if (parallel) ++split_age_;  // steps since the split was made
+  if (parallel && (split_rebuilds_ != stats.rebuilds || split_age_ >= kResplitSteps ||
                    pair_bounds_.size() != static_cast<std::size_t>(omp_get_max_threads()) + 1 ||
                    pair_bounds_.back() != np)) {
     const double w_touch = all_spheres_ ? 3.0 : 30.0;
