@@ -247,13 +247,21 @@ struct CheckpointIO {
     if (version >= 9) in.str(numerics);
     std::uint64_t ns = 0;
     in.pod(ns);
+    // The scene just loaded made these shapes already (the same scene, so the same
+    // generation): an entry whose parameters match is kept and only rescaled, which is the
+    // same state a new one reaches (ShapeEntry depends on its parameters alone, set_scale on
+    // the scale alone), without its exact bounding radius and mass integration again (half a
+    // 5000-grain resume's start-up, ~8e9 instructions).
+    std::vector<ShapeEntry> made = std::move(w.shapes.entries);
     w.shapes.entries.clear();
+    w.shapes.entries.reserve(ns);
     for (std::uint64_t k = 0; k < ns; ++k) {
       std::array<double, 8> prm{};
       double scale = 1;
       in.pod(prm);
       in.pod(scale);
-      w.shapes.entries.emplace_back(PolySuperellipsoid::from_params(prm));
+      if (k < made.size() && made[k].base.params() == prm) w.shapes.entries.push_back(std::move(made[k]));
+      else w.shapes.entries.emplace_back(PolySuperellipsoid::from_params(prm));
       w.shapes.entries.back().set_scale(scale);
     }
     // Without a scene hash to check (a caller applying a scene's options to another run's
