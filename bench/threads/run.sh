@@ -16,6 +16,9 @@
 # the per-repetition speed-ups (a shared host moves single runs by +-20 %: read the spread).
 # Nothing else of yours should run meanwhile: two threads need both cores.
 set -euo pipefail
+# The body runs inside main(), read whole before it starts: bash reads a script as it goes,
+# so an edit during a run (hours) would be read at the old byte offset (full_run.sh, 21 Dec).
+main() {
 repeats=${1:-5}
 steps=${2:-5000}
 read -r -a bins <<< "${GRAINS:-build/bin/grains}"
@@ -102,3 +105,6 @@ for key in sorted({(r["scene"], r["binary"]) for r in rows}):
                                                          statistics.median(sp), min(sp), max(sp)))
 EOF
 echo "rows: $rows"
+}
+main "$@"
+exit

@@ -19,6 +19,9 @@
 # Then: python3 bench/triaxial/summary.py OUT --critical  (the table in bench/triaxial.md)
 # and the figures (OUT/plots*, made here by `grains plot`).
 set -euo pipefail
+# The body runs inside main(), read whole before it starts: bash reads a script as it goes,
+# so an edit during a run (hours) would be read at the old byte offset (full_run.sh, 21 Dec).
+main() {
 HERE=$(cd "$(dirname "$0")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
 GRAINS=$(realpath "${1:-$ROOT/build/bin/grains}")
@@ -82,3 +85,6 @@ ps=()
 for t in poly poly_seed63 poly_cf0.02 superellipsoids superellipsoids_seed63; do [ -f "$OUT/$t/triaxial.csv" ] && ps+=("$OUT/$t"); done
 [ ${#ps[@]} -lt 3 ] || "$GRAINS" plot "${ps[@]}" -o "$OUT/plots_poly_super"
 echo "outputs in $OUT"
+}
+main "$@"
+exit

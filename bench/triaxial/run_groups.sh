@@ -7,6 +7,9 @@
 # full: the paper's 5000 grains to 40 % at dt = 1e-5 s -- hours per group (a bench run).
 # Each run's wall and CPU time go to OUT/times.csv; bench/triaxial.md has the numbers.
 set -euo pipefail
+# The body runs inside main(), read whole before it starts: bash reads a script as it goes,
+# so an edit during a run (hours) would be read at the old byte offset (full_run.sh, 21 Dec).
+main() {
 HERE=$(cd "$(dirname "$0")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
 VARIANT=${1:-reduced}
@@ -54,3 +57,6 @@ done
 while [ "$(jobs -rp | wc -l)" -gt 0 ]; do wait -n || exit 1; done
 "$GRAINS" plot "${runs[@]}" -o "$OUT/plots"
 echo "figures in $OUT/plots, times in $OUT/times.csv"
+}
+main "$@"
+exit
