@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -97,6 +98,14 @@ TEST(DemCarry, CarriedPointsStayOnTheGrainsAndTheToleranceHolds) {
   // worst of those stays near it (normals within 7e-4 rad).
   EXPECT_LT(c.over, c.checks / 20) << c.over << " of " << c.checks;
   EXPECT_LT(c.max_angle, 1e-2);
+  // The worst depth error as a length, against the checked contacts' mean depth (what
+  // `grains run` prints beside the relative one, which a barely touching pair inflates):
+  // here 0.054 against 0.015 relative, the worst being a deep contact of a landing grain.
+  ASSERT_GT(c.depth_sum, 0);
+  const double of_mean = c.max_depth_abs_error / (c.depth_sum / double(c.checks));
+  std::printf("worst relative depth error %.3g, worst error / mean depth %.3g\n", c.max_depth_error, of_mean);
+  EXPECT_GT(c.max_depth_abs_error, 0);
+  EXPECT_LT(of_mean, 0.1);
 }
 
 TEST(DemCarry, ALooserToleranceCarriesMoreAndErrsMore) {

@@ -93,6 +93,7 @@ void World::contact_phase() {
   const bool track_gaps = !all_spheres_;  // sphere-only worlds never set a gap
   long long calls = 0, supp = 0, touching = 0, reused = 0, carried = 0, checks = 0, over = 0, apart = 0;
   double max_angle = carry.max_angle, max_depth_error = carry.max_depth_error;
+  double max_depth_abs_error = carry.max_depth_abs_error, depth_sum = 0;
   const bool carry_on = !pairs.carry.empty();
   const int carry_max = opt.carry_steps;
   const double carry_tol = opt.carry_tol;
@@ -120,8 +121,8 @@ void World::contact_phase() {
     split_rebuilds_ = stats.rebuilds;
     split_age_ = 0;
   }
-#pragma omp parallel reduction(+ : calls, supp, touching, reused, carried, checks, over, apart) \
-    reduction(max : max_angle, max_depth_error) if (parallel)
+#pragma omp parallel reduction(+ : calls, supp, touching, reused, carried, checks, over, apart, depth_sum) \
+    reduction(max : max_angle, max_depth_error, max_depth_abs_error) if (parallel)
   {
   std::ptrdiff_t k_begin = 0, k_end = np;
   if (parallel) thread_range(pair_bounds_, np, omp_get_thread_num(), omp_get_num_threads(), &k_begin, &k_end);
@@ -216,12 +217,14 @@ void World::contact_phase() {
           CarriedContact& cc = pairs.carry[k];
           if (carried_depth > 0) {
             const double angle = std::acos(std::min(1.0, carried_normal.dot(n)));
-            const double derr = std::abs(carried_depth - depth) / depth;
+            const double dabs = std::abs(carried_depth - depth), derr = dabs / depth;
             if (cc.stretch > 1) {  // a carried stretch ends here: what the carry cost
               ++checks;
               over += !(angle <= carry_tol && derr <= carry_tol);
               max_angle = std::max(max_angle, angle);
               max_depth_error = std::max(max_depth_error, derr);
+              max_depth_abs_error = std::max(max_depth_abs_error, dabs);
+              depth_sum += depth;
             }
             cc.stretch = next_stretch(cc.stretch, angle, derr, carry_tol, carry_max);
           } else {
@@ -271,6 +274,8 @@ void World::contact_phase() {
     carry.apart += apart;
     carry.max_angle = max_angle;
     carry.max_depth_error = max_depth_error;
+    carry.max_depth_abs_error = max_depth_abs_error;
+    carry.depth_sum += depth_sum;
   }
 }
 

@@ -147,6 +147,11 @@ struct CarryStats {
   std::int64_t apart = 0;    // carried overlaps that were none (the solve found the pair apart, or the carried depth vanished)
   double max_angle = 0;      // rad
   double max_depth_error = 0;  // |carried - exact| / exact depth
+  // The same error as a length, and the exact depths' sum over the checks: a pair that has
+  // barely touched has a tiny depth, so its relative error can be large while its force
+  // error is not; against the mean depth the worst error reads as what it does to forces.
+  double max_depth_abs_error = 0;
+  double depth_sum = 0;
 };
 
 // Time per phase (and per effect), filled only when enabled.
