@@ -107,17 +107,12 @@ void run(const RunArgs& a) {
     std::cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
               << w.opt.detector.reuse_tol << "): " << 100.0 * reused / (2.0 * support)
               << " %; pairs solved again exactly: " << contact::counters().reuse_resolves.load() << "\n";
-  // The worst carried depth error against the checked contacts' mean exact depth.
-  auto carry_error_of_mean_depth = [](const dem::CarryStats& c) {
-    const double mean = c.checks > 0 ? c.depth_sum / double(c.checks) : 0.0;
-    return mean > 0 ? c.max_depth_abs_error / mean : 0.0;
-  };
   if (w.carry.carried + w.carry.checks > 0)
     std::cout << "  touching contacts carried between exact solves (contact carry_steps " << w.opt.carry_steps
               << ", carry_tol " << w.opt.carry_tol << "): " << 100.0 * double(w.carry.carried) / std::max(1.0, touching)
               << " % of contact-steps; at the " << w.carry.checks << " exact solves that ended carried stretches the normal was within "
               << w.carry.max_angle << " rad and the depth within " << w.carry.max_depth_error << " of the exact ones ("
-              << carry_error_of_mean_depth(w.carry) << " of their mean depth), "
+              << w.carry.depth_error_of_mean_depth() << " of their mean depth), "
               << w.carry.over << " beyond carry_tol, " << w.carry.apart << " carried overlaps that were none\n";
   if (a.profile) {
     double total = 0;

@@ -102,7 +102,7 @@ TEST(DemCarry, CarriedPointsStayOnTheGrainsAndTheToleranceHolds) {
   // `grains run` prints beside the relative one, which a barely touching pair inflates):
   // here 0.054 against 0.015 relative, the worst being a deep contact of a landing grain.
   ASSERT_GT(c.depth_sum, 0);
-  const double of_mean = c.max_depth_abs_error / (c.depth_sum / double(c.checks));
+  const double of_mean = c.depth_error_of_mean_depth();
   std::printf("worst relative depth error %.3g, worst error / mean depth %.3g\n", c.max_depth_error, of_mean);
   EXPECT_GT(c.max_depth_abs_error, 0);
   EXPECT_LT(of_mean, 0.1);

@@ -152,6 +152,11 @@ struct CarryStats {
   // error is not; against the mean depth the worst error reads as what it does to forces.
   double max_depth_abs_error = 0;
   double depth_sum = 0;
+  // The worst depth error over the checked contacts' mean exact depth (0 before any check).
+  double depth_error_of_mean_depth() const {
+    const double mean = checks > 0 ? depth_sum / double(checks) : 0.0;
+    return mean > 0 ? max_depth_abs_error / mean : 0.0;
+  }
 };
 
 // Time per phase (and per effect), filled only when enabled.
