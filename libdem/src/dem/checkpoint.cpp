@@ -320,6 +320,7 @@ struct CheckpointIO {
     if (version >= 6) in.vec(s.cache);
     else s.cache.clear();
     w.all_spheres_ = w.shapes.all_spheres();
+    w.refresh_shape_columns();  // derived from p.shape and the shape table, not saved
     if (w.uses_support_cache() && s.cache.size() != s.i.size()) s.cache.assign(s.i.size(), contact::SupportCache{});
     if (!w.uses_support_cache()) s.cache.clear();
     in.vec(w.x_at_build_); in.vec(w.wall_at_build_); in.vec(w.radius_at_build_); in.vec(w.off_); in.vec(w.ref_);

@@ -146,11 +146,13 @@ void World::contact_phase() {
       if (track_gaps) pairs.gap[k] = 0;  // the motion is not tracked while the bounding spheres are apart
       continue;
     }
+    // The shape entries are read only where needed (the exact solve, Hertz): p.sphere is the
+    // particles' own column (a shape entry per grain of a random packing misses the cache).
     const ShapeEntry& A = shapes[p.shape[i]];
     const ShapeEntry& B = shapes[p.shape[j]];
     Vec3 n, cp;
     double depth;
-    if (A.sphere && B.sphere) {
+    if (p.sphere[i] && p.sphere[j]) {
       const double dist = std::sqrt(dist2);
       n = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
       depth = rr - dist;
@@ -361,7 +363,7 @@ void World::plane_phase() {
       const ShapeEntry& A = shapes[p.shape[k]];
       Vec3 pa;
       double depth;
-      if (A.sphere) {
+      if (p.sphere[k]) {
         pa = p.x[k] - p.radius[k] * nw_;
         depth = p.radius[k] - dist;
       } else {

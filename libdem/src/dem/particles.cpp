@@ -68,6 +68,8 @@ void Particles::resize(std::size_t n) {
   material.resize(n, 0);
   id.resize(n, 0);
   fixed.resize(n, 0);
+  sphere.resize(n, 0);
+  axes.resize(n, Mat3::Identity());
   motion.resize(n, 0);
 }
 
@@ -95,7 +97,7 @@ void Particles::permute(const std::vector<std::uint32_t>& perm) {
   apply(x, perm); apply(v, perm); apply(w, perm); apply(f, perm); apply(t, perm);
   apply(q, perm); apply(rot, perm); apply(mass, perm); apply(inv_mass, perm);
   apply(inertia, perm); apply(radius, perm); apply(shape, perm); apply(material, perm);
-  apply(id, perm); apply(fixed, perm);
+  apply(id, perm); apply(fixed, perm); apply(sphere, perm); apply(axes, perm);
   if (motion.size() == perm.size()) apply(motion, perm);
 }
 

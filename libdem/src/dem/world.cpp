@@ -72,18 +72,28 @@ void World::refresh_mass() {
 }
 
 namespace {
-// A grain's rotation-cache entry (shape frame -> world) from its body rotation matrix.
-inline Mat3 shape_rotation(const Mat3& body, const ShapeEntry& e) { return body * e.principal_to_shape.transpose(); }
+// A grain's rotation-cache entry (shape frame -> world) from its body rotation matrix and
+// its principal axes in the shape frame (p.axes).
+inline Mat3 shape_rotation(const Mat3& body, const Mat3& axes) { return body * axes.transpose(); }
 }  // namespace
+
+void World::refresh_shape_columns() {
+  const std::size_t n = p.size();
+  p.sphere.resize(n);
+  p.axes.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const ShapeEntry& e = shapes[p.shape[k]];
+    p.sphere[k] = e.sphere ? 1 : 0;
+    p.axes[k] = e.principal_to_shape;
+  }
+}
 
 void World::refresh_rotation_cache() {
   if (all_spheres_) return;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) if (n > par_min())
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const ShapeEntry& e = shapes[p.shape[k]];
-    if (!e.sphere) p.rot[k] = shape_rotation(p.q[k].toRotationMatrix(), e);
-  }
+  for (std::ptrdiff_t k = 0; k < n; ++k)
+    if (!p.sphere[k]) p.rot[k] = shape_rotation(p.q[k].toRotationMatrix(), p.axes[k]);
 }
 
 void World::initialise() {
@@ -99,6 +109,7 @@ void World::initialise() {
   materials.build();
   all_spheres_ = shapes.all_spheres();
   refresh_mass();
+  refresh_shape_columns();
   refresh_rotation_cache();
   double rsum = 0;
   for (double r : p.radius) rsum += r;
@@ -249,8 +260,7 @@ World::MotionBound World::kick_drift(double h) {
         Quat q = Quat(ca, u.x(), u.y(), u.z()) * p.q[k];
         if (std::abs(q.squaredNorm() - 1) > 1e-12) q.normalize();
         p.q[k] = q;
-        const ShapeEntry& e = shapes[p.shape[k]];
-        if (!e.sphere) p.rot[k] = shape_rotation(q.toRotationMatrix(), e);
+        if (!p.sphere[k]) p.rot[k] = shape_rotation(q.toRotationMatrix(), p.axes[k]);
       }
     } else {
       // Symmetric splitting of the free rotor (NO_SQUISH-like): each sub-step an exact
@@ -267,8 +277,7 @@ World::MotionBound World::kick_drift(double h) {
       p.q[k] = q;
       const Mat3 Rq = q.toRotationMatrix();
       p.w[k] = Rq * pi.cwiseProduct(inv_I);
-      const ShapeEntry& e = shapes[p.shape[k]];
-      if (!e.sphere) p.rot[k] = shape_rotation(Rq, e);
+      if (!p.sphere[k]) p.rot[k] = shape_rotation(Rq, p.axes[k]);
     }
     if (track) p.motion[k] = h * p.v[k].norm() + 2 * (p.q[k].coeffs() - q_old.coeffs()).norm() * p.radius[k];
     if (bounded) d2 = std::max(d2, (p.x[k] - x_at_build_[k]).squaredNorm());

@@ -80,13 +80,21 @@ struct Particles {
   std::vector<std::uint32_t> shape, material;
   std::vector<std::int64_t> id;        // stable over spatial sorting
   std::vector<std::uint8_t> fixed;     // 1: not integrated (boundary grains)
+  // Copies of the particle's shape entry that every step reads (World::refresh_shape_columns):
+  // the entries are ~600 bytes each, one per grain in a random packing, and the load of
+  // `sphere` per near pair and of `principal_to_shape` per drift missed the cache (perf on
+  // the 5000-grain poly shear: 14 % of the step's samples on those two loads; the copies
+  // made the carried step ~0.8x as long, bit-identical).
+  std::vector<std::uint8_t> sphere;    // shapes[shape[k]].sphere
+  std::vector<Mat3> axes;              // shapes[shape[k]].principal_to_shape
   // Upper bound of how far any point of the grain moved in the last drift (worlds with
   // non-spherical grains only; not saved: every step's drift rewrites it before use).
   std::vector<double> motion;
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
-  // Appends a particle at rest. mass and inertia are filled by World::refresh_mass().
+  // Appends a particle at rest. mass and inertia are filled by World::refresh_mass(), sphere
+  // and axes by World::refresh_shape_columns().
   std::size_t add(std::uint32_t shape_id, std::uint32_t material_id, const Vec3& pos, const Quat& q);
   // new index k holds old particle perm[k].
   void permute(const std::vector<std::uint32_t>& perm);

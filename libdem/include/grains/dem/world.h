@@ -290,6 +290,8 @@ class World {
   // particles' new positions (taken in the same pass).
   MotionBound kick_drift(double h);
   void refresh_rotation_cache();
+  // p.sphere and p.axes from the shape table (initialise, resume): neither changes with scale.
+  void refresh_shape_columns();
   bool need_rebuild(const MotionBound& m) const;
   void spatial_sort();
   void contact_phase();
