@@ -18,12 +18,14 @@ set ylabel 'mean normal contact force (N)'
 unset logscale y
 set format y '% h'
 plot '../ellipsoids/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'ellipsoids', \
-     '../../ellipsoids_partial/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'ellipsoids_partial'
+     '../../ellipsoids_partial/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'ellipsoids_partial', \
+     '../../ellipsoids_uncarried_window/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'ellipsoids_uncarried_window'
 set xlabel 'axial strain ε_a (%)'
 set ylabel 'coordination number Z'
 unset logscale y
 set format y '% h'
 plot '../ellipsoids/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'ellipsoids', \
-     '../../ellipsoids_partial/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'ellipsoids_partial'
+     '../../ellipsoids_partial/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'ellipsoids_partial', \
+     '../../ellipsoids_uncarried_window/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'ellipsoids_uncarried_window'
 unset multiplot
 set output
