@@ -6,13 +6,14 @@
 # checkpoint, xz-compressed).
 #
 #   bash bench/triaxial/full_run.sh run  G SECONDS [GRAINS]   start or resume G for SECONDS
-#                                     (NUMERICS=scene: resume with the scene's numerical options)
+#                                     (NUMERICS=scene: resume with the scene's numerical options;
+#                                      THREADS=N: N threads instead of 1, e.g. for the last run left)
 #   bash bench/triaxial/full_run.sh save G                      copy the run back (after it ended)
 #   python3 bench/triaxial/full_status.py                        where the kept runs stand, CPU left
 #
 # G: poly | ellipsoids | superellipsoids | spheres. GRAINS: default build/bin/grains.
 # `run` works in build/full_runs/<G>/ (created from the committed state when missing), one
-# thread, nice 19; at SECONDS it stops with SIGTERM, on which grains writes its checkpoint.
+# thread (THREADS; results are bit-identical for any thread count), nice 19; at SECONDS it stops with SIGTERM, on which grains writes its checkpoint.
 # A checkpoint is tied to its scene (hash of the file and the overrides below): resuming
 # fails with a named error if data/scenes/triaxial_<G>.toml changed since it was written.
 set -euo pipefail
@@ -35,6 +36,8 @@ case "$cmd" in
     [[ "$seconds" =~ ^[1-9][0-9]*$ ]] || { echo "full_run.sh: SECONDS must be a whole number of seconds, not '$seconds'" >&2; exit 2; }
     grains=$(realpath "${4:-$ROOT/build/bin/grains}")
     [ -x "$grains" ] || { echo "full_run.sh: no grains binary at $grains" >&2; exit 2; }
+    threads=${THREADS:-1}
+    [[ "$threads" =~ ^[1-9][0-9]*$ ]] || { echo "full_run.sh: THREADS must be a whole number of threads, not '$threads'" >&2; exit 2; }
     mkdir -p "$work/run"
     if [ ! -f "$work/run/checkpoint.bin" ] && [ -f "$keep/checkpoint.bin.xz" ]; then
       for f in "${files[@]}"; do [ -f "$keep/$f" ] && cp "$keep/$f" "$work/run/"; done
@@ -42,7 +45,7 @@ case "$cmd" in
       xz -dc "$keep/checkpoint.bin.xz" > "$work/run/checkpoint.bin.tmp"
       mv "$work/run/checkpoint.bin.tmp" "$work/run/checkpoint.bin"
     fi
-    args=(run "$scene" -o "$work/run" --threads 1 --no-progress --set output.checkpoint_every=50000)
+    args=(run "$scene" -o "$work/run" --threads "$threads" --no-progress --set output.checkpoint_every=50000)
     [ -f "$work/run/checkpoint.bin" ] && args+=(--resume "$work/run/checkpoint.bin")
     # NUMERICS=scene: this part takes the scene's numerical options as this build reads them
     # instead of the run's (grains run --numerics; later parts keep what it ran with).
@@ -56,7 +59,7 @@ case "$cmd" in
     # nice alone does not order processes across login sessions (autogroup): lower ours too.
     echo 19 > /proc/self/autogroup 2> /dev/null || true
     rc=0
-    OMP_NUM_THREADS=1 nice -n 19 /usr/bin/time -f "%U %S %e" -a -o "$work/cpu.log" \
+    OMP_NUM_THREADS=$threads nice -n 19 /usr/bin/time -f "%U %S %e" -a -o "$work/cpu.log" \
       timeout -s TERM "$seconds" "$grains" "${args[@]}" >> "$work/stdout.log" 2>&1 || rc=$?
     echo "end $(date -u) rc=$rc" >> "$work/parts.log"
     # 0: the run finished; 124 (timeout's) or 3 (grains' own, on a SIGTERM from elsewhere):
