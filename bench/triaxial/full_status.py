@@ -7,8 +7,9 @@ and walls), eps_v, coordination number and the highest q/p so far; the CPU time 
 recorded (cpu.log), the last part's CPU time per step (its cpu.log line over the steps its
 log.txt part ran), and from that the CPU hours left to 40 % axial strain at the strain per
 step of the last two rows. A part whose CPU time was not recorded (see parts.log) is missing
-from the total."""
-import glob, os, re, sys
+from the total; the last cpu.log line is taken as the last part's only when its elapsed time
+matches that part's start and end in parts.log (else the rate is reported as not known)."""
+import datetime, glob, os, re, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from triaxial_rows import peak, read_rows
@@ -36,6 +37,16 @@ for d in dirs:
         b = [s for s in begins if s < ends[-1]]
         last_steps = ends[-1] - (b[-1] if b else 0)
     per_step = cpu[-1] / last_steps if cpu and last_steps > 0 else float("nan")
+    # Pair the last cpu.log line with the last part only if their wall times agree: a part
+    # stopped without /usr/bin/time's line would otherwise lend it another part's CPU time.
+    parts_log = os.path.join(d, "parts.log")
+    elapsed = [float(l.split()[2]) for l in open(cpu_log) if re.match(r"^[0-9.]+ [0-9.]+ [0-9.]+$", l.strip())] if cpu else []
+    if elapsed and os.path.exists(parts_log):
+        stamp = lambda l: datetime.datetime.strptime(" ".join(l.split()[1:7]), "%a %b %d %H:%M:%S %Z %Y")
+        plines = [l for l in open(parts_log) if l.startswith(("start ", "end "))]
+        pair = [(stamp(a), stamp(b)) for a, b in zip(plines, plines[1:]) if a.startswith("start ") and b.startswith("end ")]
+        if pair and abs((pair[-1][1] - pair[-1][0]).total_seconds() - elapsed[-1]) > 30:
+            per_step = float("nan")  # the last part's CPU time was not recorded
     line = f"{g:16s} {re.sub(r' at step.*', '', stage).strip():28s} step {ends[-1] if ends else 0:>8d}"
     tri = os.path.join(d, "triaxial.csv")
     rows = read_rows(tri)

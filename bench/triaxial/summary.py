@@ -7,7 +7,9 @@ strain, final q/p and volumetric strain, the servo's worst lateral error and the
 wall/contact disagreement during shearing (from series.csv and triaxial.csv), the run's wall
 time and, labelled as an extrapolation, the time of the paper's full run (5000 grains,
 4e6 shear steps) at the measured CPU cost per particle-step (cpu_seconds of times.csv;
-the wall time where a times.csv has none)."""
+the wall time where a times.csv has none). A times.csv row may name its run's folder, relative
+to the root, in a `dir` column (default: the group's name), e.g. the full runs kept under
+bench/results/triaxial/full/resumable/."""
 import csv, os, re, statistics, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -28,7 +30,7 @@ def critical(root, window):
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     compact = []  # the four groups' specimens (shipped, other seeds, other consolidation friction)
     for t in csv.DictReader(open(os.path.join(root, "times.csv"))):
-        d = os.path.join(root, t["group"])
+        d = os.path.join(root, t.get("dir") or t["group"])
         f = os.path.join(d, "triaxial.csv")
         if not os.path.exists(f):
             continue
@@ -74,9 +76,11 @@ print("| group | e at shear start (paper) | Z0 | peak q/p at eps_a | final q/p |
       " servo max err | max abs(p/p_wall-1) | I max | wall time | CPU time | steps | CPU s per 1e6 particle-steps | full run, extrapolated |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for g in ["spheres", "ellipsoids", "superellipsoids", "poly"]:
-    d = os.path.join(root, g)
+    if g not in times:
+        continue
+    d = os.path.join(root, times[g].get("dir") or g)
     f = os.path.join(d, "triaxial.csv")
-    if not os.path.exists(f) or g not in times:
+    if not os.path.exists(f):
         continue
     rows = read_rows(f)
     pk = peak(rows)
