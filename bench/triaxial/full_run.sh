@@ -13,7 +13,8 @@
 #
 # G: poly | ellipsoids | superellipsoids | spheres. GRAINS: default build/bin/grains.
 # `run` works in build/full_runs/<G>/ (created from the committed state when missing), one
-# thread (THREADS; results are bit-identical for any thread count), nice 19; at SECONDS it stops with SIGTERM, on which grains writes its checkpoint.
+# thread (THREADS; results are bit-identical for any thread count), nice 19; at SECONDS it
+# stops with SIGTERM, on which grains writes its checkpoint.
 # A checkpoint is tied to its scene (hash of the file and the overrides below): resuming
 # fails with a named error if data/scenes/triaxial_<G>.toml changed since it was written.
 set -euo pipefail

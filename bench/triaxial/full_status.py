@@ -28,10 +28,15 @@ for d in dirs:
     ends = [int(m.group(1)) for m in (re.search(r"ends at step (\d+)", l) for l in log) if m]
     begins = [int(m.group(1)) for m in (re.search(r"(?:starts|resumed) at step (\d+)", l) for l in log) if m]
     stage = next((l for l in reversed(log) if "starts at step" in l), "no stage")
-    cpu = []
+    # cpu.log: one "user system elapsed" line per recorded part (read once).
+    cpu, elapsed = [], []
     cpu_log = os.path.join(d, "cpu.log")
     if os.path.exists(cpu_log):
-        cpu = [float(l.split()[0]) + float(l.split()[1]) for l in open(cpu_log) if re.match(r"^[0-9.]+ [0-9.]+ [0-9.]+$", l.strip())]
+        for l in open(cpu_log):
+            if re.match(r"^[0-9.]+ [0-9.]+ [0-9.]+$", l.strip()):
+                u, sy, e = map(float, l.split())
+                cpu.append(u + sy)
+                elapsed.append(e)
     last_steps = 0
     if ends:
         b = [s for s in begins if s < ends[-1]]
@@ -40,11 +45,14 @@ for d in dirs:
     # Pair the last cpu.log line with the last part only if their wall times agree: a part
     # stopped without /usr/bin/time's line would otherwise lend it another part's CPU time.
     parts_log = os.path.join(d, "parts.log")
-    elapsed = [float(l.split()[2]) for l in open(cpu_log) if re.match(r"^[0-9.]+ [0-9.]+ [0-9.]+$", l.strip())] if cpu else []
     if elapsed and os.path.exists(parts_log):
-        stamp = lambda l: datetime.datetime.strptime(" ".join(l.split()[1:7]), "%a %b %d %H:%M:%S %Z %Y")
-        plines = [l for l in open(parts_log) if l.startswith(("start ", "end "))]
-        pair = [(stamp(a), stamp(b)) for a, b in zip(plines, plines[1:]) if a.startswith("start ") and b.startswith("end ")]
+        def stamp(n, l):
+            try:
+                return datetime.datetime.strptime(" ".join(l.split()[1:7]), "%a %b %d %H:%M:%S %Z %Y")
+            except ValueError:
+                sys.exit(f"full_status.py: {parts_log}: line {n}: no date after '{l.split()[0]}' ({l.strip()[:60]})")
+        plines = [(n, l) for n, l in enumerate(open(parts_log), 1) if l.startswith(("start ", "end "))]
+        pair = [(stamp(*a), stamp(*b)) for a, b in zip(plines, plines[1:]) if a[1].startswith("start ") and b[1].startswith("end ")]
         if pair and abs((pair[-1][1] - pair[-1][0]).total_seconds() - elapsed[-1]) > 30:
             per_step = float("nan")  # the last part's CPU time was not recorded
     line = f"{g:16s} {re.sub(r' at step.*', '', stage).strip():28s} step {ends[-1] if ends else 0:>8d}"

@@ -33,6 +33,8 @@ def critical(root, window):
         d = os.path.join(root, t.get("dir") or t["group"])
         f = os.path.join(d, "triaxial.csv")
         if not os.path.exists(f):
+            if t.get("dir"):  # a folder named on purpose must be there
+                sys.exit(f"summary.py: {os.path.join(root, 'times.csv')}: group {t['group']}: dir '{t['dir']}' has no triaxial.csv")
             continue
         rows = read_rows(f)
         pk = peak(rows)
