@@ -8,8 +8,8 @@ recorded (cpu.log), the last part's CPU time per step, and from that the CPU hou
 40 % axial strain at the strain per step of the last two rows.
 --parts: also one line per part (parts.log): its times, exit, steps (log.txt), wall and CPU
 time and CPU per step. A part stopped together with its wrappers has no cpu.log line; its CPU
-time is then estimated from its steps at the CPU per step of its recorded neighbours (marked
-"est"), and the run's total is given with and without these estimates.
+time is then estimated from its steps at the CPU per step of its recorded neighbours, at most
+its wall time times its threads (marked "est"), and the run's total is given with and without these estimates.
 A cpu.log line belongs to a part only when its elapsed time matches the part's start and end
 in parts.log (within 30 s): a part without its line does not lend it another part's time."""
 import datetime, glob, os, re, sys
@@ -36,7 +36,8 @@ def part_table(d):
             except ValueError:
                 sys.exit(f"full_status.py: {parts_log}: line {n}: no date after '{l.split()[0]}' ({l.strip()[:60]})")
             if l.startswith("start "):
-                parts.append({"start": t, "end": None, "rc": None})
+                m = re.search(r"--threads (\d+)", l)
+                parts.append({"start": t, "end": None, "rc": None, "threads": int(m.group(1)) if m else 1})
             elif parts and parts[-1]["end"] is None:
                 parts[-1]["end"] = t
                 m = re.search(r"rc=(\d+)", l)
@@ -55,7 +56,7 @@ def part_table(d):
     if parts and len(spans) != len(parts):
         sys.exit(f"full_status.py: {parts_log}: {len(parts)} parts, but {os.path.join(d, 'log.txt')} has {len(spans)}")
     if not parts:  # no parts.log: the parts log.txt shows, with no times (no cpu.log line can be matched)
-        parts = [{"start": None, "end": None, "rc": None} for _ in spans]
+        parts = [{"start": None, "end": None, "rc": None, "threads": 1} for _ in spans]
     cpu = []
     cpu_log = os.path.join(d, "cpu.log")
     if os.path.exists(cpu_log):
@@ -92,6 +93,9 @@ def print_parts(g, parts, recorded):
             near = sorted(known, key=lambda q: abs(parts.index(q) - i))[:2]
             per = sum(q["cpu"] for q in near) / sum(steps(q) for q in near) if near else float("nan")
             est = per * steps(p)
+            if p["wall"] is not None:  # no more CPU than its threads had wall time
+                est = min(est, p["wall"] * p["threads"])
+            per = est / steps(p) if steps(p) else per
             est_total += est if est == est else 0.0
             cpu = f"{est:7.0f} s est"
         when = f"{p['start']:%d %b %H:%M}-{p['end']:%H:%M}" if p["start"] and p["end"] else "(running)"
