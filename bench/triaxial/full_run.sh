@@ -8,6 +8,7 @@
 #   bash bench/triaxial/full_run.sh run  G SECONDS [GRAINS]   start or resume G for SECONDS
 #                                     (NUMERICS=scene: resume with the scene's numerical options;
 #                                      THREADS=N: N threads instead of 1, e.g. for the last run left)
+#   bash bench/triaxial/full_run.sh stop G                      stop a running G (checkpoint written)
 #   bash bench/triaxial/full_run.sh save G                      copy the run back (after it ended)
 #   python3 bench/triaxial/full_status.py                        where the kept runs stand, CPU left
 #
@@ -23,7 +24,7 @@ set -euo pipefail
 # offset in the new text (on 21 Dec it ran the `save` branch at a part's end).
 main() {
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-cmd=${1:?run or save}
+cmd=${1:?run, stop or save}
 G=${2:?group}
 case "$G" in poly | ellipsoids | superellipsoids | spheres) ;; *) echo "full_run.sh: unknown group '$G'" >&2; exit 2 ;; esac
 scene="data/scenes/triaxial_$G.toml"
@@ -67,6 +68,20 @@ case "$cmd" in
     # stopped, with its checkpoint written.
     [ "$rc" = 0 ] || [ "$rc" = 124 ] || [ "$rc" = 3 ] || { echo "full_run.sh: grains exited with $rc (see $work/stdout.log)" >&2; exit 1; }
     ;;
+  stop)
+    # SIGTERM to this group's grains alone: grains writes its checkpoint and exits 3, and the
+    # waiting /usr/bin/time still writes the part's CPU time. A pkill by command line also hits
+    # /usr/bin/time and timeout (theirs holds grains' arguments): that part's CPU time is lost
+    # (seven parts on 20-21 Dec).
+    pids=()
+    for p in $(pgrep -x grains); do
+      tr '\0' ' ' < "/proc/$p/cmdline" 2> /dev/null | grep -q -- "-o $work/run " && pids+=("$p")
+    done
+    [ ${#pids[@]} -gt 0 ] || { echo "full_run.sh: no grains running in $work/run" >&2; exit 1; }
+    kill -TERM "${pids[@]}"
+    while kill -0 "${pids[@]}" 2> /dev/null; do sleep 1; done
+    echo "stopped grains ${pids[*]} ($work/run); the part ends in $work/parts.log"
+    ;;
   save)
     [ -f "$work/run/checkpoint.bin" ] || { echo "full_run.sh: no checkpoint in $work/run" >&2; exit 1; }
     if pgrep -f -- "-o $work/run" > /dev/null || fuser -s "$work/run/series.csv" 2> /dev/null; then
@@ -79,7 +94,7 @@ case "$cmd" in
     mv "$keep/checkpoint.bin.xz.tmp" "$keep/checkpoint.bin.xz"
     ls -l "$keep"
     ;;
-  *) echo "full_run.sh: run or save, not '$cmd'" >&2; exit 2 ;;
+  *) echo "full_run.sh: run, stop or save, not '$cmd'" >&2; exit 2 ;;
 esac
 }
 main "$@"
