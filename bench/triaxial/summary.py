@@ -18,6 +18,17 @@ from triaxial_rows import peak, read_rows, shear_checks
 paper_e = {"spheres": 0.633, "ellipsoids": 0.583, "superellipsoids": 0.481, "poly": 0.502}
 
 
+def run_dir(root, t):
+    """The folder of times.csv row t, or None for a group that was not run; a folder the row
+    names in its `dir` column must hold a triaxial.csv (a typo would drop a run silently)."""
+    d = os.path.join(root, t.get("dir") or t["group"])
+    if os.path.exists(os.path.join(d, "triaxial.csv")):
+        return d
+    if t.get("dir"):
+        sys.exit(f"summary.py: {os.path.join(root, 'times.csv')}: group {t['group']}: dir '{t['dir']}' has no triaxial.csv")
+    return None
+
+
 def critical(root, window):
     """--critical: every run of OUT/times.csv (bench/triaxial/critical_state.sh), in its
     order, with the critical-state columns: q/p averaged over the last WINDOW of axial
@@ -30,13 +41,10 @@ def critical(root, window):
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     compact = []  # the four groups' specimens (shipped, other seeds, other consolidation friction)
     for t in csv.DictReader(open(os.path.join(root, "times.csv"))):
-        d = os.path.join(root, t.get("dir") or t["group"])
-        f = os.path.join(d, "triaxial.csv")
-        if not os.path.exists(f):
-            if t.get("dir"):  # a folder named on purpose must be there
-                sys.exit(f"summary.py: {os.path.join(root, 'times.csv')}: group {t['group']}: dir '{t['dir']}' has no triaxial.csv")
+        d = run_dir(root, t)
+        if d is None:
             continue
-        rows = read_rows(f)
+        rows = read_rows(os.path.join(d, "triaxial.csv"))
         pk = peak(rows)
         last = rows[-1]
         end = last["axial_strain"]
@@ -72,7 +80,6 @@ root = sys.argv[1]
 if len(sys.argv) > 2 and sys.argv[2] == "--critical":
     critical(root, float(sys.argv[3]) / 100 if len(sys.argv) > 3 else 0.10)
     sys.exit(0)
-paper_e = {"spheres": 0.633, "ellipsoids": 0.583, "superellipsoids": 0.481, "poly": 0.502}
 times = {r["group"]: r for r in csv.DictReader(open(os.path.join(root, "times.csv")))}
 print("| group | e at shear start (paper) | Z0 | peak q/p at eps_a | final q/p | final eps_v | final Z |"
       " servo max err | max abs(p/p_wall-1) | I max | wall time | CPU time | steps | CPU s per 1e6 particle-steps | full run, extrapolated |")
@@ -80,11 +87,10 @@ print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for g in ["spheres", "ellipsoids", "superellipsoids", "poly"]:
     if g not in times:
         continue
-    d = os.path.join(root, times[g].get("dir") or g)
-    f = os.path.join(d, "triaxial.csv")
-    if not os.path.exists(f):
+    d = run_dir(root, times[g])
+    if d is None:
         continue
-    rows = read_rows(f)
+    rows = read_rows(os.path.join(d, "triaxial.csv"))
     pk = peak(rows)
     last = rows[-1]
     err, agree, imax = shear_checks(d, rows)
