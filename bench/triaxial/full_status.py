@@ -12,7 +12,7 @@ time is then estimated from its steps at the CPU per step of its recorded neighb
 its wall time times its threads (marked "est"), and the run's total is given with and without these estimates.
 A cpu.log line belongs to a part only when its elapsed time matches the part's start and end
 in parts.log (within 30 s): a part without its line does not lend it another part's time."""
-import datetime, glob, os, re, sys
+import datetime, glob, math, os, re, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from triaxial_rows import peak, read_rows
@@ -20,8 +20,8 @@ from triaxial_rows import peak, read_rows
 TARGET = 0.40
 
 
-def part_table(d):
-    """The parts of the run kept in d, in order: dicts with start, end (datetimes; end None
+def part_table(d, log):
+    """The parts of the run kept in d (log: its log.txt lines), in order: dicts with start, end (datetimes; end None
     while running), rc, first and last step (from log.txt: a part begins at its 'resumed at
     step' line and ends at its last 'ends at step'), wall and cpu seconds (cpu None when
     cpu.log has no line for it); and the CPU seconds of all cpu.log lines."""
@@ -46,7 +46,7 @@ def part_table(d):
                 sys.exit(f"full_status.py: {parts_log}: line {n}: an 'end' without its 'start'")
     # log.txt: one segment per part, split at 'resumed at step'.
     spans = [[0, None]]
-    for l in open(os.path.join(d, "log.txt")):
+    for l in log:
         m = re.search(r"resumed at step (\d+)", l)
         if m:
             spans.append([int(m.group(1)), None])
@@ -83,20 +83,20 @@ def print_parts(g, parts, recorded):
     if parts and parts[0]["start"] is None:
         print(f"  {g:16s} no parts.log: {len(parts)} parts in log.txt, cpu.log's {recorded:.0f} s not matched to them")
         return
-    known = [p for p in parts if p["cpu"] is not None and steps(p) > 0]
+    known = [i for i, p in enumerate(parts) if p["cpu"] is not None and steps(p) > 0]
     est_total = 0.0
     for i, p in enumerate(parts):
         if p["cpu"] is not None:
             cpu = f"{p['cpu']:7.0f} s    "
             per = p["cpu"] / steps(p) if steps(p) else float("nan")
         else:
-            near = sorted(known, key=lambda q: abs(parts.index(q) - i))[:2]
+            near = [parts[j] for j in sorted(known, key=lambda j: abs(j - i))[:2]]
             per = sum(q["cpu"] for q in near) / sum(steps(q) for q in near) if near else float("nan")
             est = per * steps(p)
             if p["wall"] is not None:  # no more CPU than its threads had wall time
                 est = min(est, p["wall"] * p["threads"])
             per = est / steps(p) if steps(p) else per
-            est_total += est if est == est else 0.0
+            est_total += 0.0 if math.isnan(est) else est
             cpu = f"{est:7.0f} s est"
         when = f"{p['start']:%d %b %H:%M}-{p['end']:%H:%M}" if p["start"] and p["end"] else "(running)"
         wall = f"{p['wall']:6.0f} s" if p["wall"] is not None else "       "
@@ -120,7 +120,7 @@ for d in dirs:
     log = open(os.path.join(d, "log.txt")).read().splitlines()
     ends = [int(m.group(1)) for m in (re.search(r"ends at step (\d+)", l) for l in log) if m]
     stage = next((l for l in reversed(log) if "starts at step" in l), "no stage")
-    parts, recorded = part_table(d)
+    parts, recorded = part_table(d, log)
     done = [p for p in parts if p["last"] is not None]
     per_step = float("nan")  # the last ended part's CPU per step, when it was recorded
     if done and done[-1]["cpu"] is not None and steps(done[-1]) > 0:
