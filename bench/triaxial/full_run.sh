@@ -10,7 +10,7 @@
 #                                      THREADS=N: N threads instead of 1, e.g. for the last run left)
 #   bash bench/triaxial/full_run.sh stop G                      stop a running G (checkpoint written)
 #   bash bench/triaxial/full_run.sh save G                      copy the run back (after it ended)
-#   python3 bench/triaxial/full_status.py                        where the kept runs stand, CPU left
+#   python3 bench/triaxial/full_status.py [--parts]              where the kept runs stand, CPU left
 #
 # G: poly | ellipsoids | superellipsoids | spheres. GRAINS: default build/bin/grains.
 # `run` works in build/full_runs/<G>/ (created from the committed state when missing), one
@@ -31,6 +31,15 @@ scene="data/scenes/triaxial_$G.toml"
 keep="$ROOT/bench/results/triaxial/full/resumable/$G"
 work=${WORK:-$ROOT/build/full_runs/$G}  # WORK: another run directory of the same layout
 files=(triaxial.csv series.csv coordination.csv log.txt)
+# The grains processes writing to $work/run (not /usr/bin/time or timeout, whose command
+# lines hold grains' arguments too).
+run_pids() {
+  local p
+  for p in $(pgrep -x grains); do
+    tr '\0' ' ' < "/proc/$p/cmdline" 2> /dev/null | grep -q -- "-o $work/run " && echo "$p"
+  done
+  return 0
+}
 
 case "$cmd" in
   run)
@@ -73,10 +82,7 @@ case "$cmd" in
     # waiting /usr/bin/time still writes the part's CPU time. A pkill by command line also hits
     # /usr/bin/time and timeout (theirs holds grains' arguments): that part's CPU time is lost
     # (seven parts on 20-21 Dec).
-    pids=()
-    for p in $(pgrep -x grains); do
-      tr '\0' ' ' < "/proc/$p/cmdline" 2> /dev/null | grep -q -- "-o $work/run " && pids+=("$p")
-    done
+    mapfile -t pids < <(run_pids)
     [ ${#pids[@]} -gt 0 ] || { echo "full_run.sh: no grains running in $work/run" >&2; exit 1; }
     kill -TERM "${pids[@]}"
     while kill -0 "${pids[@]}" 2> /dev/null; do sleep 1; done
@@ -84,8 +90,8 @@ case "$cmd" in
     ;;
   save)
     [ -f "$work/run/checkpoint.bin" ] || { echo "full_run.sh: no checkpoint in $work/run" >&2; exit 1; }
-    if pgrep -f -- "-o $work/run" > /dev/null || fuser -s "$work/run/series.csv" 2> /dev/null; then
-      echo "full_run.sh: the run in $work is still going; stop it first (SIGTERM)" >&2; exit 1
+    if [ -n "$(run_pids)" ] || fuser -s "$work/run/series.csv" 2> /dev/null; then
+      echo "full_run.sh: the run in $work is still going; stop it first: bash bench/triaxial/full_run.sh stop $G" >&2; exit 1
     fi
     mkdir -p "$keep"
     for f in "${files[@]}"; do [ -f "$work/run/$f" ] && cp "$work/run/$f" "$keep/$f.tmp" && mv "$keep/$f.tmp" "$keep/$f"; done
