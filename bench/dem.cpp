@@ -14,7 +14,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 
 using namespace grains::dem;
 

@@ -38,8 +38,8 @@
 #include <vector>
 
 #include "grains/contact/contact.h"
-#include "grains/dem/checkpoint.h"
-#include "grains/dem/scene.h"
+#include "grains/checkpoint/checkpoint.h"
+#include "grains/scene/scene.h"
 
 using namespace grains;
 using namespace grains::dem;

@@ -1,9 +1,20 @@
-# libdem: the simulator. Depends on libshape, never the reverse.
-#   module   depends on                      third-party
-#   dem      shape contact library           OpenMP, toml++, VTK (output), nlohmann_json
+# libdem: the simulator. Depends on libshape, never the reverse. One static library per
+# folder of src/:
+#   module      depends on              third-party
+#   dem         shape contact           OpenMP            the engine: world, contacts, broad
+#                                                         phase, mesh walls, measure, stages,
+#                                                         effects (no files, no scene format)
+#   scene       dem library             toml++            scene TOML -> World + stages
+#   checkpoint  dem                     -                 binary checkpoints of a run's state
+#   demio       dem scene checkpoint    VTK (heavy)       a run's outputs: CSV series, VTK
+#                                                         frames, progress, resume
+# So the engine, the scene reader and checkpoints build without PCL/CGAL/Ceres/Ipopt/VTK
+# (GRAINS_WITH_HEAVY=OFF, the sanitizer build), and their tests run there.
 include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
+grains_module(dem        DIR libdem DEPENDS shape contact PUBLIC_LIBS OpenMP::OpenMP_CXX)
+grains_module(scene      DIR libdem DEPENDS dem library PRIVATE_LIBS PkgConfig::TOMLPP)
+grains_module(checkpoint DIR libdem DEPENDS dem)
 if(GRAINS_WITH_HEAVY)
-  grains_module(dem DIR libdem DEPENDS shape contact library
-                PUBLIC_LIBS OpenMP::OpenMP_CXX
-                PRIVATE_LIBS PkgConfig::TOMLPP ${VTK_LIBRARIES} nlohmann_json::nlohmann_json)
+  grains_module(demio DIR libdem DEPENDS dem scene checkpoint
+                PRIVATE_LIBS ${VTK_LIBRARIES} nlohmann_json::nlohmann_json)
 endif()

@@ -8,16 +8,21 @@
 #   io           shape                         PCL, CGAL          (heavy)
 #   morphology   shape io                      CGAL, nlohmann_json (heavy)
 #   fit          shape io                      Ceres, Ipopt       (heavy)
-#   library      shape io morphology fit       nlohmann_json      (heavy)
+#   library      shape                         nlohmann_json      (the file format and the
+#                                                                  shape generators; light)
+#   from_scan    shape io morphology fit library                  (heavy: scan -> particle)
 include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
 
 grains_module(shape    DIR libshape PUBLIC_LIBS Eigen3::Eigen)
 grains_module(contact  DIR libshape DEPENDS shape)
+# The library format reads fit reports as plain data (grains/fit/fit.h's structs): it needs
+# the fit module's header, not its solvers.
+grains_module(library  DIR libshape DEPENDS shape PUBLIC_LIBS nlohmann_json::nlohmann_json)
 if(GRAINS_WITH_HEAVY)
   grains_module(io         DIR libshape DEPENDS shape
                 PRIVATE_LIBS ${PCL_LIBRARIES} CGAL::CGAL
                 PRIVATE_INCLUDES ${PCL_INCLUDE_DIRS})
   grains_module(morphology DIR libshape DEPENDS shape io PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS CGAL::CGAL)
   grains_module(fit        DIR libshape DEPENDS shape io PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
-  grains_module(library    DIR libshape DEPENDS shape io morphology fit PUBLIC_LIBS nlohmann_json::nlohmann_json)
+  grains_module(from_scan  DIR libshape DEPENDS shape io morphology fit library)
 endif()

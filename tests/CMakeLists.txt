@@ -1,9 +1,11 @@
 # One GoogleTest executable per folder (tests/shape -> test_shape, ...). tests/support holds
 # shared helpers (random shapes and poses, matchers). Folders whose module needs the heavy
-# dependencies are skipped when GRAINS_WITH_HEAVY is OFF (the sanitizer build).
+# dependencies are skipped when GRAINS_WITH_HEAVY is OFF (the sanitizer build): the
+# geometry, and the DEM engine with its scene reader and checkpoints (tests/dem), which need
+# none of them; their outputs (VTK) are tested in tests/demio.
 include(GoogleTest)
 get_property(mods GLOBAL PROPERTY GRAINS_MODULES)
-set(light_dirs shape contact)
+set(light_dirs shape contact dem)
 
 file(GLOB support_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(grains_test_support STATIC ${support_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/empty.cpp)

@@ -8,9 +8,9 @@
 #include <thread>
 
 #include "commands.h"
-#include "grains/dem/progress.h"
+#include "grains/demio/progress.h"
 #include "grains/io/scan.h"
-#include "grains/library/from_scan.h"
+#include "grains/from_scan/from_scan.h"
 #include "grains/library/library.h"
 
 namespace grains::cli {

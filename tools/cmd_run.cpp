@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "commands.h"
-#include "grains/dem/checkpoint.h"
-#include "grains/dem/run_output.h"
-#include "grains/dem/scene.h"
+#include "grains/checkpoint/checkpoint.h"
+#include "grains/demio/run_output.h"
+#include "grains/scene/scene.h"
 
 namespace grains::cli {
 namespace {

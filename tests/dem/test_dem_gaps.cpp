@@ -8,7 +8,7 @@
 #include <string>
 
 #include "grains/contact/contact.h"
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 #include "support/dem_scratch.h"
 
 using namespace grains;

@@ -2,7 +2,7 @@
 // follow the analytic rigid motion, the contact law sees the wall's velocity at the contact
 // point, the facet grid (in mesh coordinates) misses no contact of a turning drum, grains in
 // a rotating closed drum are carried up its wall in the drum's sense, and a run with a
-// turning mesh resumes from a checkpoint bit-identically.
+// turning mesh resumes from a checkpoint bit-identically (its outputs: tests/demio).
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -15,11 +15,11 @@
 #include <gtest/gtest.h>
 
 #include "grains/contact/contact.h"
-#include "grains/dem/checkpoint.h"
+#include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/mesh_wall.h"
-#include "grains/dem/run_output.h"
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 #include "support/dem_scratch.h"
+#include "support/drum.h"
 
 namespace fs = std::filesystem;
 using namespace grains::dem;
@@ -28,49 +28,10 @@ using Tri = std::array<Vec3, 3>;
 
 namespace {
 
+using grains::testdem::closed_drum;
+using grains::testdem::drum_scene;
+using grains::testdem::kMaterials;
 using grains::testdem::scratch_dir;
-
-// A closed drum: an n-gon cylinder of radius r along x from -L/2 to L/2, with end caps
-// (fans about the axis).
-std::vector<Tri> closed_drum(double r, double L, int n) {
-  std::vector<Tri> t;
-  const Vec3 e0(-L / 2, 0, 0), e1(L / 2, 0, 0);
-  for (int k = 0; k < n; ++k) {
-    const double a0 = 2 * M_PI * k / n, a1 = 2 * M_PI * ((k + 1) % n) / n;  // the last corner is the first, exactly
-    const Vec3 q0(0, r * std::cos(a0), r * std::sin(a0)), q1(0, r * std::cos(a1), r * std::sin(a1));
-    t.push_back({e0 + q0, e0 + q1, e1 + q1});
-    t.push_back({e0 + q0, e1 + q1, e1 + q0});
-    t.push_back({e0, e0 + q1, e0 + q0});
-    t.push_back({e1, e1 + q0, e1 + q1});
-  }
-  return t;
-}
-
-const char* kMaterials = R"([[materials]]
-name = "g"
-kn = 2e4
-kt = 1.5e4
-friction = 0.5
-rolling_friction = 0.1
-restitution = 0.4
-)";
-
-// Spheres and poly-superellipsoids at rest in the lower half of a drum (r 0.1, L 0.1)
-// turning about its axis (x) at `wx` rad/s.
-std::string drum_scene(double wx, int steps) {
-  std::ostringstream o;
-  o << "[domain]\nmin = [-0.2, -0.2, -0.2]\nmax = [0.2, 0.2, 0.2]\n[time]\ndt = 1e-4\n" << kMaterials
-    << "[[walls]]\ntype = \"mesh\"\nname = \"drum\"\nfile = \"drum.stl\"\nangular_velocity = [" << wx << ", 0, 0]\n"
-    << "[[particles]]\nplacement = \"lattice\"\nlattice = [2, 3, 2]\n"
-       "region = { min = [-0.04, -0.06, -0.07], max = [0.04, 0.06, -0.01] }\n"
-       "shape = { kind = \"sphere\", radius = [0.012, 0.015] }\n"
-       "[[particles]]\nplacement = \"lattice\"\nlattice = [1, 2, 1]\n"
-       "region = { min = [-0.02, -0.04, 0.0], max = [0.02, 0.04, 0.03] }\n"
-       "shape = { kind = \"poly_superellipsoid\", e1 = 0.8, e2 = 1.2, lx = 0.03, ly = 0.022, lz = 0.02, ex = 0.4, ey = 0.6, ez = 0.5 }\n"
-       "[[effects]]\ntype = \"gravity\"\n[[stages]]\nstop = { steps = "
-    << steps << " }\n";
-  return o.str();
-}
 
 // Angular momentum of the grains about the drum's axis (x through the origin).
 double axial_momentum(const World& w) {
@@ -232,7 +193,6 @@ TEST(DemMeshMotion, RotatingDrumCarriesGrainsUpItsWall) {
     // The lifted bed's weight acts on the +y side (for wx > 0): its torque on the drum about
     // the axis resists the rotation; series.csv reports it for a turning mesh.
     EXPECT_LT(s * w.mesh_torque(0).x(), 0) << wx << " " << w.mesh_torque(0).transpose();
-    EXPECT_NE(RunOutput::csv_header(w).find(",wall_drum_torque"), std::string::npos);
     EXPECT_EQ(w.mesh_contacts.dropped, 0);
     EXPECT_GT(w.walls[0].contacts, 5);
   }
@@ -494,53 +454,4 @@ TEST(DemMeshMotion, RollingResistanceIsRelativeToTheTurningWall) {
     if (spin == wz) EXPECT_LT(w.p.t[0].norm(), 1e-12 * full) << w.p.t[0].transpose();
     else EXPECT_NEAR(w.p.t[0].z(), full, 1e-3 * full) << w.p.t[0].transpose();
   }
-}
-
-namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-struct Killed {};
-// A drum run with its outputs (series every 50 steps with the torque column, checkpoints
-// every 800), "killed" at step `kill_at` (no stage end, no final checkpoint), or resumed.
-void drum_run(const fs::path& dir, std::int64_t kill_at, bool resume) {
-  std::string text = drum_scene(5.0, 2000) + "[output]\ncsv_every = 50\ncheckpoint_every = 800\nprogress = false\n";
-  Scene sc = load_scene_text(text, "drum.toml", dir.string());
-  std::string record;
-  if (resume) load_checkpoint((dir / "checkpoint.bin").string(), sc.sim, sc.hash, &record);
-  RunOutput out(sc, dir.string(), resume, false, record);
-  struct Driver : Observer {
-    RunOutput& out;
-    std::int64_t kill_at;
-    Driver(RunOutput& o, std::int64_t k) : out(o), kill_at(k) {}
-    void stage_started(const World& w, const Stage& s, int i) override { out.stage_started(w, s, i); }
-    void stepped(const World& w, const Stage& s, int i, std::int64_t k) override {
-      out.stepped(w, s, i, k);
-      if (w.step_count == kill_at) throw Killed{};
-    }
-    void stage_ended(const World& w, const Stage& s, int i, const std::string& why) override { out.stage_ended(w, s, i, why); }
-  } drv(out, kill_at);
-  try {
-    sc.sim.run(&drv);
-  } catch (const Killed&) {
-  }
-}
-}  // namespace
-
-TEST(DemMeshMotion, TurningDrumResumedRunWritesTheSameSeries) {
-  const fs::path a = scratch_dir("mesh_motion_resume_a"), b = scratch_dir("mesh_motion_resume_b");
-  for (const fs::path& d : {a, b}) write_stl((d / "drum.stl").string(), closed_drum(0.1, 0.1, 24));
-  drum_run(a, -1, false);
-  drum_run(b, 1900, false);  // killed after the checkpoint at 1600; rows 1650..1900 are extra
-  ASSERT_NE(slurp(a / "series.csv"), slurp(b / "series.csv"));
-  drum_run(b, -1, true);
-  const std::string sa = slurp(a / "series.csv");
-  EXPECT_NE(sa.find(",wall_drum_torque\n"), std::string::npos);
-  EXPECT_EQ(sa, slurp(b / "series.csv"));
-  // The last row's torque is that of grains on the wall (not zero).
-  const std::string last = sa.substr(sa.rfind('\n', sa.size() - 2) + 1);
-  EXPECT_LT(std::stod(last.substr(last.rfind(',') + 1)), -1e-3) << last;
 }

@@ -11,9 +11,9 @@
 
 #include <gtest/gtest.h>
 
-#include "grains/dem/checkpoint.h"
+#include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/mesh_wall.h"
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 #include "support/dem_scratch.h"
 
 namespace fs = std::filesystem;

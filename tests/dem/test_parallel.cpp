@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "grains/dem/mesh_wall.h"
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 
 namespace fs = std::filesystem;
 using namespace grains::dem;

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 
 using namespace grains::dem;
 using grains::Vec3;

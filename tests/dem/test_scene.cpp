@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 
 using namespace grains::dem;
 

@@ -12,7 +12,7 @@
 
 #include <unistd.h>
 
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 #include "grains/library/generate.h"
 
 using namespace grains::dem;

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "grains/contact/contact.h"
-#include "grains/dem/checkpoint.h"
-#include "grains/dem/scene.h"
+#include "grains/checkpoint/checkpoint.h"
+#include "grains/scene/scene.h"
 #include "support/dem_scratch.h"
 
 using namespace grains;

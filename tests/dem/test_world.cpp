@@ -9,10 +9,10 @@
 #include <random>
 #include <set>
 
-#include "grains/dem/checkpoint.h"
+#include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/effects.h"
-#include "grains/dem/run_output.h"
-#include "grains/dem/scene.h"
+#include "grains/demio/run_output.h"
+#include "grains/scene/scene.h"
 #include "support/dem_scratch.h"
 
 using namespace grains;

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "grains/dem/progress.h"
+#include "grains/demio/progress.h"
 
 using namespace grains::dem;
 

@@ -9,10 +9,10 @@
 
 #include <gtest/gtest.h>
 
-#include "grains/dem/checkpoint.h"
-#include "grains/dem/run_output.h"
-#include "grains/dem/scene.h"
-#include "grains/dem/vtk_output.h"
+#include "grains/checkpoint/checkpoint.h"
+#include "grains/demio/run_output.h"
+#include "grains/scene/scene.h"
+#include "grains/demio/vtk_output.h"
 #include "support/dem_scratch.h"
 
 namespace fs = std::filesystem;

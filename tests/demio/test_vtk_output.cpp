@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "grains/dem/vtk_output.h"
+#include "grains/demio/vtk_output.h"
 
 namespace fs = std::filesystem;
 using namespace grains::dem;

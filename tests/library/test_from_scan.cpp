@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "grains/library/from_scan.h"
+#include "grains/from_scan/from_scan.h"
 
 using namespace grains;
 using namespace grains::library;

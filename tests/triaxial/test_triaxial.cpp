@@ -16,7 +16,7 @@
 
 #include <unistd.h>
 
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 #include "grains/dem/triaxial.h"
 #include "grains/dem/world.h"
 

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "grains/dem/checkpoint.h"
-#include "grains/dem/run_output.h"
-#include "grains/dem/scene.h"
+#include "grains/checkpoint/checkpoint.h"
+#include "grains/demio/run_output.h"
+#include "grains/scene/scene.h"
 #include "support/dem_scratch.h"
 
 namespace grains::dem {

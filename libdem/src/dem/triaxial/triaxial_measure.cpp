@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dem/output/atomic_file.h"
+#include "dem/atomic_file.h"
 #include "grains/dem/triaxial.h"
 #include "grains/dem/world.h"
 

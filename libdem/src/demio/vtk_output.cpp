@@ -1,6 +1,6 @@
-// VTK XML writers and readers behind grains/dem/vtk_output.h. The only translation unit of
+// VTK XML writers and readers behind grains/demio/vtk_output.h. The only translation unit of
 // libdem (with vtk_read.cpp) that includes VTK headers.
-#include "grains/dem/vtk_output.h"
+#include "grains/demio/vtk_output.h"
 
 #include <algorithm>
 #include <cmath>
@@ -26,7 +26,7 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include "grains/shape/poly_superellipsoid.h"
-#include "dem/output/atomic_file.h"
+#include "dem/atomic_file.h"
 
 namespace grains::dem {
 

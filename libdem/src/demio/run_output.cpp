@@ -1,4 +1,4 @@
-#include "grains/dem/run_output.h"
+#include "grains/demio/run_output.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -8,12 +8,12 @@
 #include <map>
 #include <sstream>
 
-#include "dem/output/atomic_file.h"
-#include "grains/dem/checkpoint.h"
+#include "dem/atomic_file.h"
+#include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/effects.h"
 #include "grains/dem/mesh_wall.h"
-#include "grains/dem/progress.h"
-#include "grains/dem/vtk_output.h"
+#include "grains/demio/progress.h"
+#include "grains/demio/vtk_output.h"
 
 namespace grains::dem {
 

@@ -1,7 +1,7 @@
 // Scene reader: TOML -> Simulation. Parsing lives only here; effects and the world take
 // plain option structs. Every table is read through Tab, which remembers the keys it was
 // asked for, so that any other key is reported (with its line) as unknown.
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 
 #include <algorithm>
 #include <cmath>

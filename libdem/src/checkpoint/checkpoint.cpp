@@ -1,4 +1,4 @@
-#include "grains/dem/checkpoint.h"
+#include "grains/checkpoint/checkpoint.h"
 
 #include <cstdio>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-// Read-back through VTK's XML readers (see read_vtk_xml in grains/dem/vtk_output.h).
+// Read-back through VTK's XML readers (see read_vtk_xml in grains/demio/vtk_output.h).
 #include <stdexcept>
 #include <string>
 
@@ -16,7 +16,7 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLUnstructuredGridReader.h>
 
-#include "grains/dem/vtk_output.h"
+#include "grains/demio/vtk_output.h"
 
 namespace grains::dem {
 

@@ -8,8 +8,8 @@
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
 
-#include "dem/output/atomic_file.h"
-#include "grains/dem/vtk_output.h"
+#include "dem/atomic_file.h"
+#include "grains/demio/vtk_output.h"
 
 namespace grains::dem {
 

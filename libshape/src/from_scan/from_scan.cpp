@@ -1,4 +1,4 @@
-#include "grains/library/from_scan.h"
+#include "grains/from_scan/from_scan.h"
 
 #include <filesystem>
 

@@ -1,4 +1,4 @@
-#include "grains/dem/progress.h"
+#include "grains/demio/progress.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "dem/output/atomic_file.h"
+#include "dem/atomic_file.h"
 
 #include <fstream>
 #include <stdexcept>

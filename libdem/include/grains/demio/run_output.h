@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <string>
 
-#include "grains/dem/scene.h"
+#include "grains/scene/scene.h"
 
 namespace grains::dem {
 
