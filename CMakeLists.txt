@@ -29,6 +29,8 @@ include(cmake/GrainsDeps.cmake)
 add_subdirectory(libshape)
 add_subdirectory(libdem)
 add_subdirectory(tools)
+# The Python module (docs/python.md), when pybind11 and the Python headers are found.
+add_subdirectory(python)
 
 # Our own switch: a dependency's CMake config (VTK/PCL) leaves BUILD_TESTING=OFF in the cache.
 option(GRAINS_BUILD_TESTS "Build the GoogleTest suite" ON)
