@@ -228,7 +228,7 @@ with its fit report and scan/fitted descriptors) and a dict {file: message} of t
           py::gil_scoped_release release;
           d = morphology::describe_scan(scan);
         } else {
-          const std::string path = x.cast<std::string>();
+          const std::string path = x.cast<Path>().string();
           py::gil_scoped_release release;
           d = morphology::describe_scan(io::read_scan(path));
         }
