@@ -29,8 +29,6 @@ include(cmake/GrainsDeps.cmake)
 add_subdirectory(libshape)
 add_subdirectory(libdem)
 add_subdirectory(tools)
-# The Python module (docs/python.md), when pybind11 and the Python headers are found.
-add_subdirectory(python)
 
 # Our own switch: a dependency's CMake config (VTK/PCL) leaves BUILD_TESTING=OFF in the cache.
 option(GRAINS_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -38,4 +36,7 @@ if(GRAINS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The Python module (docs/python.md), when pybind11 and the Python headers are found; after
+# enable_testing(), which its pytest run needs.
+add_subdirectory(python)
 add_subdirectory(bench)

@@ -39,11 +39,16 @@ foreach(f IN LISTS py_files)
   configure_file(${f} ${pkg_dir}/${n} COPYONLY)
 endforeach()
 
-# cmake --install: into the interpreter's platform site-packages below the prefix
-# (e.g. /usr/local/lib/python3/dist-packages on Debian), overridable with GRAINS_PYTHON_INSTALL_DIR.
+# cmake --install: into the interpreter's site folder below the prefix, as pip would put it
+# (Debian: lib/python3.X/dist-packages, which Debian's python3 reads under /usr/local);
+# overridable with GRAINS_PYTHON_INSTALL_DIR (relative to the prefix, or absolute).
 if(NOT GRAINS_PYTHON_INSTALL_DIR)
-  execute_process(COMMAND ${Python3_EXECUTABLE} -c
-                    "import sysconfig; print(sysconfig.get_path('platlib', vars={'base': '', 'platbase': ''}).lstrip('/'))"
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c [=[
+import sysconfig
+s = "posix_local" if "posix_local" in sysconfig.get_scheme_names() else "posix_prefix"
+p = sysconfig.get_path("platlib", s, vars={"base": "/P", "platbase": "/P"})
+print(p.split("/P/", 1)[1].removeprefix("local/"))
+]=]
                   OUTPUT_VARIABLE GRAINS_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
 install(TARGETS grains_python LIBRARY DESTINATION ${GRAINS_PYTHON_INSTALL_DIR}/grains)
