@@ -146,11 +146,8 @@ def main():
     ax[1].plot(h[:, 0], h[:, 2])
     ax[1].set(xlabel="t (s)", ylabel="mean coordination", title="packing")
     if triaxial is not None:
-        cols = list(triaxial)
-        x = next(c for c in cols if "strain" in c)
-        y = next(c for c in cols if "deviator" in c or "q" == c)
-        ax[2].plot(triaxial[x], triaxial[y])
-        ax[2].set(xlabel=x, ylabel=y, title="triaxial")
+        ax[2].plot(100 * triaxial["axial_strain"], triaxial["q_over_p"])
+        ax[2].set(xlabel="axial strain (%)", ylabel="q / p", title="triaxial (docs/triaxial.md)")
     fig.tight_layout()
     fig.savefig(out / "demo_chain.png", dpi=120)
     print(f"figure -> {out / 'demo_chain.png'}")
