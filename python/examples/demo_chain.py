@@ -122,7 +122,7 @@ def main():
     if args.triaxial:
         text = (ROOT / "data" / "scenes" / "triaxial_demo.toml.in").read_text()
         tri_file = out / "triaxial_demo.toml"
-        tri_file.write_text(text.replace("@LIBRARY@", str((out / "fitted.json").resolve())))
+        tri_file.write_text(text.replace("@LIBRARY@", str((out / "resampled.json").resolve())))
         tri = grains.Scene(tri_file, out=out / "triaxial", progress=True)
         for k, name in enumerate(tri.stage_names):
             tri.run_stage()

@@ -168,9 +168,12 @@ points. Runs without the GIL.
 
   m.def("fit_files", [](const std::vector<Path>& input_paths, const std::string& solver, const std::string& objective,
                         const std::string& loss, double loss_scale, double e_min, double e_max, double tolerance,
-                        int max_iterations, std::size_t max_points, int starts, int threads) {
+                        int max_iterations, std::size_t max_points, int starts, int threads,
+                        const py::object& progress) {
         const fit::FitOptions o = fit_options(solver, objective, loss, loss_scale, e_min, e_max, tolerance,
                                               max_iterations, max_points, starts, 1);
+        if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
+          throw py::type_error("progress must be callable: progress(done, total)");
         std::vector<std::string> inputs;
         for (const Path& p : input_paths) inputs.push_back(p.string());
         const std::vector<std::string> files = io::expand_inputs(inputs);
@@ -184,9 +187,11 @@ points. Runs without the GIL.
         }
         std::vector<std::optional<library::Particle>> results(files.size());
         std::vector<std::string> errors(files.size());
+        std::optional<py::error_already_set> progress_error;
         {
           py::gil_scoped_release release;
           const int nt = threads > 0 ? threads : omp_get_max_threads();
+          std::size_t done = 0;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
           for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(files.size()); ++i) {
             try {
@@ -195,8 +200,21 @@ points. Runs without the GIL.
               const std::string msg = e.what();
               errors[i] = msg.find(files[i]) == std::string::npos ? files[i] + ": " + msg : msg;
             }
+#pragma omp critical(grains_fit_progress)
+            {
+              ++done;
+              if (!progress.is_none() && !progress_error) {
+                py::gil_scoped_acquire acquire;
+                try {
+                  progress(done, files.size());
+                } catch (py::error_already_set& e) {
+                  progress_error.emplace(std::move(e));  // raised after the batch
+                }
+              }
+            }
           }
         }
+        if (progress_error) throw std::move(*progress_error);
         library::Library lib;
         lib.info = {{"generator", "grains fit"}, {"solver", solver}, {"objective", objective}, {"loss", loss},
                     {"e_bounds", {e_min, e_max}}};
@@ -209,12 +227,14 @@ points. Runs without the GIL.
       py::arg("inputs"), py::kw_only(), py::arg("solver") = "ceres", py::arg("objective") = "radial",
       py::arg("loss") = "none", py::arg("loss_scale") = 0.02, py::arg("e_min") = 0.1, py::arg("e_max") = 1.9,
       py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 200, py::arg("max_points") = 0, py::arg("starts") = 3,
-      py::arg("threads") = 0, R"doc(
+      py::arg("threads") = 0, py::arg("progress") = py::none(), R"doc(
 `grains fit INPUT...` without the file: fits every scan of `inputs` (files, directories,
 globs), `threads` grains at a time (0: all cores), and returns (library, failures): a
 grains.Library of the successes (ids from the file names, made unique as the CLI does; each
 with its fit report and scan/fitted descriptors) and a dict {file: message} of the failures
-(a batch goes on past them). Write it with library.write(path). Runs without the GIL.
+(a batch goes on past them). Write it with library.write(path). progress(done, total), if
+given, is called after each file (with the GIL; its exception is raised after the batch).
+Runs without the GIL.
 )doc");
 
   m.def("describe", [](const py::object& x, int resolution) {

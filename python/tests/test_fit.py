@@ -81,8 +81,11 @@ def test_fit_points_and_options():
 def test_fit_files_reports_failures(source, tmp_path):
     bad = tmp_path / "bad.xyz"
     bad.write_text("1 2 3\n")
-    lib, failures = grains.fit_files([source / "data/scans/poly_noise1.ply", bad], threads=1)
+    calls = []
+    lib, failures = grains.fit_files([source / "data/scans/poly_noise1.ply", bad], threads=1,
+                                     progress=lambda done, total: calls.append((done, total)))
     assert len(lib) == 1 and list(failures) == [str(bad)]
+    assert calls == [(1, 2), (2, 2)]
     assert str(bad) in failures[str(bad)]
 
 
