@@ -1,12 +1,14 @@
 // grains.Scene: libdem's scene files run from Python (docs/python.md). Kept in its own file
 // (the only one that includes libdem) so that a move of libdem's headers touches nothing else.
 //
-// Stepping: Simulation::run runs to the end of the last stage. A pause after N steps is its
-// stop_requested flag, set by the observer below; the stage_ended("interrupted") that follows
-// and the stage_started of the next run() call are not passed on to the run's outputs, so a
-// run made of pauses writes the same files as one uninterrupted run. One stage at a time:
-// the later stages are moved out of Simulation::stages while it runs (effects are owned by
-// pointer, so nothing that refers to them moves).
+// Stepping: Simulation::run runs to the end of the last stage. drive() below runs one stage
+// at a time (the later stages are moved out of Simulation::stages meanwhile; effects are
+// owned by pointer, so nothing that refers to them moves) and pauses inside a stage with
+// run()'s stop_requested flag, set by the observer. The stage_ended("interrupted") that a
+// pause gives and the stage_started of the next call are not passed on to the run's
+// outputs, so a run made of pauses writes the same files as one uninterrupted run. A pause
+// that falls on a stage's last step lets the stage end instead (its end is written, and
+// stage_index names the next stage).
 #include <omp.h>
 
 #include <chrono>
@@ -95,6 +97,7 @@ class Driver : public dem::Observer {
       : s_(s), self_(std::move(self)), callback_(std::move(callback)), every_(every), limit_(limit) {}
   std::optional<py::error_already_set> error;
   bool interrupted = false;  // Ctrl-C or an exception: the run stopped on Python's request
+  bool halt = false;         // stop after this step (limit, callback's False, interrupted)
 
   void stage_started(const dem::World& w, const dem::Stage& st, int i) override {
     if (s_.paused) {  // the same stage goes on: its start was passed on already
@@ -106,7 +109,7 @@ class Driver : public dem::Observer {
   void stepped(const dem::World& w, const dem::Stage& st, int i, std::int64_t k) override {
     if (s_.out) s_.out->stepped(w, st, i, k);
     ++steps_;
-    if (limit_ >= 0 && steps_ >= limit_) s_.scene.sim.stop_requested = true;
+    if (limit_ >= 0 && steps_ >= limit_) halt = true;
     const bool call = !callback_.is_none() && every_ > 0 && w.step_count % every_ == 0;
     const auto now = Clock::now();
     if (call || now - last_check_ > std::chrono::milliseconds(50)) {
@@ -114,13 +117,14 @@ class Driver : public dem::Observer {
       py::gil_scoped_acquire acquire;
       try {
         if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-        if (call && callback_(self_).is(py::bool_(false))) s_.scene.sim.stop_requested = true;
+        if (call && callback_(self_).is(py::bool_(false))) halt = true;
       } catch (py::error_already_set& e) {
         error.emplace(std::move(e));
-        interrupted = true;
-        s_.scene.sim.stop_requested = true;
+        interrupted = halt = true;
       }
     }
+    // Pause inside the stage; on its last step the stage ends by itself (and drive stops).
+    if (halt && s_.scene.sim.should_stop(i).empty()) s_.scene.sim.stop_requested = true;
   }
   void stage_ended(const dem::World& w, const dem::Stage& st, int i, const std::string& why) override {
     if (why == "interrupted") {
@@ -147,32 +151,33 @@ void drive(py::object self, const py::object& callback, std::int64_t every, std:
   dem::Simulation& sim = s.scene.sim;
   if (sim.stage_index >= static_cast<int>(sim.stages.size()) || limit == 0) return;
   Driver d(s, self, callback, every, limit);
-  std::vector<dem::Stage> later;
   s.running = true;
   try {
     py::gil_scoped_release release;
-    if (one_stage) {
+    while (sim.stage_index < static_cast<int>(sim.stages.size())) {
       const auto cut = sim.stages.begin() + sim.stage_index + 1;
-      later.assign(std::make_move_iterator(cut), std::make_move_iterator(sim.stages.end()));
+      std::vector<dem::Stage> later(std::make_move_iterator(cut), std::make_move_iterator(sim.stages.end()));
       sim.stages.erase(cut, sim.stages.end());
+      struct Restore {
+        dem::Simulation& sim;
+        std::vector<dem::Stage>& later;
+        ~Restore() {
+          for (auto& st : later) sim.stages.push_back(std::move(st));
+          sim.stop_requested = false;
+        }
+      } restore{sim, later};
+      sim.run(&d);
+      if (d.halt || one_stage) break;
     }
-    struct Restore {
-      dem::Simulation& sim;
-      std::vector<dem::Stage>& later;
-      ~Restore() {
-        for (auto& st : later) sim.stages.push_back(std::move(st));
-        sim.stop_requested = false;
-      }
-    } restore{sim, later};
-    sim.run(&d);
   } catch (...) {
     s.running = false;
     throw;
   }
   s.running = false;
   if (d.interrupted) {
-    // As `grains run` on SIGINT: a checkpoint to resume from (the Scene can also go on).
-    if (s.out) {
+    // As `grains run` on SIGINT: a checkpoint to resume from (the Scene can also go on). A
+    // stop on a stage's last step ended the stage, whose end wrote one already.
+    if (s.out && s.paused) {
       py::gil_scoped_release release;
       s.out->checkpoint(sim);
     }

@@ -49,6 +49,14 @@ def test_stage_by_stage_and_step_by_step_equal_one_run(source, reference, tmp_pa
     assert s.step_count == 2000
     same_files(reference, tmp_path / "b", FILES + ("log.txt",))
 
+    # A pause on a stage's last step ends the stage.
+    s = grains.Scene(source / SCENE, out=tmp_path / "c")
+    s.step(1500)
+    assert s.stage_index == 1 and s.stage_step == 0
+    s.step(500)
+    assert s.finished and s.step_count == 2000
+    same_files(reference, tmp_path / "c", FILES + ("log.txt",))
+
 
 def test_overrides_equal_cli_set(cli, source, tmp_path):
     proc = cli("run", source / SCENE, "-o", tmp_path / "cli", "--no-progress",
