@@ -42,6 +42,7 @@ std::vector<std::size_t> shape_list(const py::object& o, const std::string& what
 }
 
 std::size_t broadcast(std::size_t n, std::size_t rows, const std::string& what) {
+  if (rows == 0) throw py::value_error(what + " has no rows");
   if (rows == 1 || rows == n || n == 1) return std::max(n, rows);
   throw py::value_error(what + " has " + std::to_string(rows) + " rows for " + std::to_string(n) + " pairs");
 }

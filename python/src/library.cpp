@@ -18,7 +18,12 @@ library::Interval interval(const py::object& o, const std::string& name) {
     const double v = o.cast<double>();
     return {v, v};
   }
-  const auto v = o.cast<std::vector<double>>();
+  std::vector<double> v;
+  try {
+    v = o.cast<std::vector<double>>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(name + ": expected (lo, hi) or a single number");
+  }
   if (v.size() != 2) throw py::value_error(name + ": expected (lo, hi) or a single number");
   return {v[0], v[1]};
 }
@@ -147,8 +152,13 @@ equivalent_diameter (N,), mass_centre (N, 3), inertia (N, 3, 3) (unit density).
       .def("to_dict", [](const Library& lib) { return to_python(library::to_json(lib)); },
            "The library file's JSON as a dict.")
       .def_static("from_dict", [](const py::dict& d, const std::string& name) {
-            return library::library_from_json(
-                nlohmann::json::parse(py::module_::import("json").attr("dumps")(d).cast<std::string>()), name);
+            nlohmann::json j;
+            try {
+              j = nlohmann::json::parse(py::module_::import("json").attr("dumps")(d).cast<std::string>());
+            } catch (const nlohmann::json::exception& e) {  // NaN or infinity: not JSON
+              throw library::LibraryError(name + ": not valid JSON: " + e.what());
+            }
+            return library::library_from_json(j, name);
           }, py::arg("data"), py::arg("name") = "<dict>", "From the file's JSON as a dict, validated as read() does.")
       .def("to_csv", [](const Library& lib) { return library::to_csv(lib); },
            "`grains library export`'s table as text.")

@@ -142,6 +142,11 @@ unknown format, fewer than 10 points, non-finite values, collinear or coplanar p
                   int max_iterations, std::size_t max_points, int starts, int threads) {
         const fit::FitOptions o = fit_options(solver, objective, loss, loss_scale, e_min, e_max, tolerance,
                                               max_iterations, max_points, starts, threads);
+        if (py::isinstance<py::str>(data) || py::hasattr(data, "__fspath__")) {
+          const std::string path = data.cast<Path>().string();
+          py::gil_scoped_release release;
+          return fit::fit_scan(io::read_scan(path), o);
+        }
         if (py::isinstance<io::Scan>(data)) {
           const io::Scan& scan = data.cast<const io::Scan&>();
           py::gil_scoped_release release;
@@ -157,7 +162,8 @@ unknown format, fewer than 10 points, non-finite values, collinear or coplanar p
       py::arg("loss") = "none", py::arg("loss_scale") = 0.02, py::arg("e_min") = 0.1, py::arg("e_max") = 1.9,
       py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 200, py::arg("max_points") = 0, py::arg("starts") = 3,
       py::arg("threads") = 1, R"doc(
-Fits a poly-superellipsoid (14 unknowns) to a grains.Scan or to points (N, 3) in any frame;
+Fits a poly-superellipsoid (14 unknowns) to a grains.Scan, a scan file's path, or points
+(N, 3) in any frame;
 returns a grains.FitResult (shape, centre, orientation, report). The options are the CLI's
 (`grains fit --help`): solver "ceres"|"ipopt", objective "radial"|"inside-outside", loss
 "none"|"huber"|"cauchy", loss_scale, e_min, e_max, tolerance, max_iterations, max_points,
@@ -248,6 +254,8 @@ Runs without the GIL.
           py::gil_scoped_release release;
           d = morphology::describe_scan(scan);
         } else {
+          if (!py::isinstance<py::str>(x) && !py::hasattr(x, "__fspath__"))
+            throw py::type_error("describe(): data must be a scan file's path, a grains.Scan or a grains.PolySuperellipsoid");
           const std::string path = x.cast<Path>().string();
           py::gil_scoped_release release;
           d = morphology::describe_scan(io::read_scan(path));

@@ -15,7 +15,7 @@ namespace grains::py_bind {
 namespace {
 
 PolySuperellipsoid make_shape(const DArray& radii, double e1, double e2) {
-  if (radii.size() != 6)
+  if (radii.ndim() != 1 || radii.size() != 6)
     throw py::value_error("radii must hold 6 numbers (rx+, rx-, ry+, ry-, rz+, rz-), got shape " + shape_text(radii));
   std::array<double, 6> r;
   std::copy(radii.data(), radii.data() + 6, r.begin());

@@ -63,6 +63,8 @@ def test_contact_broadcasts_and_checks():
         grains.contact([s, s], [0, 0, 0], q, s, np.ones((3, 3)), q)
     with pytest.raises(ValueError, match="position_a\\[0\\] is not finite"):
         grains.contact(s, [np.nan, 0, 0], q, s, [1, 0, 0], q)
+    with pytest.raises(ValueError, match="position_b has no rows"):
+        grains.contact(s, [0, 0, 0], q, s, np.zeros((0, 3)), q)
     with pytest.raises(ValueError, match="method"):
         grains.contact(s, [0, 0, 0], q, s, [1, 0, 0], q, method="epa")
     with pytest.raises(ValueError, match="bad tolerance"):

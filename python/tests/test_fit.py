@@ -51,6 +51,7 @@ def test_fit_equals_cli(cli, source, tmp_path, name, opts, cli_opts):
     for k in ("rms_distance", "max_distance", "iterations", "converged", "final_cost"):
         assert r.report[k] == want["fit"][k], k
 
+    assert grains.fit(path, **opts).shape == r.shape
     lib, failures = grains.fit_files([path], threads=1, **opts)
     assert not failures and len(lib) == 1
     p = lib[0]
@@ -97,5 +98,7 @@ def test_describe_equals_cli(cli, source):
     assert grains.describe(path) == want
     assert grains.describe(grains.read_scan(path)) == want
     shape = grains.PolySuperellipsoid([1, 1, 0.8, 0.8, 0.5, 0.5], 1.0, 1.0)
+    with pytest.raises(TypeError, match="describe"):
+        grains.describe(12)
     d = grains.describe(shape)
     assert d["source"] == "poly-superellipsoid" and abs(d["convexity"] - 1) < 1e-12

@@ -81,4 +81,8 @@ def test_library_errors_are_the_cli_s(cli, tmp_path):
     assert str(e.value) == msg
     with pytest.raises(grains.LibraryError):
         grains.generate_library(3, e1=(1.5, 0.5))
+    with pytest.raises(TypeError, match="e1"):
+        grains.generate_library(3, e1="x")
+    with pytest.raises(grains.LibraryError, match="not valid JSON"):
+        grains.Library.from_dict({"format": float("nan")})
     assert not (tmp_path / "x.json").exists() and not (tmp_path / "x.csv").exists()

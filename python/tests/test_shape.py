@@ -60,6 +60,8 @@ def test_bad_arrays_raise_value_error():
     s = grains.PolySuperellipsoid(*SHAPES[0])
     with pytest.raises(ValueError, match=r"radii must hold 6 numbers"):
         grains.PolySuperellipsoid([1, 1, 1], 1, 1)
+    with pytest.raises(ValueError, match=r"radii must hold 6 numbers"):
+        grains.PolySuperellipsoid(np.ones((2, 3)), 1, 1)
     with pytest.raises(ValueError, match=r"directions must be an \(N, 3\) array.*\(4, 2\)"):
         s.support(np.ones((4, 2)))
     with pytest.raises(ValueError, match=r"points must be an \(N, 3\) array"):
