@@ -69,20 +69,17 @@ class PyScene {
         const std::string key = py::str(k).cast<std::string>();
         overrides.push_back(key + "=" + toml_value(v, key));
       }
+    const std::string checkpoint = resume.is_none() ? std::string() : resume.cast<Path>().string();
     std::string record;
     {
       py::gil_scoped_release release;
       scene = dem::load_scene(path.string(), overrides);
-      if (!resume.is_none()) {
-        py::gil_scoped_acquire acquire;
-        const std::string cp = py::str(resume).cast<std::string>();
-        py::gil_scoped_release again;
-        dem::load_checkpoint(cp, scene.sim, scene.hash, &record, &notes,
+      if (!checkpoint.empty())
+        dem::load_checkpoint(checkpoint, scene.sim, scene.hash, &record, &notes,
                              numerics == "scene" ? dem::ResumeNumerics::Scene : dem::ResumeNumerics::Run);
-      }
     }
     if (!out_dir.is_none())
-      out = std::make_unique<dem::RunOutput>(scene, py::str(out_dir).cast<std::string>(), !resume.is_none(),
+      out = std::make_unique<dem::RunOutput>(scene, out_dir.cast<Path>().string(), !checkpoint.empty(),
                                              progress && scene.output.progress, record);
   }
 
@@ -253,16 +250,13 @@ behind them, after which an old view shows freed memory. Take them anew in each 
             drive(self, cb, every, n, false);
           }, py::arg("n") = 1, py::arg("callback") = py::none(), py::arg("every") = 1,
           "Runs n steps (across stage ends; fewer if the last stage ends first).")
-      .def("checkpoint", [](PyScene& s, const py::object& path) {
+      .def("checkpoint", [](PyScene& s, const std::optional<Path>& path) {
             py::gil_scoped_release release;
-            if (path.is_none()) {
+            if (!path) {
               if (!s.out) throw py::value_error("checkpoint(): no run folder (give out= or a path)");
               s.out->checkpoint(s.scene.sim);
             } else {
-              py::gil_scoped_acquire acquire;
-              const std::string p = py::str(path).cast<std::string>();
-              py::gil_scoped_release again;
-              dem::save_checkpoint(p, s.scene.sim, s.scene.hash);
+              dem::save_checkpoint(path->string(), s.scene.sim, s.scene.hash);
             }
           }, py::arg("path") = py::none(),
           "Writes a checkpoint: into the run folder (path None, with the outputs record resume= needs to cut the "

@@ -111,7 +111,8 @@ unknown format, fewer than 10 points, non-finite values, collinear or coplanar p
 )doc");
   m.def("make_scan", [](const DArray& points, const py::object& faces, const std::string& name) {
         const std::size_t n = rows_of(points, 3, "points", false);
-        std::vector<Vec3> pts(as_vec3(points, n).begin(), as_vec3(points, n).end());
+        const auto rows = as_vec3(points, n);
+        std::vector<Vec3> pts(rows.begin(), rows.end());
         auto tri = faces_from(faces, n);
         py::gil_scoped_release release;
         return io::make_scan(std::move(pts), std::move(tri), name);

@@ -209,3 +209,23 @@ def test_ctrl_c_without_callback(source):
     finally:
         timer.cancel()
     assert 0 < s.step_count < 10_000_000 and not s.finished
+
+
+def by_id(scene):
+    order = np.argsort(scene.ids)
+    return np.array(scene.positions)[order], np.array(scene.velocities)[order]
+
+
+def test_checkpoint_to_a_path_resumes_bit_identically(source, tmp_path):
+    whole = grains.Scene(source / SCENE)
+    whole.run()
+    s = grains.Scene(source / SCENE)
+    s.step(700)
+    s.checkpoint(tmp_path / "cp.bin")
+    with pytest.raises(ValueError, match="no run folder"):
+        s.checkpoint()
+    r = grains.Scene(source / SCENE, resume=tmp_path / "cp.bin")
+    assert r.step_count == 700
+    r.run()
+    for a, b in zip(by_id(whole), by_id(r)):
+        np.testing.assert_array_equal(a, b)
