@@ -51,3 +51,19 @@ def read_triaxial(run_dir, file="triaxial.csv"):
 def read_coordination(run_dir):
     """coordination.csv of a run folder (per stage end: histogram of coordination numbers)."""
     return read_csv(_os.path.join(run_dir, "coordination.csv"))
+
+
+def _snapshot(self):
+    """Copies of the particle state, rows in the order of the stable particle ids (safe to
+    keep across steps, unlike the views): a dict with ids, positions, velocities,
+    angular_velocities, forces, torques, orientations ([x, y, z, w]), masses, radii."""
+    ids = self.ids
+    order = _np.argsort(ids, kind="stable")
+    out = {"ids": _np.array(ids)[order]}
+    for name in ("positions", "velocities", "angular_velocities", "forces", "torques", "orientations", "masses",
+                 "radii"):
+        out[name] = _np.array(getattr(self, name))[order]
+    return out
+
+
+Scene.snapshot = _snapshot  # noqa: F405

@@ -232,8 +232,9 @@ Views (NumPy arrays without copies, read-only unless said): positions, velocitie
 (writeable), angular_velocities (writeable), forces, torques, orientations, rotations, ids,
 masses, radii, and contacts. They are valid until the next step: a spatial re-sort (every
 `sort_every` neighbour-list rebuilds) and a neighbour-list rebuild replace the buffers
-behind them, after which an old view shows freed memory. Take them anew in each callback
-(cheap) and copy (np.array(v)) what must be kept. Particle order changes with a re-sort:
+behind them, after which an old view shows freed memory (garbage, or a crash for large
+scenes). Take them anew in each callback (cheap) and copy (np.array(v), or
+scene.snapshot()) what must be kept. Particle order changes with a re-sort:
 `ids` gives each row's stable particle id.
 )doc");
   c.def(py::init<const Path&, const py::object&, const py::object&, const py::object&, const std::string&, bool>(),

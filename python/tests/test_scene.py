@@ -212,8 +212,9 @@ def test_ctrl_c_without_callback(source):
 
 
 def by_id(scene):
-    order = np.argsort(scene.ids)
-    return np.array(scene.positions)[order], np.array(scene.velocities)[order]
+    snap = scene.snapshot()
+    assert np.array_equal(snap["ids"], np.arange(scene.n_particles))
+    return snap["positions"], snap["velocities"], snap["orientations"], snap["forces"]
 
 
 def test_checkpoint_to_a_path_resumes_bit_identically(source, tmp_path):
