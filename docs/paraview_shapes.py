@@ -82,10 +82,18 @@ def surfaces(grid, resolution=RESOLUTION):
     return out
 
 
-if "self" in globals() and hasattr(globals()["self"], "GetPolyDataOutput"):
-    # inside ParaView's Programmable Filter
-    _in = self.GetInputDataObject(0, 0)  # noqa: F821 (ParaView defines self)
-    self.GetPolyDataOutput().ShallowCopy(surfaces(_in))  # noqa: F821
+# ParaView's Programmable Filter: ParaView 5.11 runs the script as the body of a function
+# whose local is `self` (older versions made it a global), with __name__ == "__main__", so
+# `self` is looked up by name, not in globals(). Pasted through exec(open(...).read()) the
+# definitions above are locals of that exec, which surfaces() (looking up globals) cannot
+# see: they are made globals first.
+try:
+    _filter = self  # noqa: F821 (ParaView defines self)
+except NameError:
+    _filter = None
+if _filter is not None and hasattr(_filter, "GetPolyDataOutput"):
+    globals().update({k: v for k, v in locals().items() if k in ("math", "vtk", "RESOLUTION", "_spow", "surfaces")})
+    _filter.GetPolyDataOutput().ShallowCopy(surfaces(_filter.GetInputDataObject(0, 0)))
 elif __name__ == "__main__":
     if len(sys.argv) < 3:
         sys.exit("usage: python3 paraview_shapes.py particles.vtu out.vtp [RESOLUTION]")
