@@ -36,4 +36,7 @@ if(GRAINS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The Python module (docs/python.md), when pybind11 and the Python headers are found; after
+# enable_testing(), which its pytest run needs.
+add_subdirectory(python)
 add_subdirectory(bench)
