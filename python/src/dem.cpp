@@ -15,9 +15,9 @@
 #include <optional>
 
 #include "common.h"
-#include "grains/dem/checkpoint.h"
-#include "grains/dem/run_output.h"
-#include "grains/dem/scene.h"
+#include "grains/checkpoint/checkpoint.h"
+#include "grains/demio/run_output.h"
+#include "grains/scene/scene.h"
 
 namespace grains::py_bind {
 namespace {

@@ -3,8 +3,8 @@
 // which carry the same messages the CLI prints after "grains <command>: ".
 #include "common.h"
 
-#include "grains/dem/checkpoint.h"
-#include "grains/dem/scene.h"
+#include "grains/checkpoint/checkpoint.h"
+#include "grains/scene/scene.h"
 #include "grains/fit/fit.h"
 #include "grains/io/scan.h"
 #include "grains/library/library.h"

@@ -9,7 +9,7 @@
 #include "common.h"
 #include "grains/fit/fit.h"
 #include "grains/io/scan.h"
-#include "grains/library/from_scan.h"
+#include "grains/from_scan/from_scan.h"
 #include "grains/library/library.h"
 #include "grains/morphology/descriptors.h"
 
