@@ -1,19 +1,22 @@
 #!/usr/bin/env bash
 # The paper's full triaxial runs (data/scenes/triaxial_<G>.toml: 5000 grains to 40 % axial
-# strain, 8-30 h of one core each) in parts that fit a working session, carried between
-# build machines through the repository: the run directory of each group is kept in
-# bench/results/triaxial/full/resumable/<G>/ (CSVs, log, the parts' CPU times and the last
-# checkpoint, xz-compressed).
+# strain, 8-30 h of one core each) in parts that fit a working session. The record of each
+# group's run is kept in bench/results/triaxial/full/resumable/<G>/ (CSVs, triaxial.csv thinned
+# to under 1 MB by thin_csv.py, log, the parts' CPU times); its checkpoint is not committed
+# (bench/ takes no binary and no file over 1 MB: bench/check_size.sh) and stays in the run
+# directory. The four runs are finished; their last checkpoints and full-resolution CSVs are
+# in git history at 463fb18 (FROM=463fb18 below restores them).
 #
 #   bash bench/triaxial/full_run.sh run  G SECONDS [GRAINS]   start or resume G for SECONDS
 #                                     (NUMERICS=scene: resume with the scene's numerical options;
-#                                      THREADS=N: N threads instead of 1, e.g. for the last run left)
+#                                      THREADS=N: N threads instead of 1, e.g. for the last run left;
+#                                      FROM=COMMIT: start from the run state committed at COMMIT)
 #   bash bench/triaxial/full_run.sh stop G                      stop a running G (checkpoint written)
-#   bash bench/triaxial/full_run.sh save G                      copy the run back (after it ended)
+#   bash bench/triaxial/full_run.sh save G                      copy the run's record back (after it ended)
 #   python3 bench/triaxial/full_status.py [--parts]              where the kept runs stand, CPU left
 #
 # G: poly | ellipsoids | superellipsoids | spheres. GRAINS: default build/bin/grains.
-# `run` works in build/full_runs/<G>/ (created from the committed state when missing), one
+# `run` works in build/full_runs/<G>/ (with FROM, created from the state committed then), one
 # thread (THREADS; results are bit-identical for any thread count), nice 19; at SECONDS it
 # stops with SIGTERM, on which grains writes its checkpoint.
 # A checkpoint is tied to its scene (hash of the file and the overrides below): resuming
@@ -50,11 +53,17 @@ case "$cmd" in
     threads=${THREADS:-1}
     [[ "$threads" =~ ^[1-9][0-9]*$ ]] || { echo "full_run.sh: THREADS must be a whole number of threads, not '$threads'" >&2; exit 2; }
     mkdir -p "$work/run"
-    if [ ! -f "$work/run/checkpoint.bin" ] && [ -f "$keep/checkpoint.bin.xz" ]; then
-      for f in "${files[@]}"; do [ -f "$keep/$f" ] && cp "$keep/$f" "$work/run/"; done
-      for f in parts.log cpu.log; do [ -f "$keep/$f" ] && cp "$keep/$f" "$work/"; done
-      xz -dc "$keep/checkpoint.bin.xz" > "$work/run/checkpoint.bin.tmp"
+    if [ ! -f "$work/run/checkpoint.bin" ] && [ -n "${FROM:-}" ]; then
+      # The state as committed at FROM (the repository kept checkpoints until 463fb18).
+      rel=${keep#"$ROOT/"}
+      git -C "$ROOT" cat-file -e "$FROM:$rel/checkpoint.bin.xz" 2> /dev/null \
+        || { echo "full_run.sh: FROM=$FROM: no $rel/checkpoint.bin.xz at that commit (the last one with it: 463fb18)" >&2; exit 2; }
+      for f in "${files[@]}"; do git -C "$ROOT" show "$FROM:$rel/$f" > "$work/run/$f" 2> /dev/null || rm -f "$work/run/$f"; done
+      for f in parts.log cpu.log; do git -C "$ROOT" show "$FROM:$rel/$f" > "$work/$f" 2> /dev/null || rm -f "$work/$f"; done
+      git -C "$ROOT" show "$FROM:$rel/checkpoint.bin.xz" | xz -dc > "$work/run/checkpoint.bin.tmp"
       mv "$work/run/checkpoint.bin.tmp" "$work/run/checkpoint.bin"
+    elif [ ! -f "$work/run/checkpoint.bin" ] && [ -f "$keep/log.txt" ]; then
+      echo "full_run.sh: $G has a kept run ($keep) but no checkpoint in $work/run; checkpoints are not committed: FROM=463fb18 resumes the last committed one" >&2; exit 2
     fi
     args=(run "$scene" -o "$work/run" --threads "$threads" --no-progress --set output.checkpoint_every=50000)
     [ -f "$work/run/checkpoint.bin" ] && args+=(--resume "$work/run/checkpoint.bin")
@@ -94,10 +103,14 @@ case "$cmd" in
       echo "full_run.sh: the run in $work is still going; stop it first: bash bench/triaxial/full_run.sh stop $G" >&2; exit 1
     fi
     mkdir -p "$keep"
-    for f in "${files[@]}"; do [ -f "$work/run/$f" ] && cp "$work/run/$f" "$keep/$f.tmp" && mv "$keep/$f.tmp" "$keep/$f"; done
+    # triaxial.csv thinned (bench/ refuses files over 1 MB; the full one stays in $work/run).
+    for f in "${files[@]}"; do
+      [ -f "$work/run/$f" ] || continue
+      if [ "$f" = triaxial.csv ]; then /usr/bin/python3 "$ROOT/bench/triaxial/thin_csv.py" "$work/run/$f" "$keep/$f"
+      else cp "$work/run/$f" "$keep/$f.tmp" && mv "$keep/$f.tmp" "$keep/$f"; fi
+    done
     for f in parts.log cpu.log; do [ -f "$work/$f" ] && cp "$work/$f" "$keep/$f"; done
-    xz -T2 -6 -c "$work/run/checkpoint.bin" > "$keep/checkpoint.bin.xz.tmp"
-    mv "$keep/checkpoint.bin.xz.tmp" "$keep/checkpoint.bin.xz"
+    echo "the checkpoint stays in $work/run/checkpoint.bin (not committed)"
     ls -l "$keep"
     ;;
   *) echo "full_run.sh: run, stop or save, not '$cmd'" >&2; exit 2 ;;
