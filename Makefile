@@ -37,6 +37,7 @@ build: configure
 # The benches are compiled too (not run: that is `make bench`): they are outside the default
 # build, and an API change once broke bench_dem unnoticed.
 test: build
+	bash bench/check_size.sh
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
 	cmake --build $(BUILD) -j $(JOBS) --target benchmarks
 	$(MAKE) --no-print-directory test-asan
