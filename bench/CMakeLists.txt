@@ -1,5 +1,5 @@
 # Benchmarks: one executable per bench/*.cpp, not built by default (`make bench` builds and
-# runs them). They print what they measured and write CSV + PNG next to bench/README.md.
+# runs them). They print what they measured and write CSV + PNG under bench/results/ (bench/results/README.md).
 get_property(mods GLOBAL PROPERTY GRAINS_MODULES)
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_custom_target(benchmarks)
