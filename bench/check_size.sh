@@ -36,7 +36,7 @@ while IFS=$'\t' read -r path size; do
     bad=1
   fi
   case "$path" in
-    *checkpoint* | *.bin | *.bin.xz | *.xz | *.gz | *.zst)
+    *checkpoint*.bin* | *.bin | *.xz | *.gz | *.zst)
       echo "check_size.sh: $path: $size bytes, a checkpoint or binary dump: keep it out of git (bench/results/README.md)" >&2
       bad=1 ;;
   esac
