@@ -11,7 +11,10 @@
 # So the engine, the scene reader and checkpoints build without PCL/CGAL/Ceres/Ipopt/VTK
 # (GRAINS_WITH_HEAVY=OFF, the sanitizer build), and their tests run there.
 include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
-grains_module(dem        DIR libdem DEPENDS shape contact PUBLIC_LIBS OpenMP::OpenMP_CXX)
+# The effects register their scene keys from their own files and no code names them
+# (grains/dem/effect.h): they are linked as objects (grains_dem_registered), never dropped.
+grains_module(dem        DIR libdem DEPENDS shape contact PUBLIC_LIBS OpenMP::OpenMP_CXX
+              SELF_REGISTERING effects triaxial)
 grains_module(scene      DIR libdem DEPENDS dem library PRIVATE_LIBS PkgConfig::TOMLPP)
 grains_module(checkpoint DIR libdem DEPENDS dem)
 if(GRAINS_WITH_HEAVY)

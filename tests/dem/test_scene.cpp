@@ -1,5 +1,8 @@
 // Scene files: errors name the file, line and key before anything runs; the shipped scenes
-// parse; `stop` conditions and stage material overrides work.
+// parse; `stop` conditions and stage material overrides work. The effect registry: every
+// built-in effect registers its scene key from its own file (and survives linking), the
+// reader builds each by its key, and an effect's option errors come from its one check(),
+// reported at the key's line.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "grains/dem/effects.h"
+#include "grains/dem/triaxial.h"
 #include "grains/scene/scene.h"
 
 using namespace grains::dem;
@@ -129,4 +134,97 @@ TEST(DemScene, ShippedScenesParse) {
     ++n;
   }
   EXPECT_GE(n, 3);
+}
+
+namespace {
+// kBase inside a box of walls.
+const std::string kBox = std::string(kBase) + "[[walls]]\ntype = \"box\"\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n";
+}  // namespace
+
+TEST(EffectRegistry, EveryBuiltInKeyRegisters) {
+  const std::vector<std::string> want = {"gravity",        "local_damping", "radius_expansion",
+                                         "servo_walls",    "triaxial",      "triaxial_measure",
+                                         "velocity_reset", "viscous_damping", "wall_velocity"};
+  // At least these (a new effect adds its own key and test, not a line here), sorted.
+  const std::vector<std::string> keys = effect_keys();
+  EXPECT_TRUE(std::is_sorted(keys.begin(), keys.end()));
+  for (const std::string& k : want) {
+    EXPECT_TRUE(std::find(keys.begin(), keys.end(), k) != keys.end()) << k;
+    EXPECT_NE(find_effect(k), nullptr) << k;
+  }
+  EXPECT_EQ(find_effect("gravty"), nullptr);
+}
+
+TEST(EffectRegistry, SceneBuildsEachKeyAsItsEffect) {
+  const std::string text = kBox + R"([[stages]]
+stop = { steps = 5 }
+[[stages.effects]]
+type = "gravity"
+[[stages.effects]]
+type = "local_damping"
+[[stages.effects]]
+type = "viscous_damping"
+coefficient = 0.1
+[[stages.effects]]
+type = "servo_walls"
+walls = ["x-", "x+"]
+stress = 1e3
+[[stages.effects]]
+type = "radius_expansion"
+target_scale = 1.01
+rate = 1
+[[stages.effects]]
+type = "velocity_reset"
+[[stages.effects]]
+type = "wall_velocity"
+walls = "z+"
+velocity = [0, 0, -0.01]
+[[stages.effects]]
+type = "triaxial"
+mode = "isotropic"
+confining = 1e3
+[[stages.effects]]
+type = "triaxial_measure"
+file = ""
+)";
+  Scene s = load_scene_text(text, "scene.toml");
+  const std::vector<std::string> order = {"gravity",     "local_damping",  "viscous_damping",
+                                          "servo_walls", "radius_expansion", "velocity_reset",
+                                          "wall_velocity", "triaxial",     "triaxial_measure"};
+  ASSERT_EQ(s.sim.stages[1].effects.size(), order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) EXPECT_EQ(s.sim.stages[1].effects[k]->name(), order[k]);
+  s.sim.run();
+  EXPECT_EQ(s.sim.world.step_count, 15);
+}
+
+TEST(EffectRegistry, OptionErrorsNameTheKeyAndItsLine) {
+  const std::string base = kBox + "[[effects]]\n";
+  std::string e = error_of(base + "type = \"local_damping\"\nalpha = 1.5\n");
+  EXPECT_NE(e.find("scene.toml:20"), std::string::npos) << e;
+  EXPECT_NE(e.find("effects[0].alpha"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be in [0, 1)"), std::string::npos) << e;
+  e = error_of(base + "type = \"radius_expansion\"\ntarget_scale = 2\n");
+  EXPECT_NE(e.find("give rate or duration"), std::string::npos) << e;
+  e = error_of(base + "type = \"servo_walls\"\nwalls = \"box\"\nstress = [1, 2]\n");
+  EXPECT_NE(e.find("effects[0].stress"), std::string::npos) << e;
+  EXPECT_NE(e.find("one per wall (6)"), std::string::npos) << e;
+  e = error_of(base + "type = \"gravity\"\nG = [0, 0, -1]\n");
+  EXPECT_NE(e.find("effects[0].G: unknown key"), std::string::npos) << e;
+  e = error_of(base + "type = \"wall_velocity\"\nwalls = \"top\"\nvelocity = [0, 0, 1]\n");
+  EXPECT_NE(e.find("wall_velocity: no wall named 'top'"), std::string::npos) << e;
+  e = error_of(base + "type = \"triaxial\"\nconfining = -1\n");
+  EXPECT_NE(e.find("effects[0].confining"), std::string::npos) << e;
+}
+
+TEST(EffectRegistry, CheckReturnsEveryErrorWithItsKey) {
+  ServoWalls::Options o;
+  o.walls = {"x-"};
+  o.stress = {-1};
+  o.gain = 2;
+  const OptionErrors e = ServoWalls::check(o);
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0].key, "stress");
+  EXPECT_EQ(e[1].key, "gain");
+  EXPECT_EQ(to_string(e), "stress = -1 must be > 0; gain = 2 must be in (0, 1]");
+  EXPECT_TRUE(TriaxialMeasure::check(TriaxialMeasure::Options{}).empty());
 }

@@ -14,9 +14,7 @@
 
 #include <toml++/toml.h>
 
-#include "grains/dem/effects.h"
 #include "grains/dem/mesh_wall.h"
-#include "grains/dem/triaxial.h"
 #include "grains/library/generate.h"
 #include "grains/library/library.h"
 
@@ -57,6 +55,7 @@ class Tab {
   std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
   const toml::source_region& region() const { return t_.source(); }
   bool has(const std::string& k) const { return t_.contains(k); }
+  const toml::node* peek(const std::string& k) const { return t_.get(k); }
   const toml::node* node(const std::string& k) {
     used_.insert(k);
     return t_.get(k);
@@ -150,6 +149,29 @@ class Tab {
     }
     const auto v = numbers(k, 3, 3);
     return {v[0], v[1], v[2]};
+  }
+  // One [x, y, z] or an array of them.
+  std::vector<Vec3> vec3s(const std::string& k) {
+    const toml::node* n = node(k);
+    if (!n) fail(c_, t_.source(), key(k), "missing ([x, y, z] or an array of them is required)");
+    const toml::array* a = n->as_array();
+    if (!a || a->empty() || !a->get(0)->is_array()) return {vec3(k)};
+    std::vector<Vec3> out;
+    for (const toml::node& e : *a) {
+      const toml::array* v = e.as_array();
+      if (!v || v->size() != 3) fail(c_, e.source(), key(k), "expected [x, y, z]");
+      Vec3 x;
+      for (int c = 0; c < 3; ++c) {
+        const toml::node& xc = *v->get(c);
+        const auto d = xc.value<double>();
+        if (!d || !(xc.is_floating_point() || xc.is_integer()))
+          fail(c_, xc.source(), key(k), std::string("expected a number, got ") + type_name(xc));
+        if (!std::isfinite(*d)) fail(c_, xc.source(), key(k), "must be finite");
+        x[c] = *d;
+      }
+      out.push_back(x);
+    }
+    return out;
   }
   // A number or [min, max] (uniform); returns {lo, hi}.
   std::pair<double, double> range(const std::string& k, std::optional<std::pair<double, double>> def = {}) {
@@ -259,89 +281,42 @@ Material read_material(Tab& t, const Material& base) {
   return m;
 }
 
-std::unique_ptr<Effect> read_effect(Tab& t) {
-  const std::string type = t.choice("type", {"gravity", "local_damping", "viscous_damping", "servo_walls",
-                                             "radius_expansion", "velocity_reset", "wall_velocity",
-                                             "triaxial", "triaxial_measure"});
-  std::unique_ptr<Effect> e;
-  std::string why;
-  auto check = [&](bool ok) {
-    if (!ok) fail(t.ctx(), t.region(), t.key("type = " + type), why);
-  };
-  if (type == "gravity") {
-    Gravity::Options o;
-    o.g = t.vec3("g", Vec3(0, 0, -9.81));
-    e = std::make_unique<Gravity>(o);
-  } else if (type == "local_damping") {
-    LocalDamping::Options o;
-    o.alpha = t.num("alpha", 0.3);
-    if (!(o.alpha >= 0 && o.alpha < 1)) t.bad("alpha", "= " + Tab::fmt(o.alpha) + " must be in [0, 1)");
-    e = std::make_unique<LocalDamping>(o);
-  } else if (type == "viscous_damping") {
-    ViscousDamping::Options o;
-    o.coefficient = t.nonneg("coefficient");
-    e = std::make_unique<ViscousDamping>(o);
-  } else if (type == "servo_walls") {
-    ServoWalls::Options o;
-    o.walls = t.strings("walls");
-    if (o.walls.size() == 1 && o.walls[0] == "box") o.walls = {"x-", "x+", "y-", "y+", "z-", "z+"};
-    if (t.has("stress") && t.node("stress")->is_array()) o.stress = t.numbers("stress", 1, 64);
-    else o.stress = {t.positive("stress")};
-    o.gain = t.num("gain", 0.5);
-    o.max_velocity = t.nonneg("max_velocity", 0.0);
-    o.tolerance = t.positive("tolerance", 0.01);
-    check(o.is_valid(&why));
-    e = std::make_unique<ServoWalls>(o);
-  } else if (type == "radius_expansion") {
-    RadiusExpansion::Options o;
-    o.target_scale = t.positive("target_scale", 1.0);
-    o.rate = t.nonneg("rate", 0.0);
-    o.duration = t.nonneg("duration", 0.0);
-    check(o.is_valid(&why));
-    e = std::make_unique<RadiusExpansion>(o);
-  } else if (type == "velocity_reset") {
-    VelocityReset::Options o;
-    o.every = t.integer("every", 100);
-    if (o.every <= 0) t.bad("every", "must be > 0");
-    e = std::make_unique<VelocityReset>(o);
-  } else if (type == "wall_velocity") {
-    WallVelocity::Options o;
-    o.walls = t.strings("walls");
-    const toml::node* n = t.node("velocity");
-    if (!n) t.bad("velocity", "missing");
-    if (n->is_array() && n->as_array()->size() > 0 && n->as_array()->get(0)->is_array()) {
-      for (const toml::node& v : *n->as_array()) {
-        const toml::array* a = v.as_array();
-        if (!a || a->size() != 3) fail(t.ctx(), v.source(), t.key("velocity"), "expected [x, y, z]");
-        o.velocity.emplace_back(a->get(0)->value<double>().value_or(0), a->get(1)->value<double>().value_or(0),
-                                a->get(2)->value<double>().value_or(0));
-      }
-    } else {
-      o.velocity = {t.vec3("velocity")};
-    }
-    check(o.is_valid(&why));
-    e = std::make_unique<WallVelocity>(o);
-  } else if (type == "triaxial") {
-    TriaxialLoading::Options o;
-    const std::string mode = t.choice("mode", {"isotropic", "drained", "undrained"}, "drained");
-    o.mode = mode == "isotropic"   ? TriaxialLoading::Mode::Isotropic
-             : mode == "undrained" ? TriaxialLoading::Mode::Undrained
-                                   : TriaxialLoading::Mode::Drained;
-    o.confining = t.positive("confining");
-    o.strain_rate = mode == "isotropic" ? t.nonneg("strain_rate", 0.0) : t.positive("strain_rate", 0.01);
-    o.target_strain = t.nonneg("target_strain", 0.0);
-    o.gain = t.num("gain", 0.5);
-    o.max_velocity = t.nonneg("max_velocity", 0.0);
-    o.tolerance = t.positive("tolerance", 0.01);
-    check(o.is_valid(&why));
-    e = std::make_unique<TriaxialLoading>(o);
-  } else if (type == "triaxial_measure") {
-    TriaxialMeasure::Options o;
-    o.every = t.integer("every", 100);
-    if (o.every <= 0) t.bad("every", "= " + std::to_string(o.every) + " must be > 0");
-    o.file = t.str("file", "triaxial.csv");
-    e = std::make_unique<TriaxialMeasure>(o);
+// An [[effects]] table as the engine's OptionReader: the effect reads its own keys, with
+// the same messages (FILE:LINE:COL, key, value) and unknown-key check as every other table.
+class TableOptions final : public OptionReader {
+ public:
+  TableOptions(Tab& t, std::string type) : t_(t), type_(std::move(type)) {}
+  bool has(const std::string& k) const override { return t_.has(k); }
+  bool is_array(const std::string& k) const override {
+    const toml::node* n = t_.peek(k);
+    return n && n->is_array();
   }
+  double number(const std::string& k, std::optional<double> def) override { return t_.num(k, def); }
+  std::int64_t integer(const std::string& k, std::optional<std::int64_t> def) override { return t_.integer(k, def); }
+  bool boolean(const std::string& k, bool def) override { return t_.boolean(k, def); }
+  std::string string(const std::string& k, std::optional<std::string> def) override { return t_.str(k, def); }
+  std::string choice(const std::string& k, const std::vector<std::string>& allowed,
+                     std::optional<std::string> def) override {
+    return t_.choice(k, allowed, def);
+  }
+  Vec3 vec3(const std::string& k, std::optional<Vec3> def) override { return t_.vec3(k, def); }
+  std::vector<double> numbers(const std::string& k, std::size_t lo, std::size_t hi) override { return t_.numbers(k, lo, hi); }
+  std::vector<std::string> strings(const std::string& k) override { return t_.strings(k); }
+  std::vector<Vec3> vec3s(const std::string& k) override { return t_.vec3s(k); }
+  [[noreturn]] void bad(const std::string& k, const std::string& msg) override {
+    if (k.empty()) fail(t_.ctx(), t_.region(), t_.key("type = " + type_), msg);
+    t_.bad(k, msg);
+  }
+
+ private:
+  Tab& t_;
+  std::string type_;
+};
+
+std::unique_ptr<Effect> read_effect(Tab& t) {
+  const std::string type = t.choice("type", effect_keys());
+  TableOptions options(t, type);
+  std::unique_ptr<Effect> e = find_effect(type)(options);
   t.finish();
   return e;
 }
@@ -1075,14 +1050,10 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
         << " x the critical step " << scene.critical_dt;
       scene.warnings.push_back(o.str());
     }
-  // Check effect references (wall names) now, not mid-run.
+  // Check effect references (wall names, the box) now, not mid-run.
   for (std::size_t k = 0; k < sim.stages.size(); ++k) {
     try {
-      for (Effect* e : sim.effects_of(static_cast<int>(k))) {
-        if (auto* s = dynamic_cast<ServoWalls*>(e)) s->attach(w);
-        if (auto* v = dynamic_cast<WallVelocity*>(e)) v->attach(w);
-        if (dynamic_cast<TriaxialLoading*>(e) || dynamic_cast<TriaxialMeasure*>(e)) (void)triaxial_box_walls(w);
-      }
+      for (const Effect* e : sim.effects_of(static_cast<int>(k))) e->validate(w);
     } catch (const std::exception& e) {
       throw SceneError(name + ": stages[" + std::to_string(k) + "]: " + e.what());
     }

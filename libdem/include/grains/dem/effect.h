@@ -3,14 +3,23 @@
 // takes part in (LAMMPS' setmask); a stage builds one list per phase once, so an effect a
 // stage does not list is never called and allocates nothing.
 //
-// Adding an effect: a class deriving from Effect with a plain options struct, one file in
-// libdem/src/dem/effects/, and one line in the scene reader (scene.cpp, effect_from_toml).
+// Adding an effect touches only its own file (libdem/src/dem/effects/NAME.cpp) and its test:
+// a class deriving from Effect with a plain `Options` struct, a static
+// `check(const Options&)` returning every error of the options (the one place they are
+// validated), and a RegisterEffect at the end of the file that reads the options through an
+// OptionReader and builds the effect with make_checked (see effects/local_damping.cpp). The
+// scene reader finds the effect by its key; nothing else lists the effects. The class needs a
+// header only if other code uses it by name.
 #pragma once
 
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "grains/shape/poly_superellipsoid.h"
 
 namespace grains::dem {
 
@@ -54,6 +63,68 @@ class Effect {
   // The run folder, for effects that write their own files (triaxial_measure); called by
   // RunOutput before the run starts.
   virtual void set_output_dir(const std::string&) {}
+  // Checks what the effect refers to in a built world (wall names, a box) before any stage
+  // runs, so that a scene fails when it is read, not mid-run; throws std::invalid_argument.
+  virtual void validate(const World&) const {}
 };
+
+// One error of an effect's options: the key it concerns ("" : the options as a whole) and
+// what is wrong ("= -1 must be > 0").
+struct OptionError {
+  std::string key;
+  std::string message;
+};
+using OptionErrors = std::vector<OptionError>;
+// "KEY MESSAGE; KEY MESSAGE": the errors as one line, for callers without a file to point at.
+std::string to_string(const OptionErrors& errors);
+// A number as option messages show it ("= 1.5 must be ...").
+std::string option_value(double v);
+
+// Reads one effect's options, key by key, from wherever they are written (the scene module
+// implements it over a TOML table, remembering the keys asked for, so that any other key is
+// reported as unknown). A missing key without a default, a value of the wrong type or a
+// non-finite number is reported by the reader itself, naming the key and its place.
+class OptionReader {
+ public:
+  virtual ~OptionReader() = default;
+  virtual bool has(const std::string& key) const = 0;
+  virtual bool is_array(const std::string& key) const = 0;
+  virtual double number(const std::string& key, std::optional<double> def = {}) = 0;
+  virtual std::int64_t integer(const std::string& key, std::optional<std::int64_t> def = {}) = 0;
+  virtual bool boolean(const std::string& key, bool def) = 0;
+  virtual std::string string(const std::string& key, std::optional<std::string> def = {}) = 0;
+  // One of `allowed`.
+  virtual std::string choice(const std::string& key, const std::vector<std::string>& allowed,
+                             std::optional<std::string> def = {}) = 0;
+  virtual Vec3 vec3(const std::string& key, std::optional<Vec3> def = {}) = 0;
+  // An array of min_len..max_len numbers.
+  virtual std::vector<double> numbers(const std::string& key, std::size_t min_len, std::size_t max_len) = 0;
+  // A string or an array of strings.
+  virtual std::vector<std::string> strings(const std::string& key) = 0;
+  // One [x, y, z] or an array of them.
+  virtual std::vector<Vec3> vec3s(const std::string& key) = 0;
+  // Reports an error of `key` ("" : of the options as a whole) at its place; does not return.
+  [[noreturn]] virtual void bad(const std::string& key, const std::string& message) = 0;
+};
+
+// The effect registry: scene key -> a function that reads the options and builds the effect.
+using EffectFactory = std::unique_ptr<Effect> (*)(OptionReader&);
+// A namespace-scope `const RegisterEffect r("key", factory);` in the effect's file registers
+// it before main() (the engine's library is linked whole, so no such object is dropped).
+struct RegisterEffect {
+  RegisterEffect(const char* key, EffectFactory make);
+};
+// The factory of `key`, or nullptr.
+EffectFactory find_effect(const std::string& key);
+// Every registered key, sorted.
+std::vector<std::string> effect_keys();
+
+// Builds effect E from options read by `r`, after E::check: the first error goes to r.bad.
+template <class E>
+std::unique_ptr<Effect> make_checked(OptionReader& r, typename E::Options o) {
+  const OptionErrors errors = E::check(o);
+  if (!errors.empty()) r.bad(errors.front().key, errors.front().message);
+  return std::make_unique<E>(std::move(o));
+}
 
 }  // namespace grains::dem

@@ -1,12 +1,7 @@
-// The built-in effects, one class per scene keyword (`type = "..."` in [[effects]]), each
-// with a plain options struct validated once (Options::is_valid style). Scene key <-> file:
-//   gravity          effects/gravity.cpp           Gravity
-//   local_damping    effects/local_damping.cpp     LocalDamping
-//   viscous_damping  effects/local_damping.cpp     ViscousDamping
-//   servo_walls      effects/servo_walls.cpp       ServoWalls
-//   radius_expansion effects/radius_expansion.cpp  RadiusExpansion
-//   velocity_reset   effects/radius_expansion.cpp  VelocityReset   (used with the expansion)
-//   wall_velocity    effects/radius_expansion.cpp  WallVelocity
+// Built-in effects that other code (tests, benches) uses by name, one class per scene key
+// (`type = "..."` in [[effects]]), each in its own file libdem/src/dem/effects/KEY.cpp that
+// registers the key (effect.h: RegisterEffect), with a plain options struct whose static
+// check() is the one place its values are validated. The triaxial pair is in triaxial.h.
 #pragma once
 
 #include <string>
@@ -23,6 +18,7 @@ class Gravity final : public Effect {
   struct Options {
     Vec3 g{0, 0, -9.81};
   };
+  static OptionErrors check(const Options& o);
   explicit Gravity(Options o) : o_(o) {}
   const char* name() const override { return "gravity"; }
   unsigned phases() const override { return Phase::Force; }
@@ -40,8 +36,8 @@ class LocalDamping final : public Effect {
  public:
   struct Options {
     double alpha = 0.3;
-    bool is_valid(std::string* why) const;
   };
+  static OptionErrors check(const Options& o);
   explicit LocalDamping(Options o) : o_(o) {}
   const char* name() const override { return "local_damping"; }
   unsigned phases() const override { return Phase::Damping; }
@@ -56,8 +52,8 @@ class ViscousDamping final : public Effect {
  public:
   struct Options {
     double coefficient = 1;
-    bool is_valid(std::string* why) const;
   };
+  static OptionErrors check(const Options& o);
   explicit ViscousDamping(Options o) : o_(o) {}
   const char* name() const override { return "viscous_damping"; }
   unsigned phases() const override { return Phase::Damping; }
@@ -81,12 +77,13 @@ class ServoWalls final : public Effect {
     double gain = 0.5;
     double max_velocity = 0;          // m/s; 0: 1e-3 mean radius per step
     double tolerance = 0.01;          // converged when |sigma/target - 1| < tolerance for all
-    bool is_valid(std::string* why) const;
   };
+  static OptionErrors check(const Options& o);
   explicit ServoWalls(Options o) : o_(std::move(o)) {}
   const char* name() const override { return "servo_walls"; }
   unsigned phases() const override { return Phase::BeforeStep; }
   void attach(World& w) override;
+  void validate(const World& w) const override;
   void before_step(World& w) override;
   bool converged(const World& w) const override;
   std::string status(const World& w) const override;
@@ -107,8 +104,8 @@ class RadiusExpansion final : public Effect {
     double target_scale = 1;
     double rate = 0;      // 1/s; 0: from duration
     double duration = 0;  // s
-    bool is_valid(std::string* why) const;
   };
+  static OptionErrors check(const Options& o);
   explicit RadiusExpansion(Options o) : o_(o) {}
   const char* name() const override { return "radius_expansion"; }
   unsigned phases() const override { return Phase::BeforeStep; }
@@ -128,8 +125,8 @@ class VelocityReset final : public Effect {
  public:
   struct Options {
     long every = 100;
-    bool is_valid(std::string* why) const;
   };
+  static OptionErrors check(const Options& o);
   explicit VelocityReset(Options o) : o_(o) {}
   const char* name() const override { return "velocity_reset"; }
   unsigned phases() const override { return Phase::BeforeStep; }
@@ -146,12 +143,13 @@ class WallVelocity final : public Effect {
   struct Options {
     std::vector<std::string> walls;
     std::vector<Vec3> velocity;  // one per wall, or one for all
-    bool is_valid(std::string* why) const;
   };
+  static OptionErrors check(const Options& o);
   explicit WallVelocity(Options o) : o_(std::move(o)) {}
   const char* name() const override { return "wall_velocity"; }
   unsigned phases() const override { return Phase::BeforeStep; }
   void attach(World& w) override;
+  void validate(const World& w) const override;
   void before_step(World& w) override;
 
  private:
@@ -161,5 +159,9 @@ class WallVelocity final : public Effect {
 
 // Index of the wall called `name`, or -1.
 int find_wall(const World& w, const std::string& name);
+// Indices of the walls `names`; std::invalid_argument "EFFECT: no wall named ..." for a
+// missing one (or one that is not a plane, with planes_only).
+std::vector<int> find_walls(const World& w, const std::vector<std::string>& names, const std::string& effect,
+                            bool planes_only);
 
 }  // namespace grains::dem

@@ -51,12 +51,13 @@ class TriaxialLoading final : public Effect {
     double gain = 0.5;              // (0, 1]
     double max_velocity = 0;        // m/s; 0: 1e-3 mean bounding radius per step
     double tolerance = 0.01;        // isotropic: converged when every wall is within this
-    bool is_valid(std::string* why) const;
   };
+  static OptionErrors check(const Options& o);
   explicit TriaxialLoading(Options o) : o_(o) {}
   const char* name() const override { return "triaxial"; }
   unsigned phases() const override { return Phase::BeforeStep; }
   void attach(World& w) override;
+  void validate(const World& w) const override;
   void before_step(World& w) override;
   bool converged(const World& w) const override;
   std::string status(const World& w) const override;
@@ -107,13 +108,14 @@ class TriaxialMeasure final : public Effect {
     std::int64_t every = 100;        // steps between rows (> 0)
     std::string file = "triaxial.csv";  // in the run folder (set_output_dir); "" : memory only
     bool keep = true;                // keep the rows in memory (samples())
-    bool is_valid(std::string* why) const;
   };
+  static OptionErrors check(const Options& o);
   explicit TriaxialMeasure(Options o) : o_(std::move(o)) {}
   ~TriaxialMeasure() override;
   const char* name() const override { return "triaxial_measure"; }
   unsigned phases() const override { return Phase::AfterStep; }
   void attach(World& w) override;
+  void validate(const World& w) const override;
   void after_step(World& w) override;
   void save(std::ostream& os) const override;
   void load(std::istream& is) override;

@@ -1,7 +1,10 @@
+// gravity: F += m g on every free particle.
 #include "grains/dem/effects.h"
 #include "grains/dem/world.h"
 
 namespace grains::dem {
+
+OptionErrors Gravity::check(const Options&) { return {}; }  // any finite g (the reader checks finiteness)
 
 void Gravity::force(World& w) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.p.size());
@@ -17,10 +20,12 @@ double Gravity::potential_energy(const World& w) const {
   return e;
 }
 
-int find_wall(const World& w, const std::string& name) {
-  for (std::size_t k = 0; k < w.walls.size(); ++k)
-    if (w.walls[k].name == name) return static_cast<int>(k);
-  return -1;
-}
+namespace {
+const RegisterEffect kRegister("gravity", [](OptionReader& r) {
+  Gravity::Options o;
+  o.g = r.vec3("g", o.g);
+  return make_checked<Gravity>(r, o);
+});
+}  // namespace
 
 }  // namespace grains::dem

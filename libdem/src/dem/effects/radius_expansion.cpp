@@ -1,3 +1,4 @@
+// radius_expansion: every shape grows (or shrinks) to target_scale at a rate or within a duration.
 #include <algorithm>
 #include <cmath>
 #include <istream>
@@ -9,15 +10,13 @@
 
 namespace grains::dem {
 
-bool RadiusExpansion::Options::is_valid(std::string* why) const {
-  std::string m;
-  if (!(target_scale > 0)) m = "target_scale = " + std::to_string(target_scale) + " must be > 0";
-  else if (!(rate >= 0)) m = "rate = " + std::to_string(rate) + " must be >= 0";
-  else if (!(duration >= 0)) m = "duration = " + std::to_string(duration) + " must be >= 0";
-  else if (rate == 0 && duration == 0) m = "give rate or duration";
-  else return true;
-  if (why) *why = m;
-  return false;
+OptionErrors RadiusExpansion::check(const Options& o) {
+  OptionErrors e;
+  if (!(o.target_scale > 0)) e.push_back({"target_scale", "= " + option_value(o.target_scale) + " must be > 0"});
+  if (!(o.rate >= 0)) e.push_back({"rate", "= " + option_value(o.rate) + " must be >= 0"});
+  if (!(o.duration >= 0)) e.push_back({"duration", "= " + option_value(o.duration) + " must be >= 0"});
+  if (o.rate == 0 && o.duration == 0) e.push_back({"", "give rate or duration"});
+  return e;
 }
 
 void RadiusExpansion::attach(World& w) {
@@ -46,44 +45,14 @@ bool RadiusExpansion::converged(const World& w) const {
 void RadiusExpansion::save(std::ostream& os) const { os.write(reinterpret_cast<const char*>(&rate_), sizeof rate_); }
 void RadiusExpansion::load(std::istream& is) { is.read(reinterpret_cast<char*>(&rate_), sizeof rate_); }
 
-bool VelocityReset::Options::is_valid(std::string* why) const {
-  if (every > 0) return true;
-  if (why) *why = "every = " + std::to_string(every) + " must be > 0";
-  return false;
-}
-
-void VelocityReset::before_step(World& w) {
-  if (w.step_count % o_.every != 0) return;
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
-    w.p.v[k].setZero();
-    w.p.w[k].setZero();
-  }
-}
-
-bool WallVelocity::Options::is_valid(std::string* why) const {
-  if (walls.empty()) {
-    if (why) *why = "walls: at least one wall name is needed";
-    return false;
-  }
-  if (velocity.size() != 1 && velocity.size() != walls.size()) {
-    if (why) *why = "velocity: give one vector or one per wall";
-    return false;
-  }
-  return true;
-}
-
-void WallVelocity::attach(World& w) {
-  idx_.clear();
-  for (const std::string& name : o_.walls) {
-    const int k = find_wall(w, name);
-    if (k < 0) throw std::invalid_argument("wall_velocity: no wall named '" + name + "'");
-    idx_.push_back(k);
-  }
-}
-
-void WallVelocity::before_step(World& w) {
-  for (std::size_t s = 0; s < idx_.size(); ++s)
-    w.walls[idx_[s]].velocity = o_.velocity.size() == 1 ? o_.velocity[0] : o_.velocity[s];
-}
+namespace {
+const RegisterEffect kRegister("radius_expansion", [](OptionReader& r) {
+  RadiusExpansion::Options o;
+  o.target_scale = r.number("target_scale", o.target_scale);
+  o.rate = r.number("rate", o.rate);
+  o.duration = r.number("duration", o.duration);
+  return make_checked<RadiusExpansion>(r, o);
+});
+}  // namespace
 
 }  // namespace grains::dem

@@ -1,3 +1,5 @@
+// servo_walls: stress-controlled plane walls.
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -7,24 +9,20 @@
 
 namespace grains::dem {
 
-bool ServoWalls::Options::is_valid(std::string* why) const {
-  std::ostringstream o;
-  if (walls.empty()) o << "walls: at least one wall name is needed";
-  else if (stress.size() != 1 && stress.size() != walls.size())
-    o << "stress: give one value or one per wall (" << walls.size() << ")";
-  else if (!(gain > 0 && gain <= 1)) o << "gain = " << gain << " must be in (0, 1]";
-  else if (!(max_velocity >= 0)) o << "max_velocity = " << max_velocity << " must be >= 0";
-  else if (!(tolerance > 0)) o << "tolerance = " << tolerance << " must be > 0";
-  else {
-    for (double s : stress)
-      if (!(s > 0) || !std::isfinite(s)) {
-        o << "stress = " << s << " must be > 0";
-        break;
-      }
-    if (o.str().empty()) return true;
-  }
-  if (why) *why = o.str();
-  return false;
+OptionErrors ServoWalls::check(const Options& o) {
+  OptionErrors e;
+  if (o.walls.empty()) e.push_back({"walls", "at least one wall name is needed"});
+  if (o.stress.size() != 1 && o.stress.size() != o.walls.size())
+    e.push_back({"stress", "give one value or one per wall (" + std::to_string(o.walls.size()) + ")"});
+  for (double s : o.stress)
+    if (!(s > 0) || !std::isfinite(s)) {
+      e.push_back({"stress", "= " + option_value(s) + " must be > 0"});
+      break;
+    }
+  if (!(o.gain > 0 && o.gain <= 1)) e.push_back({"gain", "= " + option_value(o.gain) + " must be in (0, 1]"});
+  if (!(o.max_velocity >= 0)) e.push_back({"max_velocity", "= " + option_value(o.max_velocity) + " must be >= 0"});
+  if (!(o.tolerance > 0)) e.push_back({"tolerance", "= " + option_value(o.tolerance) + " must be > 0"});
+  return e;
 }
 
 double ServoWalls::wall_stress(const World& w, int k) {
@@ -36,14 +34,10 @@ double ServoWalls::wall_stress(const World& w, int k) {
   return -W.force.dot(W.normal) / area;
 }
 
+void ServoWalls::validate(const World& w) const { (void)find_walls(w, o_.walls, name(), true); }
+
 void ServoWalls::attach(World& w) {
-  idx_.clear();
-  for (const std::string& name : o_.walls) {
-    const int k = find_wall(w, name);
-    if (k < 0) throw std::invalid_argument("servo_walls: no wall named '" + name + "'");
-    if (w.walls[k].kind != Wall::Kind::Plane) throw std::invalid_argument("servo_walls: wall '" + name + "' is not a plane");
-    idx_.push_back(k);
-  }
+  idx_ = find_walls(w, o_.walls, name(), true);
   double r = 0;
   for (double x : w.p.radius) r += x;
   r = w.p.size() ? r / w.p.size() : 1;
@@ -81,5 +75,18 @@ std::string ServoWalls::status(const World& w) const {
   for (std::size_t s = 0; s < idx_.size(); ++s) o << " " << w.walls[idx_[s]].name << "=" << wall_stress(w, idx_[s]);
   return o.str();
 }
+
+namespace {
+const RegisterEffect kRegister("servo_walls", [](OptionReader& r) {
+  ServoWalls::Options o;
+  o.walls = r.strings("walls");
+  if (o.walls.size() == 1 && o.walls[0] == "box") o.walls = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  o.stress = r.is_array("stress") ? r.numbers("stress", 1, 64) : std::vector<double>{r.number("stress")};
+  o.gain = r.number("gain", o.gain);
+  o.max_velocity = r.number("max_velocity", o.max_velocity);
+  o.tolerance = r.number("tolerance", o.tolerance);
+  return make_checked<ServoWalls>(r, o);
+});
+}  // namespace
 
 }  // namespace grains::dem

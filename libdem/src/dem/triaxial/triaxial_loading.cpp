@@ -28,19 +28,24 @@ double triaxial_wall_stress(const World& w, int k) {
   return -W.force.dot(W.normal) / area;
 }
 
-bool TriaxialLoading::Options::is_valid(std::string* why) const {
-  std::ostringstream o;
-  if (!(confining > 0) || !std::isfinite(confining)) o << "confining = " << confining << " must be > 0";
-  else if (mode != Mode::Isotropic && (!(strain_rate > 0) || !std::isfinite(strain_rate)))
-    o << "strain_rate = " << strain_rate << " must be > 0";
-  else if (!(target_strain >= 0) || !std::isfinite(target_strain)) o << "target_strain = " << target_strain << " must be >= 0";
-  else if (!(gain > 0 && gain <= 1)) o << "gain = " << gain << " must be in (0, 1]";
-  else if (!(max_velocity >= 0) || !std::isfinite(max_velocity)) o << "max_velocity = " << max_velocity << " must be >= 0";
-  else if (!(tolerance > 0 && tolerance < 1)) o << "tolerance = " << tolerance << " must be in (0, 1)";
-  else return true;
-  if (why) *why = o.str();
-  return false;
+OptionErrors TriaxialLoading::check(const Options& o) {
+  OptionErrors e;
+  auto finite = [](double x) { return std::isfinite(x); };
+  if (!(o.confining > 0) || !finite(o.confining)) e.push_back({"confining", "= " + option_value(o.confining) + " must be > 0"});
+  if (o.mode != Mode::Isotropic && (!(o.strain_rate > 0) || !finite(o.strain_rate)))
+    e.push_back({"strain_rate", "= " + option_value(o.strain_rate) + " must be > 0"});
+  if (o.mode == Mode::Isotropic && (!(o.strain_rate >= 0) || !finite(o.strain_rate)))
+    e.push_back({"strain_rate", "= " + option_value(o.strain_rate) + " must be >= 0"});
+  if (!(o.target_strain >= 0) || !finite(o.target_strain))
+    e.push_back({"target_strain", "= " + option_value(o.target_strain) + " must be >= 0"});
+  if (!(o.gain > 0 && o.gain <= 1)) e.push_back({"gain", "= " + option_value(o.gain) + " must be in (0, 1]"});
+  if (!(o.max_velocity >= 0) || !finite(o.max_velocity))
+    e.push_back({"max_velocity", "= " + option_value(o.max_velocity) + " must be >= 0"});
+  if (!(o.tolerance > 0 && o.tolerance < 1)) e.push_back({"tolerance", "= " + option_value(o.tolerance) + " must be in (0, 1)"});
+  return e;
 }
+
+void TriaxialLoading::validate(const World& w) const { (void)triaxial_box_walls(w); }
 
 void TriaxialLoading::attach(World& w) {
   idx_ = triaxial_box_walls(w);
@@ -124,5 +129,23 @@ void TriaxialLoading::load(std::istream& is) {
   is.read(reinterpret_cast<char*>(&h0_), sizeof h0_);
   is.read(reinterpret_cast<char*>(&v0_), sizeof v0_);
 }
+
+namespace {
+const RegisterEffect kRegister("triaxial", [](OptionReader& r) {
+  TriaxialLoading::Options o;
+  const std::string mode = r.choice("mode", {"isotropic", "drained", "undrained"}, "drained");
+  o.mode = mode == "isotropic"   ? TriaxialLoading::Mode::Isotropic
+           : mode == "undrained" ? TriaxialLoading::Mode::Undrained
+                                 : TriaxialLoading::Mode::Drained;
+  o.confining = r.number("confining");
+  // Consolidation needs no strain rate; a shear defaults to the struct's.
+  o.strain_rate = r.number("strain_rate", mode == "isotropic" ? 0.0 : o.strain_rate);
+  o.target_strain = r.number("target_strain", o.target_strain);
+  o.gain = r.number("gain", o.gain);
+  o.max_velocity = r.number("max_velocity", o.max_velocity);
+  o.tolerance = r.number("tolerance", o.tolerance);
+  return make_checked<TriaxialLoading>(r, o);
+});
+}  // namespace
 
 }  // namespace grains::dem

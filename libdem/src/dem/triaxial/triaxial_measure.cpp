@@ -62,11 +62,12 @@ TriaxialSample measure_triaxial(const World& w, double h0, double v0, double str
   return s;
 }
 
-bool TriaxialMeasure::Options::is_valid(std::string* why) const {
-  if (every > 0) return true;
-  if (why) *why = "every = " + std::to_string(every) + " must be > 0";
-  return false;
+OptionErrors TriaxialMeasure::check(const Options& o) {
+  if (o.every > 0) return {};
+  return {{"every", "= " + std::to_string(o.every) + " must be > 0"}};
 }
+
+void TriaxialMeasure::validate(const World& w) const { (void)triaxial_box_walls(w); }
 
 TriaxialMeasure::~TriaxialMeasure() = default;
 
@@ -186,5 +187,14 @@ void TriaxialMeasure::load(std::istream& is) {
   resumed_ = true;
   started_ = false;
 }
+
+namespace {
+const RegisterEffect kRegister("triaxial_measure", [](OptionReader& r) {
+  TriaxialMeasure::Options o;
+  o.every = r.integer("every", o.every);
+  o.file = r.string("file", o.file);
+  return make_checked<TriaxialMeasure>(r, o);
+});
+}  // namespace
 
 }  // namespace grains::dem
