@@ -14,6 +14,7 @@
 
 #include <toml++/toml.h>
 
+#include "grains/contact/validation.h"
 #include "grains/dem/mesh_wall.h"
 #include "grains/library/generate.h"
 #include "grains/library/library.h"
@@ -378,12 +379,6 @@ PolySuperellipsoid make_shape(const ShapeGen& g, std::mt19937_64& rng, std::size
   return s;
 }
 
-Quat random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0, 1);
-  Quat q(n(rng), n(rng), n(rng), n(rng));
-  return q.normalized();
-}
-
 // Uniform hash grid of placed bounding spheres for rejection sampling.
 struct PlacementGrid {
   double cell;
@@ -729,7 +724,7 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
                  " (lower the count, volume fraction or initial_scale, or raise max_attempts)");
       grid.add(pos, r);
     }
-    const Quat q = orient == "random" ? random_rotation(rng) : Quat::Identity();
+    const Quat q = orient == "random" ? contact::validation::random_rotation(rng) : Quat::Identity();
     // Orientation is world <- principal; "identity" means the shape axes are the world's,
     // so undo the principal frame.
     const ShapeEntry& e = w.shapes[ids[k]];

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "grains/dem/effects.h"
+#include "dem/servo_law.h"
 #include "grains/dem/world.h"
 
 namespace grains::dem {
@@ -25,23 +26,13 @@ OptionErrors ServoWalls::check(const Options& o) {
   return e;
 }
 
-double ServoWalls::wall_stress(const World& w, int k) {
-  const Wall& W = w.walls[k];
-  double area = 1;
-  if (w.box)
-    for (int b = 0; b < 6; ++b)
-      if (w.box->wall[b] == k) area = w.box->area(w.walls, b);
-  return -W.force.dot(W.normal) / area;
-}
+double ServoWalls::wall_stress(const World& w, int k) { return plane_wall_stress(w, k); }
 
 void ServoWalls::validate(const World& w) const { (void)find_walls(w, o_.walls, name(), true); }
 
 void ServoWalls::attach(World& w) {
   idx_ = find_walls(w, o_.walls, name(), true);
-  double r = 0;
-  for (double x : w.p.radius) r += x;
-  r = w.p.size() ? r / w.p.size() : 1;
-  vmax_ = o_.max_velocity > 0 ? o_.max_velocity : 1e-3 * r / w.opt.dt;
+  vmax_ = servo_speed_cap(w, o_.max_velocity);
 }
 
 void ServoWalls::before_step(World& w) {
@@ -49,14 +40,8 @@ void ServoWalls::before_step(World& w) {
     Wall& W = w.walls[idx_[s]];
     const double target = o_.stress.size() == 1 ? o_.stress[0] : o_.stress[s];
     const double sigma = wall_stress(w, idx_[s]);
-    double area = 1;
-    if (w.box)
-      for (int b = 0; b < 6; ++b)
-        if (w.box->wall[b] == idx_[s]) area = w.box->area(w.walls, b);
-    double v;  // along the inward normal
-    if (W.stiffness_sum > 0) v = o_.gain * (target - sigma) * area / (W.stiffness_sum * w.opt.dt);
-    else v = vmax_;
-    v = std::clamp(v, -vmax_, vmax_);
+    const double area = plane_wall_area(w, idx_[s]);
+    const double v = servo_speed(W, o_.gain, target, sigma, area, w.opt.dt, vmax_);
     W.velocity = v * W.normal;
   }
 }

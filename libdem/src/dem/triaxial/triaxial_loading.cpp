@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "grains/dem/triaxial.h"
+#include "dem/servo_law.h"
 #include "grains/dem/world.h"
 
 namespace grains::dem {
@@ -20,13 +21,7 @@ std::array<int, 6> triaxial_box_walls(const World& w) {
   return w.box->wall;
 }
 
-double triaxial_wall_stress(const World& w, int k) {
-  const Wall& W = w.walls[k];
-  double area = 1;
-  for (int b = 0; b < 6; ++b)
-    if (w.box && w.box->wall[b] == k) area = w.box->area(w.walls, b);
-  return -W.force.dot(W.normal) / area;
-}
+double triaxial_wall_stress(const World& w, int k) { return plane_wall_stress(w, k); }
 
 OptionErrors TriaxialLoading::check(const Options& o) {
   OptionErrors e;
@@ -49,10 +44,7 @@ void TriaxialLoading::validate(const World& w) const { (void)triaxial_box_walls(
 
 void TriaxialLoading::attach(World& w) {
   idx_ = triaxial_box_walls(w);
-  double r = 0;
-  for (double x : w.p.radius) r += x;
-  r = w.p.size() ? r / static_cast<double>(w.p.size()) : 1;
-  vmax_ = o_.max_velocity > 0 ? o_.max_velocity : 1e-3 * r / w.opt.dt;
+  vmax_ = servo_speed_cap(w, o_.max_velocity);
   // The reference state of the stage; a resumed run overwrites it in load().
   h0_ = w.walls[idx_[5]].point.z() - w.walls[idx_[4]].point.z();
   v0_ = w.box->volume(w.walls);
@@ -68,11 +60,7 @@ double TriaxialLoading::servo_velocity(const World& w, int b, double target) con
   const Wall& W = w.walls[k];
   const double area = w.box->area(w.walls, b);
   const double sigma = -W.force.dot(W.normal) / area;
-  double v;  // along the inward normal
-  // Only touching contacts enter stiffness_sum (World::plane_phase); none: approach at the cap.
-  if (W.stiffness_sum > 0) v = o_.gain * (target - sigma) * area / (W.stiffness_sum * w.opt.dt);
-  else v = vmax_;
-  return std::clamp(v, -vmax_, vmax_);
+  return servo_speed(W, o_.gain, target, sigma, area, w.opt.dt, vmax_);
 }
 
 void TriaxialLoading::before_step(World& w) {
