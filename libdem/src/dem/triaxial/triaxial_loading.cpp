@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "grains/dem/triaxial.h"
+#include "dem/servo_law.h"
 #include "grains/dem/world.h"
 
 namespace grains::dem {
@@ -20,34 +21,30 @@ std::array<int, 6> triaxial_box_walls(const World& w) {
   return w.box->wall;
 }
 
-double triaxial_wall_stress(const World& w, int k) {
-  const Wall& W = w.walls[k];
-  double area = 1;
-  for (int b = 0; b < 6; ++b)
-    if (w.box && w.box->wall[b] == k) area = w.box->area(w.walls, b);
-  return -W.force.dot(W.normal) / area;
+double triaxial_wall_stress(const World& w, int k) { return plane_wall_stress(w, k); }
+
+OptionErrors TriaxialLoading::check(const Options& o) {
+  OptionErrors e;
+  auto finite = [](double x) { return std::isfinite(x); };
+  if (!(o.confining > 0) || !finite(o.confining)) e.push_back({"confining", "= " + option_value(o.confining) + " must be > 0"});
+  if (o.mode != Mode::Isotropic && (!(o.strain_rate > 0) || !finite(o.strain_rate)))
+    e.push_back({"strain_rate", "= " + option_value(o.strain_rate) + " must be > 0"});
+  if (o.mode == Mode::Isotropic && (!(o.strain_rate >= 0) || !finite(o.strain_rate)))
+    e.push_back({"strain_rate", "= " + option_value(o.strain_rate) + " must be >= 0"});
+  if (!(o.target_strain >= 0) || !finite(o.target_strain))
+    e.push_back({"target_strain", "= " + option_value(o.target_strain) + " must be >= 0"});
+  if (!(o.gain > 0 && o.gain <= 1)) e.push_back({"gain", "= " + option_value(o.gain) + " must be in (0, 1]"});
+  if (!(o.max_velocity >= 0) || !finite(o.max_velocity))
+    e.push_back({"max_velocity", "= " + option_value(o.max_velocity) + " must be >= 0"});
+  if (!(o.tolerance > 0 && o.tolerance < 1)) e.push_back({"tolerance", "= " + option_value(o.tolerance) + " must be in (0, 1)"});
+  return e;
 }
 
-bool TriaxialLoading::Options::is_valid(std::string* why) const {
-  std::ostringstream o;
-  if (!(confining > 0) || !std::isfinite(confining)) o << "confining = " << confining << " must be > 0";
-  else if (mode != Mode::Isotropic && (!(strain_rate > 0) || !std::isfinite(strain_rate)))
-    o << "strain_rate = " << strain_rate << " must be > 0";
-  else if (!(target_strain >= 0) || !std::isfinite(target_strain)) o << "target_strain = " << target_strain << " must be >= 0";
-  else if (!(gain > 0 && gain <= 1)) o << "gain = " << gain << " must be in (0, 1]";
-  else if (!(max_velocity >= 0) || !std::isfinite(max_velocity)) o << "max_velocity = " << max_velocity << " must be >= 0";
-  else if (!(tolerance > 0 && tolerance < 1)) o << "tolerance = " << tolerance << " must be in (0, 1)";
-  else return true;
-  if (why) *why = o.str();
-  return false;
-}
+void TriaxialLoading::validate(const World& w) const { (void)triaxial_box_walls(w); }
 
 void TriaxialLoading::attach(World& w) {
   idx_ = triaxial_box_walls(w);
-  double r = 0;
-  for (double x : w.p.radius) r += x;
-  r = w.p.size() ? r / static_cast<double>(w.p.size()) : 1;
-  vmax_ = o_.max_velocity > 0 ? o_.max_velocity : 1e-3 * r / w.opt.dt;
+  vmax_ = servo_speed_cap(w, o_.max_velocity);
   // The reference state of the stage; a resumed run overwrites it in load().
   h0_ = w.walls[idx_[5]].point.z() - w.walls[idx_[4]].point.z();
   v0_ = w.box->volume(w.walls);
@@ -63,11 +60,7 @@ double TriaxialLoading::servo_velocity(const World& w, int b, double target) con
   const Wall& W = w.walls[k];
   const double area = w.box->area(w.walls, b);
   const double sigma = -W.force.dot(W.normal) / area;
-  double v;  // along the inward normal
-  // Only touching contacts enter stiffness_sum (World::plane_phase); none: approach at the cap.
-  if (W.stiffness_sum > 0) v = o_.gain * (target - sigma) * area / (W.stiffness_sum * w.opt.dt);
-  else v = vmax_;
-  return std::clamp(v, -vmax_, vmax_);
+  return servo_speed(W, o_.gain, target, sigma, area, w.opt.dt, vmax_);
 }
 
 void TriaxialLoading::before_step(World& w) {
@@ -124,5 +117,23 @@ void TriaxialLoading::load(std::istream& is) {
   is.read(reinterpret_cast<char*>(&h0_), sizeof h0_);
   is.read(reinterpret_cast<char*>(&v0_), sizeof v0_);
 }
+
+namespace {
+const RegisterEffect kRegister("triaxial", [](OptionReader& r) {
+  TriaxialLoading::Options o;
+  const std::string mode = r.choice("mode", {"isotropic", "drained", "undrained"}, "drained");
+  o.mode = mode == "isotropic"   ? TriaxialLoading::Mode::Isotropic
+           : mode == "undrained" ? TriaxialLoading::Mode::Undrained
+                                 : TriaxialLoading::Mode::Drained;
+  o.confining = r.number("confining");
+  // Consolidation needs no strain rate; a shear defaults to the struct's.
+  o.strain_rate = r.number("strain_rate", mode == "isotropic" ? 0.0 : o.strain_rate);
+  o.target_strain = r.number("target_strain", o.target_strain);
+  o.gain = r.number("gain", o.gain);
+  o.max_velocity = r.number("max_velocity", o.max_velocity);
+  o.tolerance = r.number("tolerance", o.tolerance);
+  return make_checked<TriaxialLoading>(r, o);
+});
+}  // namespace
 
 }  // namespace grains::dem
