@@ -8,7 +8,6 @@
 //   {"touching", "depth", "normal", "point_a", "point_b", "iterations", "support_calls",
 //    "method", "status"}
 // --warm takes a previous output of this command and starts each pair from its normal.
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -17,6 +16,7 @@
 
 #include "commands.h"
 #include "grains/contact/contact.h"
+#include "grains/library/pairs.h"
 #include "grains/shape/mass_properties.h"
 
 namespace grains::cli {
@@ -30,24 +30,6 @@ struct Args {
          eps_t = contact::Options{}.eps_t;
   bool single_start = false;  // contact::Options::cold_multistart off
 };
-
-[[noreturn]] void bad(const std::string& file, long line, const std::string& what) {
-  throw Exit(BadInput, file + ":" + std::to_string(line) + ": " + what);
-}
-
-std::vector<double> numbers(const json& j, const char* key, std::size_t n, const std::string& where,
-                            const std::string& file, long line) {
-  if (!j.contains(key)) bad(file, line, where + "." + key + " is missing");
-  const json& v = j.at(key);
-  if (!v.is_array() || v.size() != n)
-    bad(file, line, where + "." + key + " must be an array of " + std::to_string(n) + " numbers");
-  std::vector<double> out;
-  for (const json& x : v) {
-    if (!x.is_number()) bad(file, line, where + "." + key + " holds a non-number: " + x.dump());
-    out.push_back(x.get<double>());
-  }
-  return out;
-}
 
 struct Body {
   std::size_t shape = 0;  // index into the shape table
@@ -71,30 +53,6 @@ struct ShapeTable {
   }
 };
 
-Body parse_body(const json& j, const char* name, ShapeTable& table, const std::string& file, long line) {
-  if (!j.contains(name) || !j.at(name).is_object()) bad(file, line, std::string("\"") + name + "\" must be an object");
-  const json& o = j.at(name);
-  const std::string where = name;
-  if (!o.contains("shape") || !o.at("shape").is_object()) bad(file, line, where + ".shape must be an object");
-  const auto r = numbers(o.at("shape"), "r", 6, where + ".shape", file, line);
-  const auto e = numbers(o.at("shape"), "eps", 2, where + ".shape", file, line);
-  const auto p = numbers(o, "position", 3, where, file, line);
-  const auto q = numbers(o, "orientation", 4, where, file, line);
-  Body b;
-  try {
-    b.shape = table.get({r[0], r[1], r[2], r[3], r[4], r[5], e[0], e[1]});
-  } catch (const ShapeError& err) {
-    bad(file, line, where + ".shape: " + err.what());
-  }
-  b.position = Vec3(p[0], p[1], p[2]);
-  if (!b.position.allFinite()) bad(file, line, where + ".position is not finite");
-  b.q = Quat(q[0], q[1], q[2], q[3]);
-  const double qn = b.q.norm();
-  if (!(qn > 1e-12) || !std::isfinite(qn)) bad(file, line, where + ".orientation must be a nonzero finite quaternion [w, x, y, z]");
-  b.q.normalize();
-  return b;
-}
-
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 void run(const Args& args) {
@@ -108,46 +66,15 @@ void run(const Args& args) {
   std::string why;
   if (!opt.is_valid(&why)) throw Exit(BadInput, "bad tolerance: " + why);
 
-  std::ifstream in(args.pairs);
-  if (!in) throw Exit(BadInput, "cannot open --pairs file " + args.pairs);
   ShapeTable table;
   std::vector<std::pair<Body, Body>> pairs;
-  std::string text;
-  long line = 0;
-  while (std::getline(in, text)) {
-    ++line;
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    json j;
-    try {
-      j = json::parse(text);
-    } catch (const json::parse_error& e) {
-      bad(args.pairs, line, std::string("not valid JSON: ") + e.what());
-    }
-    if (!j.is_object()) bad(args.pairs, line, "a pair must be a JSON object {\"a\": ..., \"b\": ...}");
-    Body a = parse_body(j, "a", table, args.pairs, line);
-    Body b = parse_body(j, "b", table, args.pairs, line);
-    pairs.emplace_back(a, b);
+  for (const auto& p : library::read_pairs_file(args.pairs, "--pairs")) {
+    auto body = [&](const library::PairBody& x) { return Body{table.get(x.shape), x.position, x.orientation}; };
+    pairs.emplace_back(body(p.a), body(p.b));
   }
-
   std::vector<Vec3> warm;
   if (!args.warm.empty()) {
-    std::ifstream w(args.warm);
-    if (!w) throw Exit(BadInput, "cannot open --warm file " + args.warm);
-    long wl = 0;
-    while (std::getline(w, text)) {
-      ++wl;
-      if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-      json j;
-      try {
-        j = json::parse(text);
-      } catch (const json::parse_error& e) {
-        bad(args.warm, wl, std::string("not valid JSON: ") + e.what());
-      }
-      if (!j.is_object()) bad(args.warm, wl, "expected a result object with \"normal\"");
-      const auto n = numbers(j, "normal", 3, "result", args.warm, wl);
-      warm.emplace_back(n[0], n[1], n[2]);
-      if (!warm.back().allFinite()) bad(args.warm, wl, "normal is not finite");
-    }
+    warm = library::read_normals_file(args.warm, "--warm");
     if (warm.size() != pairs.size())
       throw Exit(BadInput, "--warm " + args.warm + " has " + std::to_string(warm.size()) + " results for " +
                                std::to_string(pairs.size()) + " pairs in " + args.pairs);

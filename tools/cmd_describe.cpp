@@ -7,16 +7,12 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +20,7 @@
 #include "grains/io/scan.h"
 #include "grains/library/library.h"
 #include "grains/morphology/descriptors.h"
+#include "grains/shape/output_file.h"
 
 namespace grains::cli {
 namespace {
@@ -179,27 +176,6 @@ nlohmann::json entry_json(const Entry& e) {
   return j;
 }
 
-// Writes to a temporary file beside `path`, then renames it over `path`: never half-written.
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream o(tmp, std::ios::binary);
-    if (!o) throw Exit(Failure, path + ": cannot write: " + std::strerror(errno));
-    o << text;
-    o.close();
-    if (!o) {
-      std::remove(tmp.c_str());
-      throw Exit(Failure, path + ": write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw Exit(Failure, path + ": cannot rename into place: " + ec.message());
-  }
-}
-
 struct Options {
   std::vector<std::string> inputs;
   bool json = false;
@@ -214,6 +190,7 @@ void run(const Options& opt) {
   } catch (const io::ScanError& e) {
     throw Exit(BadInput, e.what());
   }
+  if (!opt.output.empty()) check_output_not_input(opt.output, files);
   std::vector<Outcome> outcomes(files.size());
   // Grains are independent: describe them in parallel, report in input order.
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
@@ -253,11 +230,14 @@ void run(const Options& opt) {
   } else {
     text = human.str();
   }
+  // A command whose every input failed has no result: an existing output stays as it was.
+  if (failed == files.size())
+    throw Exit(BadInput, "all " + std::to_string(failed) + " input(s) failed" +
+                             (opt.output.empty() ? "" : "; " + opt.output + " not written"));
   if (opt.output.empty())
     std::cout << text << std::flush;
   else
-    write_atomically(opt.output, text);
-  if (failed == files.size()) throw Exit(BadInput, "all " + std::to_string(failed) + " input(s) failed");
+    write_file_atomically(opt.output, text);
   if (failed)
     throw Exit(PartialFailure, std::to_string(failed) + " of " + std::to_string(files.size()) + " inputs failed");
 }

@@ -12,6 +12,8 @@
 #include "grains/io/scan.h"
 #include "grains/library/from_scan.h"
 #include "grains/library/library.h"
+#include "grains/shape/output_file.h"
+#include "grains/shape/validate.h"
 
 namespace grains::cli {
 namespace {
@@ -21,7 +23,7 @@ struct FitArgs {
   std::string output;
   std::string solver = "ceres", objective = "radial", loss = "none";
   double loss_scale = 0.02, e_min = 0.1, e_max = 1.9, tolerance = 1e-10;
-  std::size_t max_points = 0;
+  double max_points = 0;  // a double, so that -5 reaches the range check instead of wrapping
   int threads = 0, max_iterations = 200, starts = 3;
   bool quiet = false;
 };
@@ -32,11 +34,13 @@ void run(const FitArgs& a) {
     opt.solver = fit::parse_solver(a.solver);
     opt.objective = fit::parse_objective(a.objective);
     opt.loss = fit::parse_loss(a.loss);
-    opt.loss_scale = a.loss_scale;
-    opt.e_min = a.e_min;
-    opt.e_max = a.e_max;
+    // A fitted exponent outside the supported range would give a library that the reader
+    // refuses: the bounds must lie inside it.
+    opt.e_min = validate::number_in(a.e_min, validate::kExponent, "--e-min");
+    opt.e_max = validate::number_in(a.e_max, validate::kExponent, "--e-max");
     opt.tolerance = a.tolerance;
-    opt.max_points = a.max_points;
+    opt.loss_scale = validate::number_in(a.loss_scale, {1e-6, 1e6}, "--loss-scale");
+    opt.max_points = validate::count(a.max_points, 0, std::uint64_t{1} << 53, "--max-points");
     opt.max_iterations = a.max_iterations;
     opt.starts = a.starts;
     opt.validate();
@@ -50,6 +54,7 @@ void run(const FitArgs& a) {
     throw Exit(BadInput, e.what());
   }
   if (files.empty()) throw Exit(BadInput, "no input files");
+  check_output_not_input(a.output, files);
 
   // Ids from file names, made unique in input order ("stone", "stone-2", ...).
   std::vector<std::string> ids(files.size());
@@ -142,7 +147,8 @@ void setup(CLI::App& sub) {
   sub.add_option("--max-iterations", a->max_iterations, "iterations of the final solve (default 200)");
   sub.add_option("--max-points", a->max_points, "solve on at most this many points (0: all; the report uses all)");
   sub.add_option("--starts", a->starts, "axis assignments tried, 1..3 (default 3)");
-  sub.add_option("--threads", a->threads, "grains fitted in parallel (default: all cores)");
+  sub.add_option("--threads", a->threads, "grains fitted in parallel (default: all cores)")
+      ->check(CLI::Range(0, 4096));
   sub.add_flag("-q,--quiet", a->quiet, "no progress bar (final line only)");
   sub.callback([a] { run(*a); });
 }

@@ -6,6 +6,8 @@
 #include "commands.h"
 #include "grains/library/generate.h"
 #include "grains/library/library.h"
+#include "grains/shape/output_file.h"
+#include "grains/shape/validate.h"
 
 namespace grains::cli {
 namespace {
@@ -28,15 +30,25 @@ struct GenerateArgs {
   std::string output, preset = "table2-poly", gsd, gsd_basis = "mass", from, id_prefix = "g";
   std::string e1, e2, ratio_y, ratio_z, length, eccentricity;
   std::vector<std::string> exclude;
-  std::size_t count = 100;
+  double count = 100;  // a double, so that -5 and 1e12 reach the range check, not a wrap-around
   std::uint64_t seed = 1;
-  double diameter = 0;
+  double diameter = 1.0;
+  bool diameter_given = false;
 };
+
+// An upper bound of the peak memory per generated particle (the Particle, its JSON document
+// and its text while the library is written), from `/usr/bin/time -f %M` on large -n, with
+// a margin: refusing a count that would not fit costs nothing, running out of memory after
+// minutes of work does.
+constexpr std::uint64_t kBytesPerParticle = 6 * 1024;
+constexpr std::uint64_t kMaxParticles = 1'000'000'000;
 
 void run_generate(const GenerateArgs& a) {
   try {
     library::GenerateOptions o;
-    o.count = a.count;
+    o.count = validate::count(a.count, 1, kMaxParticles, "--count");
+    validate::memory(validate::times(kBytesPerParticle, o.count), "--count", std::to_string(o.count));
+    check_output_not_input(a.output, {a.from, a.gsd});
     o.seed = a.seed;
     o.id_prefix = a.id_prefix;
     o.shapes = library::shape_preset(a.preset);
@@ -47,10 +59,11 @@ void run_generate(const GenerateArgs& a) {
     if (!a.length.empty()) o.shapes.length = parse_interval(a.length, "--length"), o.shapes.use_ratios = false;
     if (!a.eccentricity.empty()) o.shapes.eccentricity = parse_interval(a.eccentricity, "--eccentricity");
     if (!a.gsd.empty()) {
+      if (a.diameter_given) throw Exit(BadInput, "give --gsd or --diameter, not both");
       o.sizes = library::read_sieve_curve(a.gsd, a.gsd_basis == "mass");
-      if (a.diameter > 0) throw Exit(BadInput, "give --gsd or --diameter, not both");
     } else {
-      o.diameter = a.diameter > 0 ? a.diameter : 1.0;
+      // An equivalent diameter is twice a radius: the radius range, doubled.
+      o.diameter = validate::number_in(a.diameter, {2 * validate::kRadius.lo, 2 * validate::kRadius.hi}, "--diameter");
     }
     library::Library source;
     if (!a.from.empty()) {
@@ -70,7 +83,11 @@ void run_generate(const GenerateArgs& a) {
                   << " look like one stone fitted twice (volumes and principal moments within "
                   << 100 * library::kDuplicateTolerance
                   << " %); it is drawn twice as often as the other stones: --exclude one of them if so\n";
-    library::write_library(lib, a.output);
+    try {
+      library::write_library(lib, a.output);
+    } catch (const library::LibraryError& e) {
+      throw Exit(Failure, e.what());
+    }
     double dmin = 1e300, dmax = 0;
     for (const auto& p : lib.particles) {
       const double d = library::equivalent_diameter(p.properties.volume);
@@ -85,8 +102,13 @@ void run_generate(const GenerateArgs& a) {
 
 void run_export(const std::string& input, const std::string& output) {
   try {
+    check_output_not_input(output, {input});
     const library::Library lib = library::read_library(input);
-    library::export_csv(lib, output);
+    try {
+      library::export_csv(lib, output);
+    } catch (const library::LibraryError& e) {
+      throw Exit(Failure, e.what());
+    }
     std::cout << "wrote " << output << ": " << lib.particles.size() << " rows\n";
   } catch (const library::LibraryError& e) {
     throw Exit(BadInput, e.what());
@@ -112,12 +134,16 @@ void setup(CLI::App& sub) {
   gen->add_option("--gsd", a->gsd, "grain size distribution: sieve-curve CSV (diameter_mm|diameter_m, percent_passing)");
   gen->add_option("--gsd-basis", a->gsd_basis, "the curve's percentages are by mass (default) or number")
       ->check(CLI::IsMember({"mass", "number"}));
-  gen->add_option("--diameter", a->diameter, "equivalent diameter of every particle (without --gsd; default 1)");
+  CLI::Option* diameter =
+      gen->add_option("--diameter", a->diameter, "equivalent diameter of every particle (without --gsd; default 1)");
   gen->add_option("--from", a->from, "resample shapes from this (fitted) library instead of the distribution");
   gen->add_option("--exclude", a->exclude, "with --from: ids of source grains to leave out (comma-separated or repeated)")
       ->delimiter(',');
   gen->add_option("--id-prefix", a->id_prefix, "particle ids: PREFIX00001, ... (default g)");
-  gen->callback([a] { run_generate(*a); });
+  gen->callback([a, diameter] {
+    a->diameter_given = diameter->count() > 0;
+    run_generate(*a);
+  });
 
   auto* exp = sub.add_subcommand("export", "write a library's flat table as CSV");
   auto in = std::make_shared<std::string>(), out = std::make_shared<std::string>();

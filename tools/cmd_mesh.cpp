@@ -7,6 +7,8 @@
 #include "commands.h"
 #include "grains/library/library.h"
 #include "grains/shape/mesh.h"
+#include "grains/shape/output_file.h"
+#include "grains/shape/validate.h"
 
 namespace {
 
@@ -43,7 +45,7 @@ Source resolve_shape(const MeshOptions& o) {
   }
   if (!o.id.empty()) throw grains::cli::Exit(grains::cli::BadInput, "--id needs --library LIBRARY.json");
   if (o.shape.empty()) throw grains::cli::Exit(grains::cli::BadInput, "no shape given: use --shape or --library");
-  return Source{grains::PolySuperellipsoid::parse(o.shape)};
+  return Source{grains::validate::parse_shape(o.shape, "--shape")};
 }
 
 void run(const MeshOptions& o) {
@@ -56,6 +58,7 @@ void run(const MeshOptions& o) {
   } catch (const grains::MeshFormatError& e) {
     throw grains::cli::Exit(grains::cli::BadInput, e.what());
   }
+  grains::check_output_not_input(o.output, {o.library});
   const Source src = resolve_shape(o);
   auto mesh = grains::surface_mesh(src.shape, o.resolution);
   for (auto& v : mesh.vertices) v = src.pose * v;
@@ -71,7 +74,7 @@ void run(const MeshOptions& o) {
 
 void setup(CLI::App& sub) {
   auto o = std::make_shared<MeshOptions>();
-  sub.add_option("--shape", o->shape, "rx+,rx-,ry+,ry-,rz+,rz-,e1,e2 (radii > 0, 0 < e < 2)");
+  sub.add_option("--shape", o->shape, "rx+,rx-,ry+,ry-,rz+,rz-,e1,e2 (supported ranges: docs/shape.md)");
   sub.add_option("--library", o->library, "particle library (JSON): mesh one of its grains, posed in its scan");
   sub.add_option("--id", o->id, "id of the grain in --library");
   sub.add_option("--resolution", o->resolution,

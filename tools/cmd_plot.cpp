@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "commands.h"
+#include "grains/shape/output_file.h"
 
 extern char** environ;
 
@@ -484,25 +485,24 @@ void run_plot(const std::vector<std::string>& runs, std::string out_dir, const s
   fs::create_directories(out, ec);
   if (ec) throw Exit(Failure, out.string() + ": cannot create: " + ec.message());
   out_dir = fs::absolute(out).lexically_normal().string();
+  // Every figure is drawn into temporaries first and renamed into place only when all of
+  // them succeeded: a failed gnuplot leaves the previous plots of the folder as they were.
+  std::vector<AtomicFile> done;
+  std::vector<fs::path> pngs;
   for (const Figure& f : figures) {
     const fs::path png = fs::path(out_dir) / (f.name + ".png");
     const fs::path gp = fs::path(out_dir) / (f.name + ".gp");
-    const fs::path tmp_gp = gp.string() + ".tmp", tmp_png = png.string() + ".tmp";
-    {
-      std::ofstream s(tmp_gp);
-      s << script_for(f, fs::path(out_dir));
-      if (!s) throw Exit(Failure, tmp_gp.string() + ": cannot write");
-    }
+    AtomicFile gp_file(gp.string()), png_file(png.string());
+    gp_file.write([&](std::ostream& s) { s << script_for(f, fs::path(out_dir)); });
     std::string err;
-    if (!run_gnuplot(*gnuplot, tmp_gp, tmp_png, err)) {
-      fs::remove(tmp_gp, ec);
-      fs::remove(tmp_png, ec);
+    if (!run_gnuplot(*gnuplot, gp_file.temp(), png_file.temp(), err))
       throw Exit(Failure, "gnuplot failed on " + gp.string() + ": " + trim(err));
-    }
-    fs::rename(tmp_gp, gp);
-    fs::rename(tmp_png, png);
-    std::cout << png.string() << "\n";
+    done.push_back(std::move(gp_file));
+    done.push_back(std::move(png_file));
+    pngs.push_back(png);
   }
+  for (AtomicFile& f : done) f.commit();
+  for (const fs::path& png : pngs) std::cout << png.string() << "\n";
 }
 
 void setup(CLI::App& app) {

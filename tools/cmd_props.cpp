@@ -9,6 +9,7 @@
 #include "grains/shape/bounds.h"
 #include "grains/shape/mass_properties.h"
 #include "grains/shape/surface.h"
+#include "grains/shape/validate.h"
 
 namespace {
 
@@ -26,9 +27,8 @@ struct PropsOptions {
 };
 
 void run(const PropsOptions& o) {
-  if (!std::isfinite(o.density) || !(o.density > 0))
-    throw grains::cli::Exit(grains::cli::BadInput, "--density " + std::to_string(o.density) + " must be finite and > 0");
-  const auto shape = grains::PolySuperellipsoid::parse(o.shape);
+  grains::validate::density(o.density, "--density");
+  const auto shape = grains::validate::parse_shape(o.shape, "--shape");
   const auto mp = grains::mass_properties(shape, o.density);
   const auto area = grains::surface_area_estimate(shape);
   const auto box = grains::aabb(shape, Mat3::Identity(), mp.mass_centre);
@@ -51,7 +51,7 @@ void run(const PropsOptions& o) {
 
 void setup(CLI::App& sub) {
   auto o = std::make_shared<PropsOptions>();
-  sub.add_option("--shape", o->shape, "rx+,rx-,ry+,ry-,rz+,rz-,e1,e2 (radii > 0, 0 < e < 2)")->required();
+  sub.add_option("--shape", o->shape, "rx+,rx-,ry+,ry-,rz+,rz-,e1,e2 (supported ranges: docs/shape.md)")->required();
   sub.add_option("--density", o->density, "density RHO (default 1)");
   sub.footer(
       "Prints one JSON object: volume, mass, mass_centre (shape frame, geometric-centre origin),\n"

@@ -2,7 +2,6 @@
 // as ASCII PLY or XYZ, for tests, demos and data/scans.
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <random>
@@ -10,13 +9,15 @@
 
 #include "commands.h"
 #include "grains/fit/sample.h"
+#include "grains/shape/output_file.h"
+#include "grains/shape/validate.h"
 
 namespace grains::cli {
 namespace {
 
 struct SampleArgs {
   std::string shape, output, centre = "0,0,0";
-  std::size_t n = 2000;
+  double n = 2000;  // a double, so that -5 and 1e12 reach the range check
   double noise = 0, missing = 0, outliers = 0;
   std::uint64_t seed = 1;
   bool random_rotation = false;
@@ -28,18 +29,25 @@ Vec3 parse_vec3(const std::string& text, const char* option) {
     if (c == ',') c = ' ';
   std::istringstream in(t);
   Vec3 v;
-  if (!(in >> v.x() >> v.y() >> v.z())) throw Exit(BadInput, std::string(option) + " \"" + text + "\": expected X,Y,Z");
+  std::string rest;
+  if (!(in >> v.x() >> v.y() >> v.z()) || (in >> rest))
+    throw Exit(BadInput, std::string(option) + " \"" + text + "\": expected X,Y,Z");
+  for (int k = 0; k < 3; ++k) validate::coordinate(v[k], std::string(option) + "[" + std::to_string(k) + "]");
   return v;
 }
 
+// Peak bytes per sampled point: the point, the sampler's candidates and the text line.
+constexpr std::uint64_t kBytesPerPoint = 256;
+
 void run(const SampleArgs& a) {
-  const PolySuperellipsoid shape = PolySuperellipsoid::parse(a.shape);
-  if (a.n < 1) throw Exit(BadInput, "-n must be >= 1");
-  if (!(a.noise >= 0)) throw Exit(BadInput, "--noise must be >= 0");
+  const PolySuperellipsoid shape = validate::parse_shape(a.shape, "--shape");
+  const std::uint64_t n = validate::count(a.n, 1, 1'000'000'000, "--points");
+  validate::memory(validate::times(kBytesPerPoint, n), "--points", std::to_string(n));
+  validate::number_in(a.noise, {0, 1e3}, "--noise");
   if (!(a.missing >= 0 && a.missing < 1)) throw Exit(BadInput, "--missing must lie in [0, 1)");
   if (!(a.outliers >= 0 && a.outliers < 1)) throw Exit(BadInput, "--outliers must lie in [0, 1)");
   fit::SampleOptions o;
-  o.n = a.n;
+  o.n = n;
   o.noise = a.noise;
   o.missing = a.missing;
   o.outliers = a.outliers;
@@ -57,10 +65,8 @@ void run(const SampleArgs& a) {
   const auto pts = fit::sample_surface(shape, c, q, o);
   const std::string ext = std::filesystem::path(a.output).extension().string();
   if (ext != ".ply" && ext != ".xyz") throw Exit(BadInput, a.output + ": output must end in .ply or .xyz");
-  const std::string tmp = a.output + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Exit(Failure, a.output + ": cannot write");
+  AtomicFile file(a.output);
+  file.write([&](std::ostream& out) {
     out << std::setprecision(9);
     const std::string truth = a.shape + " centre " + a.centre + " quaternion " + std::to_string(q.w()) + "," +
                               std::to_string(q.x()) + "," + std::to_string(q.y()) + "," + std::to_string(q.z());
@@ -71,9 +77,8 @@ void run(const SampleArgs& a) {
       out << "# grains sample: " << truth << "\n";
     }
     for (const Vec3& p : pts) out << p.x() << " " << p.y() << " " << p.z() << "\n";
-    if (!out) throw Exit(Failure, a.output + ": write failed");
-  }
-  std::filesystem::rename(tmp, a.output);
+  });
+  file.commit();
   std::cout << "wrote " << a.output << ": " << pts.size() << " points\n";
 }
 

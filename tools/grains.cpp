@@ -3,7 +3,9 @@
 #include <iostream>
 
 #include "commands.h"
+#include "grains/shape/output_file.h"
 #include "grains/shape/poly_superellipsoid.h"
+#include "grains/shape/validate.h"
 
 namespace grains::cli {
 std::vector<Command>& registry() {
@@ -40,6 +42,12 @@ int main(int argc, char** argv) {
   } catch (const grains::ShapeError& e) {
     std::cerr << "grains " << current << ": " << e.what() << "\n";
     return BadInput;
+  } catch (const grains::InputError& e) {
+    std::cerr << "grains " << current << ": " << e.what() << "\n";
+    return BadInput;
+  } catch (const grains::OutputError& e) {
+    std::cerr << "grains " << current << ": " << e.what() << "\n";
+    return Failure;
   } catch (const std::exception& e) {
     std::cerr << "grains " << current << ": error: " << e.what() << "\n";
     return Failure;

@@ -7,6 +7,8 @@
 #include <random>
 #include <sstream>
 
+#include "grains/shape/validate.h"
+
 namespace grains::library {
 namespace {
 
@@ -34,9 +36,14 @@ nlohmann::json interval_json(const Interval& i) { return nlohmann::json::array({
 }  // namespace
 
 void ShapeDistribution::validate() const {
-  check(e1, "e1", 0.0, 2.0);
-  check(e2, "e2", 0.0, 2.0);
-  if (e1.hi >= 2.0 || e2.hi >= 2.0) throw LibraryError("shape distribution: e1 and e2 must be < 2");
+  // Every drawn exponent must be one the readers accept (grains/shape/validate.h).
+  for (const auto& [i, name] : {std::pair{e1, "e1"}, std::pair{e2, "e2"}})
+    if (!(std::isfinite(i.lo) && std::isfinite(i.hi) && i.lo <= i.hi && i.lo >= validate::kExponent.lo &&
+          i.hi <= validate::kExponent.hi))
+      throw LibraryError(std::string("shape distribution: ") + name + " interval [" + validate::format_value(i.lo) +
+                         ", " + validate::format_value(i.hi) + "] must lie in the supported range [" +
+                         validate::format_value(validate::kExponent.lo) + ", " +
+                         validate::format_value(validate::kExponent.hi) + "]");
   if (use_ratios) {
     check(ratio_y, "ratio_y", 0.0, 1e6);
     check(ratio_z, "ratio_z", 0.0, 1e6);
@@ -297,6 +304,13 @@ Library generate_library(const GenerateOptions& o) {
     std::string num = std::to_string(k + 1);
     p.id = o.id_prefix + std::string(static_cast<std::size_t>(std::max(0, width - static_cast<int>(num.size()))), '0') + num;
     p.source = source;
+    // A library grains' own reader refuses must not be written: sizes times elongations can
+    // leave the supported range even when each option is inside its own.
+    try {
+      validate::shape_params(r, shape.e1(), shape.e2(), "generate: particle " + p.id);
+    } catch (const InputError& e) {
+      throw LibraryError(e.what());
+    }
     p.shape = PolySuperellipsoid(r, shape.e1(), shape.e2());
     p.properties = properties_of(p.shape);
     lib.particles.push_back(std::move(p));

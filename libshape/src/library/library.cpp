@@ -8,7 +8,9 @@
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <unistd.h>
+
+#include "grains/shape/output_file.h"
+#include "grains/shape/validate.h"
 
 namespace grains::library {
 namespace {
@@ -79,28 +81,12 @@ std::optional<double> optional_number_from(const json& obj, const char* key, con
   return number(*it, where + "." + key);
 }
 
+// The shared atomic writer; its OutputError becomes a LibraryError (the documented type).
 void write_atomically(const std::string& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  fs::path tmp = target;
-  tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw LibraryError(path + ": cannot open for writing (temporary " + tmp.string() + ")");
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw LibraryError(path + ": write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ec2;
-    fs::remove(tmp, ec2);
-    throw LibraryError(path + ": cannot rename temporary file into place: " + ec.message());
+  try {
+    write_file_atomically(path, text);
+  } catch (const OutputError& e) {
+    throw LibraryError(e.what());
   }
 }
 
@@ -309,15 +295,23 @@ Library library_from_json(const json& j, const std::string& name) {
     const auto r = numbers<6>(need(sj, "r", where + ": key shape"), where + ": key shape.r");
     const auto eps = numbers<2>(need(sj, "eps", where + ": key shape"), where + ": key shape.eps");
     try {
+      validate::shape_params(r, eps[0], eps[1], where + ": key shape");
       p.shape = PolySuperellipsoid(r, eps[0], eps[1]);
-    } catch (const ShapeError& e) {
-      fail(where + ": key shape", e.what());
+    } catch (const std::invalid_argument& e) {  // InputError (range) or ShapeError
+      throw LibraryError(e.what());
     }
 
     if (auto it = pj.find("pose"); it != pj.end()) {
       const std::string w = where + ": key pose";
       if (!it->is_object()) fail(w, "expected an object, found " + type_name(*it));
       p.pose.centre = vec3(need(*it, "centre", w), w + ".centre");
+      for (int k = 0; k < 3; ++k) {
+        try {
+          validate::coordinate(p.pose.centre[k], w + ".centre[" + std::to_string(k) + "]");
+        } catch (const InputError& e) {
+          throw LibraryError(e.what());
+        }
+      }
       const auto q = numbers<4>(need(*it, "quaternion", w), w + ".quaternion");
       const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
       // Written with 17 digits, a unit quaternion reads back unit to ~1e-16; anything far
@@ -337,6 +331,20 @@ Library library_from_json(const json& j, const std::string& name) {
       const Mat3& I = p.properties.inertia;
       if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-9 * I.cwiseAbs().maxCoeff())
         fail(w + ".inertia", "not symmetric");
+      // Derived data kept for readers of the file: it must be the shape's, or every mass
+      // and inertia downstream is a plausible-looking wrong number. 1e-4 relative admits
+      // values rounded by hand, not values of another shape.
+      const Properties want = properties_of(p.shape);
+      if (std::abs(p.properties.volume - want.volume) > 1e-4 * want.volume)
+        fail(w + ".volume", validate::format_value(p.properties.volume) + " is not the shape's volume " +
+                                validate::format_value(want.volume) + " (leave properties out to have them computed)");
+      const double scale = want.inertia.cwiseAbs().maxCoeff();
+      if ((I - want.inertia).cwiseAbs().maxCoeff() > 1e-4 * scale)
+        fail(w + ".inertia", "is not the shape's inertia (largest component " + validate::format_value(scale) +
+                                 "; leave properties out to have them computed)");
+      const double size = p.shape.max_radius();
+      if ((p.properties.mass_centre - want.mass_centre).cwiseAbs().maxCoeff() > 1e-4 * size)
+        fail(w + ".mass_centre", "is not the shape's mass centre (leave properties out to have them computed)");
     } else {
       p.properties = properties_of(p.shape);  // derived data: recompute when left out
     }

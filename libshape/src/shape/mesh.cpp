@@ -9,12 +9,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <unordered_map>
 #include <utility>
 
 #include <Eigen/Geometry>
 
+#include "grains/shape/output_file.h"
 #include "shape/unit_superellipsoid.h"
 
 namespace grains {
@@ -234,33 +234,15 @@ void write_obj(std::ostream& out, const TriangleMesh& mesh) {
 void write_mesh(const TriangleMesh& mesh, const std::string& path) { write_mesh(mesh, path, mesh_format_for(path)); }
 
 void write_mesh(const TriangleMesh& mesh, const std::string& path, MeshFormat format) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  // Temporary name in the same folder so the final rename is atomic on one file system.
-  std::random_device rd;
-  const fs::path tmp = target.parent_path() / (target.filename().string() + ".tmp" + std::to_string(rd() % 1000000));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot open " + tmp.string() + " for writing: " + std::strerror(errno));
+  AtomicFile file(path);
+  file.write([&](std::ostream& out) {
     switch (format) {
       case MeshFormat::Stl: write_stl(out, mesh); break;
       case MeshFormat::Ply: write_ply(out, mesh); break;
       case MeshFormat::Obj: write_obj(out, mesh); break;
     }
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("writing " + tmp.string() + " failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ec2;
-    fs::remove(tmp, ec2);
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path + ": " + ec.message());
-  }
+  });
+  file.commit();
 }
 
 }  // namespace grains
