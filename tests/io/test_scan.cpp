@@ -290,9 +290,10 @@ TEST(ScanRead, BadInputsNameFileAndReason) {
   expect_error(f("grain.foo", ten), "unknown format '.foo'");
   expect_error(dir.file("missing.ply"), "cannot open");
   expect_error(dir.path.string(), "is a directory");
-  expect_error(f("junk.ply", "this is not a ply file\n"), "cannot parse as PLY");
+  expect_error(f("junk.ply", "this is not a ply file\n"), "not a PLY file");
   expect_error(f("trunc.ply", "ply\nformat ascii 1.0\nelement vertex 20\nproperty float x\nproperty float y\n"
-                              "property float z\nend_header\n0 0 0\n1 0 0\n"), "cannot parse as PLY");
+                              "property float z\nend_header\n0 0 0\n1 0 0\n"),
+               "PLY header declares 20 vertices, but the data ends after 2 vertices");
   expect_error(f("junk.pcd", "garbage\n"), "cannot parse as PCD");
   expect_error(f("bad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 9\n"), "");
   // make_scan checks indices and points just as the readers do.

@@ -22,6 +22,10 @@ struct RawScan {
 RawScan read_with_cgal(const std::string& path, ScanFormat format);
 // PCD through PCL, converting each coordinate field by its declared type.
 RawScan read_pcd(const std::string& path);
+// Checks the counts a header declares (PLY elements, OFF vertices/faces, binary STL
+// triangles, PCD points) against the data that follows, reading no more than one line or
+// record at a time. Throws ScanError naming `path`, the declared and the found counts.
+void check_declared_counts(const std::string& path, ScanFormat format);
 // Whitespace/comma/semicolon separated x y z per line; one optional header line; '#' comments.
 RawScan read_xyz(const std::string& path);
 

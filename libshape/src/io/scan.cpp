@@ -19,6 +19,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "grains/shape/validate.h"
 #include "readers.h"
 
 namespace grains::io {
@@ -290,6 +291,13 @@ Scan build(std::vector<Vec3> points, std::vector<std::array<int, 3>> triangles, 
     if (!points[i].allFinite())
       throw ScanError(name + ": vertex " + std::to_string(i) + " has a non-finite coordinate (" +
                       fmt(points[i].x()) + " " + fmt(points[i].y()) + " " + fmt(points[i].z()) + ")");
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(points[i][k]) > validate::kCoordinate.hi)
+        throw ScanError(name + ": vertex " + std::to_string(i) + " coordinate " + "xyz"[k] + " = " +
+                        validate::format_value(points[i][k]) + " is outside the supported range [" +
+                        validate::format_value(validate::kCoordinate.lo) + ", " +
+                        validate::format_value(validate::kCoordinate.hi) + "]");
   if (std::all_of(points.begin(), points.end(), [](const Vec3& p) { return p.isZero(0.0); }))
     throw ScanError(name + ": all " + std::to_string(points.size()) +
                     " points are exactly (0,0,0): the reader returned no coordinates "
@@ -417,6 +425,7 @@ Scan read_scan(const std::string& path) {
   const auto size = fs::file_size(path, ec);
   if (!ec && size == 0) throw ScanError(path + ": file is empty");
   const ScanFormat format = format_of(path);
+  detail::check_declared_counts(path, format);
   detail::RawScan raw;
   switch (format) {
     case ScanFormat::Ply:
