@@ -339,6 +339,19 @@ void check_pcd(const std::string& path) {
     }
   }
   if (data.empty()) return;  // malformed header: the reader reports it
+  // PCL sizes its buffers from these fields before reading any data: hold each to what a
+  // point can be (one field is at most 8 bytes, a few million values).
+  for (std::uint64_t z : sizes)
+    if (z != 1 && z != 2 && z != 4 && z != 8)
+      throw ScanError(path + ": PCD header SIZE " + std::to_string(z) + " is not 1, 2, 4 or 8 bytes");
+  std::uint64_t values = counts.empty() ? sizes.size() : 0;
+  for (std::uint64_t c : counts) {
+    if (c < 1 || c > (1u << 24)) throw ScanError(path + ": PCD header COUNT " + std::to_string(c) + " is not in [1, 16777216]");
+    values += c;
+  }
+  if (width > (std::uint64_t{1} << 32) || height > (std::uint64_t{1} << 32) || points > (std::uint64_t{1} << 40))
+    throw ScanError(path + ": PCD header declares more points than any file holds (WIDTH " + std::to_string(width) +
+                    ", HEIGHT " + std::to_string(height) + ", POINTS " + std::to_string(points) + ")");
   if (!have_points) points = width * height;
   if (width && height && points != width * height)
     throw ScanError(path + ": PCD header declares POINTS " + std::to_string(points) + " but WIDTH x HEIGHT = " +
@@ -351,6 +364,10 @@ void check_pcd(const std::string& path) {
         if (++n > points)
           throw ScanError(path + ": " + declared + ", but the data goes on after them (line " +
                           std::to_string(in.number()) + ")");
+        const std::size_t got = tokens(line).size();
+        if (values && got != values)
+          throw ScanError(path + ": line " + std::to_string(in.number()) + ": point " + std::to_string(n - 1) + " has " +
+                          std::to_string(got) + " values, the header's fields need " + std::to_string(values));
       }
     if (n < points) throw ScanError(path + ": " + declared + ", but the data holds " + plural(n, "point"));
     return;

@@ -29,12 +29,22 @@ RawScan read_with_cgal(const std::string& path, ScanFormat format) {
   bool ok = false;
   // CGAL's readers append to the ranges and return false on any parse failure; a partial
   // result is never used.
-  switch (format) {
-    case ScanFormat::Ply: ok = CGAL::IO::read_PLY(path, points, polygons); break;
-    case ScanFormat::Stl: ok = CGAL::IO::read_STL(path, points, polygons); break;
-    case ScanFormat::Obj: ok = CGAL::IO::read_OBJ(path, points, polygons); break;
-    case ScanFormat::Off: ok = CGAL::IO::read_OFF(path, points, polygons); break;
-    default: throw ScanError(path + ": internal error: format not read by CGAL");
+  // Any exception from CGAL's parsers means a file they cannot parse, not a crash of ours.
+  try {
+    switch (format) {
+      case ScanFormat::Ply: ok = CGAL::IO::read_PLY(path, points, polygons); break;
+      case ScanFormat::Stl: ok = CGAL::IO::read_STL(path, points, polygons); break;
+      case ScanFormat::Obj: ok = CGAL::IO::read_OBJ(path, points, polygons); break;
+      case ScanFormat::Off: ok = CGAL::IO::read_OFF(path, points, polygons); break;
+      default: throw ScanError(path + ": internal error: format not read by CGAL");
+    }
+  } catch (const ScanError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw ScanError(path + ": cannot parse as " + std::string(to_string(format)) +
+                    " (it asks for more memory than there is)");
+  } catch (const std::exception& e) {
+    throw ScanError(path + ": cannot parse as " + std::string(to_string(format)) + " (" + e.what() + ")");
   }
   if (!ok)
     throw ScanError(path + ": cannot parse as " + to_string(format) +

@@ -43,7 +43,29 @@ std::size_t type_size(std::uint8_t type) {
 
 }  // namespace
 
+namespace {
+
+RawScan read_pcd_unguarded(const std::string& path);
+
+}  // namespace
+
+// PCL's parser throws std::out_of_range and others on malformed headers (found by fuzzing):
+// any exception from it is a file it cannot parse.
 RawScan read_pcd(const std::string& path) {
+  try {
+    return read_pcd_unguarded(path);
+  } catch (const ScanError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw ScanError(path + ": cannot parse as PCD (its header asks for more memory than there is)");
+  } catch (const std::exception& e) {
+    throw ScanError(path + ": cannot parse as PCD (malformed header: " + e.what() + ")");
+  }
+}
+
+namespace {
+
+RawScan read_pcd_unguarded(const std::string& path) {
   pcl::PCLPointCloud2 cloud;
   pcl::PCDReader reader;
   // PCL 1.13's read() dereferences a header it failed to parse (it segfaults on a text file
@@ -101,5 +123,7 @@ RawScan read_pcd(const std::string& path) {
     raw.notes.push_back("organised PCD: skipped " + std::to_string(skipped) + " NaN (no-return) points");
   return raw;
 }
+
+}  // namespace
 
 }  // namespace grains::io::detail

@@ -370,6 +370,9 @@ Library read_library(const std::string& path) {
   json j;
   try {
     j = json::parse(text);
+  } catch (const json::out_of_range& e) {
+    // A number beyond double (1e400): nlohmann reports it as out_of_range, not parse_error.
+    throw LibraryError(path + ": not valid JSON: " + e.what());
   } catch (const json::parse_error& e) {
     // e.byte is the offset of the error: turn it into a line number people can use.
     const std::size_t upto = std::min<std::size_t>(e.byte, text.size());

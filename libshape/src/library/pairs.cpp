@@ -73,7 +73,7 @@ long each_json_line(std::istream& in, const std::string& name, F per_line) {
     json j;
     try {
       j = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e400
       line.bad(std::string("not valid JSON: ") + e.what());
     }
     if (!j.is_object()) line.bad("expected a JSON object, found " + std::string(j.type_name()));
