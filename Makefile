@@ -11,20 +11,33 @@ PACKAGES := build-essential cmake pkg-config libeigen3-dev libceres-dev coinor-l
             libpcl-dev libcgal-dev libcli11-dev libgtest-dev nlohmann-json3-dev \
             libtomlplusplus-dev libomp-dev gnuplot-nox
 
+# Only `make fuzz` needs these (clang's libFuzzer); `make test` and `make demo` do not.
+FUZZ_PACKAGES := clang-14 libclang-rt-14-dev
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 300
+
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps configure build test test-asan demo bench clean
+.PHONY: all deps fuzz-deps configure build test test-asan demo bench fuzz clean
 
 all: build
 
-deps:
-	@missing=""; for p in $(PACKAGES); do \
+# $(call install_missing,PACKAGE LIST): apt-get install those not installed yet.
+define install_missing
+	@missing=""; for p in $(1); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing:$$missing"; \
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
-	else echo "deps: all $(words $(PACKAGES)) packages present"; fi
+	else echo "deps: all $(words $(1)) packages present"; fi
+endef
+
+deps:
+	$(call install_missing,$(PACKAGES))
+
+fuzz-deps:
+	$(call install_missing,$(FUZZ_PACKAGES))
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS)
@@ -54,5 +67,23 @@ bench: build
 	cmake --build $(BUILD) -j $(JOBS) --target benchmarks
 	@bash bench/run.sh $(BUILD)
 
+# libFuzzer over every reader of user files (scan formats, library JSON, pairs JSONL), with
+# the properties of tests/support/reader_fuzz.h, FUZZ_SECONDS per reader (default 300).
+# Crashes and the inputs that cause them land in $(FUZZ_BUILD)/findings; the corpora grow in
+# $(FUZZ_BUILD)/corpus and are reused by the next run.
+fuzz: deps fuzz-deps
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINS_FUZZ=ON -DGRAINS_BUILD_TESTS=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_scan fuzz_library fuzz_pairs
+	@mkdir -p $(FUZZ_BUILD)/findings
+	@for t in scan library pairs; do \
+	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
+	  GRAINS_FUZZ_SEEDS=$(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/bin/fuzz_$$t $(FUZZ_BUILD)/corpus/$$t \
+	    -max_total_time=$(FUZZ_SECONDS) -timeout=30 -rss_limit_mb=4096 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/findings/$$t- > $(FUZZ_BUILD)/findings/$$t.log 2>&1; rc=$$?; \
+	  grep -v '^\[pcl' $(FUZZ_BUILD)/findings/$$t.log | tail -n 15; \
+	  [ $$rc = 0 ] || { echo "fuzz_$$t failed: $(FUZZ_BUILD)/findings/$$t.log"; exit 1; }; \
+	done
+
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)

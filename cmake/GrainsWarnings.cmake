@@ -13,3 +13,10 @@ if(GRAINS_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
 endif()
+if(GRAINS_FUZZ)
+  # libFuzzer targets (fuzz/, `make fuzz`, clang only): every translation unit carries the
+  # coverage instrumentation the fuzzer steers by, and AddressSanitizer turns a silent
+  # overrun into a reported crash.
+  add_compile_options(-fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address)
+endif()
