@@ -58,6 +58,10 @@ void run(const MeshOptions& o) {
   } catch (const grains::MeshFormatError& e) {
     throw grains::cli::Exit(grains::cli::BadInput, e.what());
   }
+  // 24 N^2 vertices with normals and 48 N^2 triangles, plus the written copy: an upper bound.
+  constexpr std::uint64_t kBytesPerResolution2 = 2048;
+  grains::validate::memory(grains::validate::times(kBytesPerResolution2, std::uint64_t(o.resolution) * o.resolution),
+                           "--resolution", std::to_string(o.resolution));
   grains::check_output_not_input(o.output, {o.library});
   const Source src = resolve_shape(o);
   auto mesh = grains::surface_mesh(src.shape, o.resolution);

@@ -209,13 +209,19 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   str("status", r.status);
   boolean("converged", r.converged);
   boolean("orientation_ill_posed", r.orientation_ill_posed);
-  double it = 0, st = 0, np = 0;
-  num("iterations", it);
-  num("starts", st);
-  num("n_points", np);
-  r.iterations = static_cast<int>(it);
-  r.starts = static_cast<int>(st);
-  r.n_points = static_cast<std::size_t>(np);
+  // Counts: whole numbers in range before the cast (1e300 cast to int is undefined).
+  auto whole = [&](const char* k, double hi) -> std::uint64_t {
+    double v = 0;
+    num(k, v);
+    try {
+      return validate::count(v, 0, static_cast<std::uint64_t>(hi), where + "." + k);
+    } catch (const InputError& e) {
+      throw LibraryError(e.what());
+    }
+  };
+  r.iterations = static_cast<int>(whole("iterations", 2147483647.0));
+  r.starts = static_cast<int>(whole("starts", 2147483647.0));
+  r.n_points = static_cast<std::size_t>(whole("n_points", 9007199254740992.0));
   num("time_s", r.time_s);
   num("solve_time_s", r.solve_time_s);
   num("final_cost", r.final_cost);
