@@ -62,8 +62,7 @@ void run_generate(const GenerateArgs& a) {
       if (a.diameter_given) throw Exit(BadInput, "give --gsd or --diameter, not both");
       o.sizes = library::read_sieve_curve(a.gsd, a.gsd_basis == "mass");
     } else {
-      // An equivalent diameter is twice a radius: the radius range, doubled.
-      o.diameter = validate::number_in(a.diameter, {2 * validate::kRadius.lo, 2 * validate::kRadius.hi}, "--diameter");
+      o.diameter = validate::number_in(a.diameter, validate::kDiameter, "--diameter");
     }
     library::Library source;
     if (!a.from.empty()) {

@@ -1,7 +1,14 @@
-// Counts in a library's fit report are whole numbers in range before they are cast: 1e300
-// cast to int is undefined behaviour, -5 cast to size_t a huge count.
+// Counts in a library's fit report are whole numbers in range before they are cast (1e300
+// cast to int is undefined behaviour, -5 cast to size_t a huge count); sieve-curve diameters
+// lie in the supported range and the curve is a readable, non-empty file.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "grains/library/generate.h"
 #include "grains/library/library.h"
 
 using namespace grains::library;
@@ -31,4 +38,25 @@ TEST(LibraryCounts, FitReportCountsAreWholeNumbersInRange) {
         EXPECT_NE(m.find(std::string("key fit.") + key + " = "), std::string::npos) << m;
       }
     }
+}
+
+TEST(LibraryCounts, SieveCurveDiametersInTheSupportedRange) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("grains_sieve_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto curve = [&](const std::string& name, const std::string& big) {
+    std::ofstream((dir / name).string()) << "diameter_mm,percent_passing\n1,0\n" << big << ",100\n";
+    return (dir / name).string();
+  };
+  EXPECT_EQ(read_sieve_curve(curve("ok.csv", "2"), true).diameter.size(), 2u);
+  try {
+    read_sieve_curve(curve("huge.csv", "1e40"), true);
+    ADD_FAILURE();
+  } catch (const LibraryError& e) {
+    EXPECT_NE(std::string(e.what()).find("huge.csv:3: diameter (mm) = 1e+40 is outside the supported range [2e-27, 2e+33]"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(read_sieve_curve(dir.string(), true), LibraryError);
+  fs::remove_all(dir);
 }

@@ -148,6 +148,11 @@ double SieveCurve::sample(double u) const {
 }
 
 SieveCurve read_sieve_curve(const std::string& path, bool by_mass) {
+  try {
+    validate::input_file(path);
+  } catch (const InputError& e) {
+    throw LibraryError(std::string(e.what()) + " (sieve curve)");
+  }
   std::ifstream in(path);
   if (!in) throw LibraryError(path + ": cannot open sieve curve");
   SieveCurve c;
@@ -178,7 +183,13 @@ SieveCurve read_sieve_curve(const std::string& path, bool by_mass) {
     if (a.empty() || *end) throw LibraryError(where + ": diameter \"" + a + "\" is not a number");
     const double p = std::strtod(b.c_str(), &end);
     if (b.empty() || *end) throw LibraryError(where + ": percent passing \"" + b + "\" is not a number");
-    if (!(d > 0) || !std::isfinite(d)) throw LibraryError(where + ": diameter must be > 0");
+    try {
+      // In the file's unit, so that the message shows the value as written.
+      validate::number_in(d, {validate::kDiameter.lo / unit, validate::kDiameter.hi / unit},
+                          where + ": diameter (" + (unit == 1.0 ? "m" : "mm") + ")");
+    } catch (const InputError& e) {
+      throw LibraryError(e.what());
+    }
     if (!(p >= 0 && p <= 100)) throw LibraryError(where + ": percent passing must lie in [0, 100]");
     if (!c.diameter.empty() && !(d * unit > c.diameter.back()))
       throw LibraryError(where + ": diameters must increase");

@@ -40,6 +40,8 @@ inline constexpr double kMaxAspect = 1e6;  // largest / smallest of the six radi
 inline constexpr Range kExponent{0.02, 1.98};
 inline constexpr Range kDensity{1e-30, 1e30};
 inline constexpr Range kCoordinate{-1e30, 1e30};
+// An equivalent (or sieve) diameter: twice a radius.
+inline constexpr Range kDiameter{2 * kRadius.lo, 2 * kRadius.hi};
 
 // The shortest text that reads back as v ("1e+30", "0.1"): messages show what was given.
 std::string format_value(double v);
