@@ -9,7 +9,7 @@ CMAKE_ARGS ?=
 # Debian 12 packages the project builds, tests, plots and benchmarks with.
 PACKAGES := build-essential cmake pkg-config libeigen3-dev libceres-dev coinor-libipopt-dev \
             libpcl-dev libcgal-dev libcli11-dev libgtest-dev nlohmann-json3-dev \
-            libtomlplusplus-dev libomp-dev gnuplot-nox
+            libtomlplusplus-dev libomp-dev gnuplot-nox libtiff-dev zlib1g-dev
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

@@ -9,6 +9,7 @@
 #   morphology   shape io                      CGAL, nlohmann_json (heavy)
 #   fit          shape io                      Ceres, Ipopt       (heavy)
 #   library      shape io morphology fit       nlohmann_json      (heavy)
+#   volume       shape io morphology fit library  VTK, libtiff, zlib (heavy)
 include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
 
 grains_module(shape    DIR libshape PUBLIC_LIBS Eigen3::Eigen)
@@ -20,4 +21,6 @@ if(GRAINS_WITH_HEAVY)
   grains_module(morphology DIR libshape DEPENDS shape io PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS CGAL::CGAL)
   grains_module(fit        DIR libshape DEPENDS shape io PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
   grains_module(library    DIR libshape DEPENDS shape io morphology fit PUBLIC_LIBS nlohmann_json::nlohmann_json)
+  grains_module(volume     DIR libshape DEPENDS shape io morphology fit library
+                PRIVATE_LIBS ${VTK_LIBRARIES} TIFF::TIFF ZLIB::ZLIB)
 endif()
