@@ -9,7 +9,7 @@
 #   morphology   shape io                      CGAL, nlohmann_json (heavy)
 #   fit          shape io                      Ceres, Ipopt       (heavy)
 #   library      shape io morphology fit       nlohmann_json      (heavy)
-#   volume       shape io morphology fit library  VTK, libtiff, zlib (heavy)
+#   volume       shape io morphology fit library  VTK, libtiff, zlib, OpenMP (heavy)
 include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
 
 grains_module(shape    DIR libshape PUBLIC_LIBS Eigen3::Eigen)
@@ -22,5 +22,5 @@ if(GRAINS_WITH_HEAVY)
   grains_module(fit        DIR libshape DEPENDS shape io PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
   grains_module(library    DIR libshape DEPENDS shape io morphology fit PUBLIC_LIBS nlohmann_json::nlohmann_json)
   grains_module(volume     DIR libshape DEPENDS shape io morphology fit library
-                PRIVATE_LIBS ${VTK_LIBRARIES} TIFF::TIFF ZLIB::ZLIB)
+                PRIVATE_LIBS ${VTK_LIBRARIES} TIFF::TIFF ZLIB::ZLIB OpenMP::OpenMP_CXX)
 endif()

@@ -10,7 +10,11 @@ namespace grains::library {
 std::string id_from_path(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
 Particle particle_from_scan_file(const std::string& path, const std::string& id, const fit::FitOptions& options) {
-  const io::Scan scan = io::read_scan(path);
+  return particle_from_scan(io::read_scan(path), id, path, options);
+}
+
+Particle particle_from_scan(const io::Scan& scan, const std::string& id, const std::string& path,
+                            const fit::FitOptions& options) {
   fit::FitResult f;
   try {
     f = fit::fit_scan(scan, options);

@@ -253,6 +253,7 @@ json to_json(const Particle& p) {
   json j;
   j["id"] = p.id;
   j["source"] = p.source;
+  if (p.label) j["label"] = *p.label;
   const auto& r = p.shape.radii();
   j["shape"] = {{"r", r}, {"eps", {p.shape.e1(), p.shape.e2()}}};
   const auto q = p.pose.orientation.normalized();
@@ -303,6 +304,11 @@ Library library_from_json(const json& j, const std::string& name) {
     where += " (id \"" + p.id + "\")";
     if (!ids.insert(p.id).second) fail(where + ": key id", "duplicate id \"" + p.id + "\"");
     if (auto it = pj.find("source"); it != pj.end()) p.source = string_of(*it, where + ": key source");
+    if (auto it = pj.find("label"); it != pj.end() && !it->is_null()) {
+      if (!it->is_number_integer() || it->get<std::int64_t>() < 0 || it->get<std::int64_t>() > 0xffffffffll)
+        fail(where + ": key label", "expected an integer in [0, 2^32), found " + it->dump());
+      p.label = it->get<std::int64_t>();
+    }
 
     const json& sj = need(pj, "shape", where);
     if (!sj.is_object()) fail(where + ": key shape", "expected an object, found " + type_name(sj));

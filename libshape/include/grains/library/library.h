@@ -10,6 +10,7 @@
 //      "descriptors": {...}, "fit": {...}}]}
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -53,6 +54,9 @@ Properties properties_of(const PolySuperellipsoid& shape);
 struct Particle {
   std::string id;
   std::string source;  // scan file the grain was fitted from, or "generated"
+  // The grain's label in the CT volume it was extracted from (`grains ct`); its pose is then
+  // in that volume's specimen frame (docs/ct.md).
+  std::optional<std::int64_t> label;
   PolySuperellipsoid shape = PolySuperellipsoid::sphere(1.0);
   Pose pose;
   Properties properties;
