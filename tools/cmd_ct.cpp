@@ -301,7 +301,7 @@ void run_score(const std::string& truth_path, const std::string& fitted_path, bo
     std::sort(v.begin(), v.end());
     double m = 0;
     for (double x : v) m += x;
-    return nlohmann::json{{"mean", m / v.size()}, {"median", v[v.size() / 2]}, {"p90", v[(v.size() * 9) / 10 < v.size() ? (v.size() * 9) / 10 : v.size() - 1]}, {"max", v.back()}};
+    return nlohmann::json{{"mean", m / v.size()}, {"min", v.front()}, {"median", v[v.size() / 2]}, {"p90", v[(v.size() * 9) / 10 < v.size() ? (v.size() * 9) / 10 : v.size() - 1]}, {"max", v.back()}};
   };
   const nlohmann::json summary = {{"matched", rows.size()},
                                   {"unmatched", unmatched},
