@@ -110,6 +110,13 @@ TEST(Grains, BordersSmallLabelsAndBackground) {
   EXPECT_EQ(r.cut_labels, std::vector<std::uint32_t>{5});
   ASSERT_EQ(r.library.particles.size() + r.failures.size(), 2u);
   for (const auto& p : r.library.particles) EXPECT_TRUE(*p.label == 0 || *p.label == 4);
+  // Kept on request, and flagged.
+  o.include_cut = true;
+  const CtResult k = ct_library(v, o);
+  EXPECT_EQ(k.cut, 1u);
+  ASSERT_EQ(k.library.particles.size() + k.failures.size(), 3u);
+  for (const auto& p : k.library.particles)
+    EXPECT_EQ(p.descriptors.at("voxels").at("cut_by_border").get<bool>(), *p.label == 5) << *p.label;
 }
 
 TEST(Grains, SurfaceIsSubVoxel) {

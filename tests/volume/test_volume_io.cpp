@@ -178,12 +178,33 @@ TEST(VolumeIo, DamagedFilesNameFileKeyAndValue) {
   EXPECT_NE(error_of(scratch("x.mha").string()).find("no such file"), std::string::npos);
 }
 
+TEST(VolumeIo, NrrdDetachedHeader) {
+  // A .nhdr naming its samples in a "data file" beside it, big-endian int16, spacings.
+  const fs::path dir = scratch("nhdr");
+  fs::create_directories(dir);
+  {
+    std::ofstream d(dir / "samples.raw", std::ios::binary);
+    const unsigned char bytes[] = {0, 1, 0, 2, 1, 0, 0, 0};
+    d.write(reinterpret_cast<const char*>(bytes), sizeof bytes);
+  }
+  write_text(dir / "v.nhdr", "NRRD0005\n# a comment\ntype: short\ndimension: 3\nsizes: 2 2 1\nendian: big\n"
+                             "encoding: raw\nspacings: 0.5 0.5 2\nkinds: domain domain domain\ndata file: samples.raw\n");
+  const LabelVolume v = read_volume((dir / "v.nhdr").string());
+  EXPECT_EQ(v.labels, (std::vector<std::uint32_t>{1, 2, 256, 0}));
+  EXPECT_EQ(v.spacing, Vec3(0.5, 0.5, 2));
+  fs::resize_file(dir / "samples.raw", 6);
+  const std::string e = error_of((dir / "v.nhdr").string());
+  EXPECT_NE(e.find("samples.raw: truncated"), std::string::npos) << e;
+}
+
 TEST(VolumeIo, FolderSlicesMustAgree) {
   const LabelVolume v = pattern(9);
   WriteOptions o;
   o.type = SampleType::U8;
   const fs::path d = scratch("slices_bad");
-  write_volume(v, d.string(), VolumeFormat::TiffFolder, o);
+  write_volume(v, d.string() + "/", VolumeFormat::TiffFolder, o);  // "DIR/" names DIR
+  EXPECT_EQ(read_volume(d.string()).labels, v.labels);
+  write_volume(v, d.string(), VolumeFormat::TiffFolder, o);  // over an existing folder
   LabelVolume small = pattern(9, {6, 5, 1});
   write_volume(small, (d / "slice_9999.tif").string(), VolumeFormat::Tiff, o);
   const std::string e = error_of(d.string());

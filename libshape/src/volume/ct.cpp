@@ -17,6 +17,10 @@ library::Particle ct_particle(const LabelVolume& v, const LabelBox& box, const C
   library::Particle p = library::particle_from_scan(scan, "label-" + std::to_string(box.label), v.path, o.fit);
   p.label = box.label;
   p.descriptors["voxels"] = voxel_descriptors(v, box, s, p.fit && p.fit->hull_volume ? *p.fit->hull_volume : 0.0);
+  p.descriptors["voxels"]["cut_by_border"] = box.cut_by_border;
+  if (box.cut_by_border && p.fit)
+    p.fit->notes.push_back("cut by the image border: the surface is closed along the border, so the shape is that of "
+                           "the part inside the image");
   return p;
 }
 
@@ -31,11 +35,12 @@ CtResult ct_library(const LabelVolume& v, const CtOptions& o, const std::functio
     if (b.voxels < o.min_voxels) {
       ++r.small;
       r.small_labels.push_back(b.label);
-    } else if (b.cut_by_border && !o.include_cut) {
-      ++r.cut;
-      r.cut_labels.push_back(b.label);
     } else {
-      work.push_back(&b);
+      if (b.cut_by_border) {
+        ++r.cut;
+        r.cut_labels.push_back(b.label);
+      }
+      if (!b.cut_by_border || o.include_cut) work.push_back(&b);
     }
   }
   std::vector<std::optional<library::Particle>> out(work.size());

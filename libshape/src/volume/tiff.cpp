@@ -295,7 +295,9 @@ void write_tiff(const LabelVolume& v, const std::string& path, const WriteOption
 }
 
 void write_tiff_folder(const LabelVolume& v, const std::string& dir, const WriteOptions& o) {
-  const fs::path target(dir);
+  // "out/" names the folder out: without the trailing separator the temporary goes beside it.
+  fs::path target = fs::path(dir).lexically_normal();
+  if (target.filename().empty()) target = target.parent_path();
   std::error_code ec;
   if (fs::exists(target, ec) && !fs::is_directory(target, ec)) fail(dir, "exists and is not a folder");
   const fs::path tmp = temp_beside(target);

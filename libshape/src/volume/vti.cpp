@@ -3,6 +3,7 @@
 #include <vtkCommand.h>
 #include <vtkDataArray.h>
 #include <vtkImageData.h>
+#include <vtkLogger.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkSmartPointer.h>
@@ -66,7 +67,16 @@ std::optional<SampleType> type_of_vtk(int t) {
 
 }  // namespace
 
+// VTK's XML parser and pipeline log their own errors to stderr; what matters of them reaches
+// the reader's ErrorEvent and goes into our one-line message instead. Restored on scope exit.
+struct QuietVtkLog {
+  vtkLogger::Verbosity before = vtkLogger::GetCurrentVerbosityCutoff();
+  QuietVtkLog() { vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF); }
+  ~QuietVtkLog() { vtkLogger::SetStderrVerbosity(before); }
+};
+
 LabelVolume read_vti(const std::string& path) {
+  const QuietVtkLog quiet;
   vtkNew<vtkXMLImageDataReader> reader;
   Messages msgs;
   const auto cb = listen(reader, msgs);

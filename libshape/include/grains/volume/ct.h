@@ -33,7 +33,7 @@ struct CtResult {
   library::Library library;       // particles in label order; id "label-N"
   std::size_t labels = 0;         // distinct labels other than the background
   std::size_t small = 0;          // left out: fewer than min_voxels voxels
-  std::size_t cut = 0;            // left out: cut by the image border
+  std::size_t cut = 0;            // cut by the image border (left out unless include_cut)
   std::vector<std::uint32_t> cut_labels, small_labels;
   std::vector<CtFailure> failures;  // fits or surfaces that failed (the others go on)
   double seconds = 0;
