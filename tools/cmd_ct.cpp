@@ -26,6 +26,7 @@ struct CtArgs {
   std::int64_t background = 0, min_voxels = 100;
   bool include_cut = false;
   double sigma = 0.75;
+  std::size_t max_vertices = 5000;
   std::string solver = "ceres", objective = "radial";
   std::size_t max_points = 4000;
   int starts = 3, threads = 0;
@@ -90,6 +91,7 @@ void run(const CtArgs& a) {
   co.min_voxels = a.min_voxels;
   co.include_cut = a.include_cut;
   co.surface.sigma = a.sigma;
+  co.surface.max_vertices = a.max_vertices;
   co.threads = a.threads;
   try {
     co.fit.solver = fit::parse_solver(a.solver);
@@ -131,6 +133,7 @@ void run(const CtArgs& a) {
                     {"min_voxels", a.min_voxels},
                     {"include_cut", a.include_cut},
                     {"surface_sigma_voxels", a.sigma},
+                    {"surface_max_vertices", a.max_vertices},
                     {"solver", a.solver},
                     {"objective", a.objective},
                     {"labels", r.labels},
@@ -179,6 +182,7 @@ void setup(CLI::App& sub) {
   sub.add_option("--min-voxels", a->min_voxels, "smaller labels are left out and counted (default 100)");
   sub.add_flag("--include-cut", a->include_cut, "also fit grains cut by the image border (flagged in the report)");
   sub.add_option("--sigma", a->sigma, "surface smoothing, voxels (default 0.75)");
+  sub.add_option("--max-vertices", a->max_vertices, "surfaces with more vertices are decimated first (default 5000; 0: never)");
   sub.add_option("--solver", a->solver, "ceres (default) or ipopt")->check(CLI::IsMember({"ceres", "ipopt"}));
   sub.add_option("--objective", a->objective, "radial (default) or inside-outside")
       ->check(CLI::IsMember({"radial", "inside-outside"}));

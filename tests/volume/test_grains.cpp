@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "grains/fit/fit.h"
+#include "grains/io/scan.h"
 #include "grains/shape/mass_properties.h"
 #include "grains/volume/ct.h"
 #include "grains/volume/grains.h"
@@ -142,6 +143,14 @@ TEST(Grains, SurfaceIsSubVoxel) {
   EXPECT_LT(rms_s, 0.7 * rms_r);
   // Volume kept: the surface encloses the voxel count.
   EXPECT_NEAR(std::abs(fit::mesh_volume(smooth.vertices, smooth.triangles)) / boxes[0].voxels, 1.0, 2e-3);
+  // Decimated (topology kept): fewer vertices, still closed, still sub-voxel, volume kept.
+  SurfaceOptions few;
+  few.max_vertices = smooth.vertices.size() / 3;
+  const GrainSurface dec = grain_surface(v, boxes[0], few);
+  EXPECT_LT(dec.vertices.size(), smooth.vertices.size() / 2);
+  EXPECT_TRUE(io::make_scan(dec.vertices, dec.triangles, "decimated").closed);
+  EXPECT_LT(surface_error(dec, g, 1.0).first, 0.2);
+  EXPECT_NEAR(std::abs(fit::mesh_volume(dec.vertices, dec.triangles)) / boxes[0].voxels, 1.0, 2e-3);
   // Bounded memory: the surface was made inside the grain's box.
   for (const auto& x : smooth.vertices)
     for (int a = 0; a < 3; ++a) {

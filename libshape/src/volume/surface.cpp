@@ -1,3 +1,4 @@
+#include <vtkDecimatePro.h>
 #include <vtkFlyingEdges3D.h>
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
@@ -103,6 +104,16 @@ GrainSurface grain_surface(const LabelVolume& v, const LabelBox& box, const Surf
   fe->ComputeScalarsOff();
   fe->Update();
   vtkPolyData* pd = fe->GetOutput();
+  vtkNew<vtkDecimatePro> dec;
+  if (o.max_vertices > 0 && static_cast<std::size_t>(pd->GetNumberOfPoints()) > o.max_vertices) {
+    dec->SetInputData(pd);
+    dec->SetTargetReduction(1.0 - static_cast<double>(o.max_vertices) / static_cast<double>(pd->GetNumberOfPoints()));
+    dec->PreserveTopologyOn();  // no holes, no splits: the surface stays closed
+    dec->SplittingOff();
+    dec->BoundaryVertexDeletionOff();
+    dec->Update();
+    pd = dec->GetOutput();
+  }
   GrainSurface s;
   s.vertices.reserve(static_cast<std::size_t>(pd->GetNumberOfPoints()));
   for (vtkIdType i = 0; i < pd->GetNumberOfPoints(); ++i) {

@@ -34,6 +34,10 @@ struct SurfaceOptions {
   // vertices along their normals by the one distance that gives the surface the voxel-count
   // volume, the unbiased volume of a segmentation.
   bool preserve_volume = true;
+  // Above this many vertices the surface is decimated (VTK's vtkDecimatePro, topology kept)
+  // before the volume offset: at high resolution the fit and the descriptors cost grows with
+  // the vertices while the accuracy no longer does. 0: never.
+  std::size_t max_vertices = 5000;
 };
 
 struct GrainSurface {
@@ -42,8 +46,8 @@ struct GrainSurface {
 };
 
 // The surface of one grain: its mask in its box (padded by the smoothing's reach), blurred,
-// contoured at 1/2 by VTK's flying edges, wound outward, then (preserve_volume) offset to the
-// voxel volume. Throws VolumeError if it is empty.
+// contoured at 1/2 by VTK's flying edges, decimated above max_vertices, wound outward, then
+// (preserve_volume) offset to the voxel volume. Throws VolumeError if it is empty.
 GrainSurface grain_surface(const LabelVolume& v, const LabelBox& box, const SurfaceOptions& options = {});
 
 // Voxel-based descriptors with the Sand Atlas' definitions (checked against its tables):
