@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
+#include <tuple>
 
 #include "grains/volume/volume.h"
 
@@ -176,6 +178,57 @@ TEST(VolumeIo, DamagedFilesNameFileKeyAndValue) {
   }
   EXPECT_NE(error_of(scratch("nothing.nrrd").string()).find("no such file"), std::string::npos);
   EXPECT_NE(error_of(scratch("x.mha").string()).find("no such file"), std::string::npos);
+}
+
+TEST(VolumeIo, LargeVolumesStreamInChunks) {
+  // More samples than one read chunk (4 Mi): raw and gzip NRRD are decoded chunk by chunk.
+  LabelVolume v = pattern(250, {210, 150, 140});
+  for (const auto& [fmt, ext, gz] : {std::tuple{VolumeFormat::Raw, ".raw", false},
+                                     std::tuple{VolumeFormat::Nrrd, ".nrrd", true}}) {
+    WriteOptions o;
+    o.type = SampleType::U8;
+    o.gzip = gz;
+    const fs::path p = scratch(std::string("large") + ext);
+    write_volume(v, p.string(), fmt, o);
+    EXPECT_EQ(read_volume(p.string()).labels, v.labels) << ext;
+  }
+}
+
+TEST(VolumeIo, GzipCorruptOrLonger) {
+  const LabelVolume v = pattern(300);
+  WriteOptions o;
+  o.gzip = true;
+  const fs::path p = scratch("gz.nrrd");
+  write_volume(v, p.string(), VolumeFormat::Nrrd, o);
+  std::string text;
+  {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  // Sizes smaller than the data: more samples than the header gives.
+  {
+    std::string t = text;
+    const auto at = t.find("sizes: 7 5 4");
+    ASSERT_NE(at, std::string::npos);
+    t.replace(at, 12, "sizes: 7 5 3");
+    const fs::path q = scratch("gz_long.nrrd");
+    write_text(q, t);
+    const std::string e = error_of(q.string());
+    EXPECT_NE(e.find("size mismatch"), std::string::npos) << e;
+  }
+  // Garbage in the deflate stream.
+  {
+    std::string t = text;
+    const auto data = t.find("\n\n") + 2;
+    for (std::size_t i = data + 12; i < data + 40 && i < t.size(); ++i) t[i] = static_cast<char>(t[i] ^ 0x5a);
+    const fs::path q = scratch("gz_bad.nrrd");
+    write_text(q, t);
+    const std::string e = error_of(q.string());
+    EXPECT_NE(e.find("gz_bad.nrrd"), std::string::npos) << e;
+    EXPECT_TRUE(e.find("corrupt") != std::string::npos || e.find("truncated") != std::string::npos) << e;
+  }
 }
 
 TEST(VolumeIo, NrrdDetachedHeader) {

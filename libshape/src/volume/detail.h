@@ -12,11 +12,11 @@ namespace grains::volume::detail {
 ByteOrder host_order();
 [[noreturn]] void fail(const std::string& path, const std::string& what);
 
-// Decodes `count` samples of `type` in `order` from `bytes` into v.labels (already sized).
-// A negative signed sample is an error naming the file, its byte offset (data_offset + its
-// position) and value.
+// Decodes `count` samples of `type` in `order` from `bytes` into v.labels[first, first + count)
+// (already sized). A negative signed sample is an error naming the file, its byte offset
+// (data_offset + its position) and value.
 void decode_samples(const unsigned char* bytes, std::int64_t count, SampleType type, ByteOrder order,
-                    LabelVolume& v, std::int64_t data_offset);
+                    LabelVolume& v, std::int64_t data_offset, std::int64_t first = 0);
 // Encodes v.labels as `type` in `order`; throws VolumeError naming the first label that
 // does not fit.
 std::string encode_samples(const LabelVolume& v, SampleType type, ByteOrder order, const std::string& path);

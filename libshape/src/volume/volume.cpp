@@ -40,13 +40,24 @@ bool host_little() {
   return c == 1;
 }
 
-std::string read_file_bytes(const std::string& path) {
+// The first `max` bytes of a file (its header); the samples are streamed, never held twice.
+std::string read_head(const std::string& path, std::size_t max) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string s(max, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(max));
+  s.resize(static_cast<std::size_t>(in.gcount()));
+  return s;
 }
+
+std::int64_t file_size(const std::string& path) {
+  std::error_code ec;
+  const auto n = fs::file_size(path, ec);
+  if (ec) fail(path, "cannot read its size: " + ec.message());
+  return static_cast<std::int64_t>(n);
+}
+
+constexpr std::int64_t kChunkSamples = 1 << 22;
 
 // Whitespace-separated numbers of one header value; `key` names it in errors.
 std::vector<double> parse_numbers(const std::string& path, const std::string& key, const std::string& text) {
@@ -109,12 +120,31 @@ void check_size(const std::string& path, std::int64_t have, std::int64_t offset,
                    " (wrong dimensions or type?)");
 }
 
+// Reads the samples from `offset` to the end of the file (whose size must match) into v.labels,
+// a chunk at a time.
+void read_samples(const std::string& path, std::int64_t offset, LabelVolume& v, SampleType type, ByteOrder order) {
+  check_size(path, file_size(path), offset, v, type);
+  v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  in.seekg(offset);
+  const int nb = bytes_of(type);
+  std::vector<unsigned char> buf(static_cast<std::size_t>(std::min(kChunkSamples, v.voxels()) * nb));
+  for (std::int64_t first = 0; first < v.voxels(); first += kChunkSamples) {
+    const std::int64_t count = std::min(kChunkSamples, v.voxels() - first);
+    in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(count * nb));
+    if (in.gcount() != count * nb)
+      fail(path, "truncated while reading: samples stop at byte " + std::to_string(offset + first * nb + in.gcount()));
+    detail::decode_samples(buf.data(), count, type, order, v, offset + first * nb, first);
+  }
+}
+
 // ---- raw ----------------------------------------------------------------------------------
 
 constexpr const char* kRawMagic = "grains-raw 1";
 
 LabelVolume read_raw(const std::string& path, const ReadOptions& o) {
-  const std::string bytes = read_file_bytes(path);
+  const std::string bytes = read_head(path, 65536);
   LabelVolume v;
   v.path = path;
   std::int64_t offset = 0;
@@ -169,10 +199,7 @@ LabelVolume read_raw(const std::string& path, const ReadOptions& o) {
     if (offset < 0) fail(path, "raw offset " + std::to_string(offset) + " is negative");
   }
   v.file_type = type;
-  check_size(path, static_cast<std::int64_t>(bytes.size()), offset, v, type);
-  v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
-  detail::decode_samples(reinterpret_cast<const unsigned char*>(bytes.data()) + offset, v.voxels(), type, order, v,
-                         offset);
+  read_samples(path, offset, v, type, order);
   return v;
 }
 
@@ -193,55 +220,77 @@ void write_raw(const LabelVolume& v, const std::string& path, const WriteOptions
 
 // ---- NRRD ---------------------------------------------------------------------------------
 
-std::string inflate_all(const std::string& path, const unsigned char* in, std::size_t n, std::size_t want,
-                        std::int64_t offset) {
-  std::string out(want, '\0');
+// Inflates the gzip (or zlib) stream that starts at `offset` into v.labels, a chunk at a time.
+void inflate_samples(const std::string& path, std::int64_t offset, LabelVolume& v, SampleType type, ByteOrder order) {
+  v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  in.seekg(offset);
+  const int nb = bytes_of(type);
+  const std::int64_t want = v.voxels() * nb;
+  std::vector<unsigned char> src(1 << 20);
+  std::vector<unsigned char> out(static_cast<std::size_t>(std::min(kChunkSamples, v.voxels()) * nb));
   z_stream zs{};
   if (inflateInit2(&zs, 15 + 32) != Z_OK) fail(path, "zlib cannot start");  // 32: gzip or zlib header
-  zs.next_in = const_cast<unsigned char*>(in);
-  zs.avail_in = static_cast<uInt>(std::min<std::size_t>(n, std::numeric_limits<uInt>::max()));
-  std::size_t fed = zs.avail_in;
-  zs.next_out = reinterpret_cast<unsigned char*>(out.data());
-  zs.avail_out = static_cast<uInt>(std::min<std::size_t>(want, std::numeric_limits<uInt>::max()));
-  std::size_t given = zs.avail_out;
+  std::int64_t produced = 0;  // bytes of samples decoded so far
   int rc = Z_OK;
-  while (true) {
-    rc = inflate(&zs, Z_NO_FLUSH);
-    if (rc == Z_STREAM_END) break;
-    if (rc != Z_OK && rc != Z_BUF_ERROR) break;
-    bool progressed = false;
-    if (zs.avail_in == 0 && fed < n) {
-      const std::size_t more = std::min<std::size_t>(n - fed, std::numeric_limits<uInt>::max());
-      zs.avail_in = static_cast<uInt>(more);
-      fed += more;
-      progressed = true;
+  bool eof = false;
+  auto finish = [&](const std::string& what) {
+    const std::string msg = zs.msg ? zs.msg : "";
+    const auto consumed = zs.total_in;
+    inflateEnd(&zs);
+    if (what == "corrupt")
+      fail(path, "gzip data corrupt at compressed byte " + std::to_string(offset + static_cast<std::int64_t>(consumed)) +
+                     (msg.empty() ? "" : " (" + msg + ")"));
+    if (what == "truncated")
+      fail(path, "truncated gzip data: " + std::to_string(produced) + " of " + std::to_string(want) +
+                     " bytes of samples decompressed from the data starting at offset " + std::to_string(offset));
+    if (what == "long")
+      fail(path, "size mismatch: the gzip data holds more than the " + std::to_string(want) +
+                     " bytes the header's sizes and type give");
+  };
+  while (produced < want) {
+    const std::int64_t chunk = std::min<std::int64_t>(static_cast<std::int64_t>(out.size()), want - produced);
+    zs.next_out = out.data();
+    zs.avail_out = static_cast<uInt>(chunk);
+    while (zs.avail_out > 0) {
+      if (zs.avail_in == 0 && !eof) {
+        in.read(reinterpret_cast<char*>(src.data()), static_cast<std::streamsize>(src.size()));
+        zs.next_in = src.data();
+        zs.avail_in = static_cast<uInt>(in.gcount());
+        eof = in.gcount() == 0 || !in;
+      }
+      rc = inflate(&zs, Z_NO_FLUSH);
+      if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT || rc == Z_MEM_ERROR) finish("corrupt");
+      if (rc == Z_STREAM_END) break;
+      if (rc == Z_BUF_ERROR && zs.avail_in == 0 && eof) break;  // input ended before the samples
     }
-    if (zs.avail_out == 0 && given < want) {
-      const std::size_t more = std::min<std::size_t>(want - given, std::numeric_limits<uInt>::max());
-      zs.avail_out = static_cast<uInt>(more);
-      given += more;
-      progressed = true;
-    }
-    if (!progressed) break;
+    const std::int64_t got = chunk - zs.avail_out;
+    const std::int64_t samples = got / nb;
+    if (samples > 0) detail::decode_samples(out.data(), samples, type, order, v, produced, produced / nb);
+    produced += got;
+    if (got < chunk) finish("truncated");
   }
-  const std::size_t produced = want - zs.avail_out - (want - given);
-  const std::size_t consumed = zs.total_in;
-  const std::string msg = zs.msg ? zs.msg : "";
+  // Every sample is in: the stream must end here.
+  if (rc != Z_STREAM_END) {
+    if (zs.avail_in == 0 && !eof) {
+      in.read(reinterpret_cast<char*>(src.data()), static_cast<std::streamsize>(src.size()));
+      zs.next_in = src.data();
+      zs.avail_in = static_cast<uInt>(in.gcount());
+    }
+    unsigned char extra;
+    zs.next_out = &extra;
+    zs.avail_out = 1;
+    rc = inflate(&zs, Z_NO_FLUSH);
+    if (rc == Z_DATA_ERROR) finish("corrupt");
+    if (rc != Z_STREAM_END && zs.avail_out == 0) finish("long");
+  }
   inflateEnd(&zs);
-  if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT || rc == Z_MEM_ERROR)
-    fail(path, "gzip data corrupt at compressed byte " + std::to_string(offset + static_cast<std::int64_t>(consumed)) +
-                   (msg.empty() ? "" : " (" + msg + ")"));
-  if (produced < want)
-    fail(path, "truncated gzip data: " + std::to_string(produced) + " of " + std::to_string(want) +
-                   " bytes of samples decompressed from the data starting at offset " + std::to_string(offset));
-  if (rc != Z_STREAM_END)
-    fail(path, "size mismatch: the gzip data holds more than the " + std::to_string(want) +
-                   " bytes the header's sizes and type give");
-  return out;
 }
 
 LabelVolume read_nrrd(const std::string& path, const ReadOptions&) {
-  const std::string bytes = read_file_bytes(path);
+  // The header ends at the first empty line; 1 MiB is far more than any header needs.
+  const std::string bytes = read_head(path, 1 << 20);
   if (bytes.rfind("NRRD000", 0) != 0 || bytes.size() < 8 || bytes[7] < '1' || bytes[7] > '5')
     fail(path, "offset 0: not a NRRD file (expected magic NRRD0001..NRRD0005, found \"" +
                    bytes.substr(0, std::min<std::size_t>(8, bytes.size())) + "\")");
@@ -326,7 +375,6 @@ LabelVolume read_nrrd(const std::string& path, const ReadOptions&) {
   if (bytes_of(type) > 1 && !endian_given) fail(path, "NRRD header lacks field \"endian\" (needed for " +
                                                           std::string(to_string(type)) + ")");
   v.file_type = type;
-  std::string detached;
   std::string data_path = path;
   std::int64_t offset = static_cast<std::int64_t>(pos);
   if (!data_file.empty()) {
@@ -335,25 +383,16 @@ LabelVolume read_nrrd(const std::string& path, const ReadOptions&) {
     fs::path p(data_file);
     if (p.is_relative()) p = fs::path(path).parent_path() / p;
     data_path = p.string();
-    detached = read_file_bytes(data_path);
     offset = 0;
   } else if (!ended) {
     fail(path, "NRRD header does not end with an empty line (no data follows)");
   }
-  const std::string& src = data_file.empty() ? bytes : detached;
   offset += byte_skip;
-  v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
-  const std::int64_t need = v.voxels() * bytes_of(type);
   if (encoding == "raw") {
-    check_size(data_path, static_cast<std::int64_t>(src.size()), offset, v, type);
-    detail::decode_samples(reinterpret_cast<const unsigned char*>(src.data()) + offset, v.voxels(), type, order, v,
-                           offset);
+    read_samples(data_path, offset, v, type, order);
   } else {
-    if (offset > static_cast<std::int64_t>(src.size())) fail(data_path, "truncated: no gzip data after the header");
-    const std::string raw = inflate_all(data_path, reinterpret_cast<const unsigned char*>(src.data()) + offset,
-                                        src.size() - static_cast<std::size_t>(offset), static_cast<std::size_t>(need),
-                                        offset);
-    detail::decode_samples(reinterpret_cast<const unsigned char*>(raw.data()), v.voxels(), type, order, v, 0);
+    if (offset > file_size(data_path)) fail(data_path, "truncated: no gzip data after the header");
+    inflate_samples(data_path, offset, v, type, order);
   }
   return v;
 }
@@ -403,7 +442,7 @@ ByteOrder host_order() { return host_little() ? ByteOrder::Little : ByteOrder::B
 void fail(const std::string& path, const std::string& what) { throw VolumeError(path + ": " + what); }
 
 void decode_samples(const unsigned char* b, std::int64_t count, SampleType type, ByteOrder order, LabelVolume& v,
-                    std::int64_t data_offset) {
+                    std::int64_t data_offset, std::int64_t first) {
   const int n = bytes_of(type);
   const bool swap = (order == ByteOrder::Little) != host_little();
   const bool is_signed = type == SampleType::I8 || type == SampleType::I16 || type == SampleType::I32;
@@ -421,9 +460,9 @@ void decode_samples(const unsigned char* b, std::int64_t count, SampleType type,
       case SampleType::I32: { std::int32_t x; std::memcpy(&x, s, 4); val = x; break; }
     }
     if (is_signed && val < 0)
-      fail(v.path, "byte offset " + std::to_string(data_offset + i * n) + " (voxel " + std::to_string(i) +
+      fail(v.path, "byte offset " + std::to_string(data_offset + i * n) + " (voxel " + std::to_string(first + i) +
                        "): label " + std::to_string(val) + " is negative");
-    v.labels[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(val);
+    v.labels[static_cast<std::size_t>(first + i)] = static_cast<std::uint32_t>(val);
   }
 }
 
