@@ -1,5 +1,8 @@
 // grains: fit, describe, build libraries of, and simulate real non-spherical grains.
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdlib>
 #include <iostream>
 
 #include "commands.h"
@@ -13,6 +16,14 @@ std::vector<Command>& registry() {
 }  // namespace grains::cli
 
 int main(int argc, char** argv) {
+  // OpenMP threads that spin while they wait make two threads many times slower than one on
+  // a host busy with other work (bench/dem.md, "Threads on a busy host"); passive waiting
+  // costs little when idle. libgomp reads the policy once, before main, so unless the user
+  // chose one (OMP_WAIT_POLICY or GOMP_SPINCOUNT) grains starts itself again with it set.
+  if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: go on with the default policy
+  }
   using namespace grains::cli;
   CLI::App app{"grains: poly-superellipsoid grains from scans to DEM"};
   app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
