@@ -28,7 +28,7 @@ extern "C" void on_signal(int) {
 struct RunArgs {
   std::string scene, out, resume, numerics = "run";
   std::vector<std::string> set;
-  bool profile = false, no_progress = false;
+  bool profile = false, no_progress = false, no_guard = false;
   int threads = 0;
 };
 
@@ -42,6 +42,12 @@ void run(const RunArgs& a) {
     throw Exit(BadInput, e.what());
   }
   for (const auto& w : scene.warnings) std::cerr << w << "\n";
+  // Beyond the critical step itself (a `safety` above 1, or a dt past it) the run is all but
+  // certain to blow up: the stability guard will stop it, but say why up front.
+  if (scene.sim.world.opt.dt > scene.critical_dt)
+    std::cerr << a.scene << ": warning: the time step dt = " << scene.sim.world.opt.dt << " s is "
+              << scene.sim.world.opt.dt / scene.critical_dt << " x the critical step " << scene.critical_dt
+              << " s (a [time] safety above 1, or a dt beyond it): the run will most likely go unstable\n";
   std::string dir = a.out.empty() ? scene.output.dir : a.out;
   if (dir.empty()) dir = (std::filesystem::path("runs") / std::filesystem::path(a.scene).stem()).string();
   else if (a.out.empty() && std::filesystem::path(dir).is_relative())
@@ -59,6 +65,8 @@ void run(const RunArgs& a) {
     }
   }
   sim.world.profile.enabled = a.profile;
+  sim.guard.sync = scene.output.checkpoint_every;
+  sim.guard.enabled = !a.no_guard;
   dem::RunOutput out(scene, dir, !a.resume.empty(), scene.output.progress && !a.no_progress, outputs_record);
   std::atomic<bool> stop{false};
   g_stop = &stop;
@@ -83,7 +91,15 @@ void run(const RunArgs& a) {
   // this process's share, not the history of the run it resumed.
   const dem::StepStats stats0 = sim.world.stats;
   const auto t0 = std::chrono::steady_clock::now();
-  sim.run(&obs);
+  try {
+    sim.run(&obs);
+  } catch (const dem::UnstableRun& e) {
+    out.note(e.what());
+    const std::string good = out.checkpoints_written() > 0 ? out.checkpoint_path() : a.resume;
+    throw Exit(Unstable, std::string(e.what()) + (good.empty() ? "; this run wrote no checkpoint"
+                                                               : "; the last checkpoint, " + good +
+                                                                     ", holds the last state that passed the guard"));
+  }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   g_stop = nullptr;
   const dem::World& w = sim.world;
@@ -147,6 +163,9 @@ void setup(CLI::App& app) {
       ->check(CLI::IsMember({"run", "scene"}))
       ->needs(resume);
   app.add_flag("--no-progress", a->no_progress, "no progress bar");
+  app.add_flag("--no-guard", a->no_guard,
+               "run without the stability guard (docs/scene.md): an unstable run then goes on to garbage; for "
+               "measuring the guard's cost");
   app.add_option("--set", a->set,
                  "PATH=VALUE: override one value of the scene before it is read, e.g. --set particles[0].count=300 "
                  "--set 'stages[2].effects[0].mode=\"undrained\"' (repeatable; docs/scene.md)");

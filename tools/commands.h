@@ -14,7 +14,8 @@
 namespace grains::cli {
 
 // Exit codes shared by every subcommand.
-enum ExitCode : int { Ok = 0, Failure = 1, BadInput = 2, PartialFailure = 3 };
+// Unstable: `grains run` stopped by its stability guard (the time step is too large).
+enum ExitCode : int { Ok = 0, Failure = 1, BadInput = 2, PartialFailure = 3, Unstable = 4 };
 
 // Throw from a subcommand callback to exit with `code` after printing `what()` as one line
 // on stderr, prefixed with "grains <subcommand>: ".

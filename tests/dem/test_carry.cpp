@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
 
@@ -215,6 +216,12 @@ void patch_checkpoint(const std::string& path, const std::string& from, const st
   const auto at = bytes.find(from);
   ASSERT_NE(at, std::string::npos) << from;
   bytes.replace(at, from.size(), to);
+  std::ofstream(out + ".v10", std::ios::binary) << bytes;  // the checksum refuses this one
+  // The same bytes as a version-9 file (the v10 layout less its trailing checksum), so the
+  // record's own checks are reached.
+  bytes.resize(bytes.size() - 8);
+  const std::uint32_t nine = 9;
+  std::memcpy(bytes.data() + 8, &nine, sizeof nine);
   std::ofstream(out, std::ios::binary) << bytes;
 }
 
@@ -245,6 +252,7 @@ TEST(DemCarry, ACorruptOptionRecordIsRefusedByName) {
   const std::string bad = (dir / "bad.bin").string();
 
   patch_checkpoint(good, "carry_steps=8\n", "carry_steps=x\n", bad);
+  EXPECT_NE(load_error(text, bad + ".v10").find("checksum does not match"), std::string::npos);
   std::string e = load_error(text, bad);
   EXPECT_NE(e.find(bad), std::string::npos) << e;
   EXPECT_NE(e.find("'carry_steps=x'"), std::string::npos) << e;

@@ -311,6 +311,8 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
     ss << is.rdbuf();
     bytes = ss.str();
   }
+  // Version 10 added the checksum after the trailer: cut it.
+  bytes.resize(bytes.size() - 8);
   // Version 9 added the numerical options' record (a string, "skin=..." first) after the
   // stage position: cut it.
   {

@@ -22,43 +22,7 @@ namespace {
 
 // Two stages (so a stage-end checkpoint and a stage start lie inside the run), CSV rows every
 // 10 steps, frames every 20, checkpoints every 40.
-const char* kScene = R"([domain]
-min = [0, 0, 0]
-max = [0.4, 0.4, 0.6]
-[time]
-dt = 2e-4
-[[materials]]
-name = "g"
-kn = 2e4
-kt = 1e4
-friction = 0.3
-restitution = 0.5
-[[walls]]
-type = "box"
-min = [0, 0, 0]
-max = [0.4, 0.4, 0.6]
-[[particles]]
-placement = "lattice"
-lattice = [3, 3, 3]
-region = { min = [0.02, 0.02, 0.05], max = [0.38, 0.38, 0.45] }
-shape = { kind = "sphere", radius = [0.03, 0.045] }
-seed = 3
-[[effects]]
-type = "gravity"
-[[stages]]
-name = "fall"
-stop = { steps = 100 }
-[[stages]]
-name = "rest"
-stop = { steps = 60 }
-[[stages.effects]]
-type = "local_damping"
-[output]
-csv_every = 10
-vtk_every = 20
-checkpoint_every = 40
-progress = false
-)";
+const std::string kScene = grains::testdem::dropped_spheres_scene("2e-4", 60, 40);
 
 using grains::testdem::Killed;
 using grains::testdem::slurp;

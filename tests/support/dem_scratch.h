@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -95,6 +96,58 @@ inline std::string settle_then_rescale_stages(int settle_steps, double target_sc
   return "[[stages]]\nstop = { steps = " + std::to_string(settle_steps) +
          " }\n[[stages]]\nstop = { steps = 1500 }\n[[stages.effects]]\ntype = \"radius_expansion\"\n"
          "target_scale = " + std::to_string(target_scale) + "\nduration = 0.05\n";
+}
+
+// 27 spheres dropped in a 0.4 x 0.4 x 0.6 m box under gravity ("fall", 100 steps), then
+// `rest_steps` with local damping ("rest"); rows every 10 steps, frames every 20, checkpoints
+// every `checkpoint_every`; `dt` as written into [time]: the resume and run-fault tests' run.
+inline std::string dropped_spheres_scene(const std::string& dt, int rest_steps, int checkpoint_every) {
+  return R"([domain]
+min = [0, 0, 0]
+max = [0.4, 0.4, 0.6]
+[time]
+dt = )" + dt + R"(
+[[materials]]
+name = "g"
+kn = 2e4
+kt = 1e4
+friction = 0.3
+restitution = 0.5
+[[walls]]
+type = "box"
+min = [0, 0, 0]
+max = [0.4, 0.4, 0.6]
+[[particles]]
+placement = "lattice"
+lattice = [3, 3, 3]
+region = { min = [0.02, 0.02, 0.05], max = [0.38, 0.38, 0.45] }
+shape = { kind = "sphere", radius = [0.03, 0.045] }
+seed = 3
+[[effects]]
+type = "gravity"
+[[stages]]
+name = "fall"
+stop = { steps = 100 }
+[[stages]]
+name = "rest"
+stop = { steps = )" + std::to_string(rest_steps) + R"( }
+[[stages.effects]]
+type = "local_damping"
+[output]
+csv_every = 10
+vtk_every = 20
+checkpoint_every = )" + std::to_string(checkpoint_every) + R"(
+progress = false
+)";
+}
+
+// Every file under `dir` (but those named `except`) by path relative to it, with its bytes.
+inline std::map<std::string, std::string> folder_files(const std::filesystem::path& dir, const std::string& except = {}) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != except)
+      out[std::filesystem::relative(e.path(), dir).string()] = slurp(e.path());
+  return out;
 }
 
 // Two runs ended at the same step with every particle's position, velocity, orientation and

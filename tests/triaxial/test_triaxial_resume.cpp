@@ -134,6 +134,10 @@ TEST(TriaxialResume, CheckpointWithoutRowCountCutsByStep) {
   const std::uint64_t shorter = blob_len - 8;
   std::memcpy(bytes.data() + blob, &shorter, 8);
   bytes.erase(blob + 8 + shorter, 8);
+  // Such a build wrote no checksum either (version 10 added it): a version-9 file.
+  bytes.resize(bytes.size() - 8);
+  const std::uint32_t nine = 9;
+  std::memcpy(bytes.data() + 8, &nine, sizeof nine);
   {
     std::ofstream f(d / "checkpoint.bin", std::ios::binary | std::ios::trunc);
     f << bytes;

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <type_traits>
 
@@ -12,6 +13,36 @@ namespace grains::dem {
 
 namespace {
 constexpr char kMagic[8] = {'G', 'R', 'N', 'S', 'C', 'K', 'P', 'T'};
+// The first version that ends in a checksum of everything before it.
+constexpr std::uint32_t kFirstChecksummed = 10;
+
+// A 64-bit checksum of the bytes, 8 at a time, in xxHash64's round structure. Each round is
+// a bijection of the running value for a given word and of the word for a given value, so
+// any change confined to one 8-byte word (any number of flipped bits in it) always changes
+// the result, and wider damage goes unseen with odds of about 2^-64.
+std::uint64_t checksum64(const char* data, std::size_t n) {
+  constexpr std::uint64_t P1 = 0x9E3779B185EBCA87ull, P2 = 0xC2B2AE3D27D4EB4Full, P3 = 0x165667B19E3779F9ull,
+                          P4 = 0x85EBCA77C2B2AE63ull;
+  auto rotl = [](std::uint64_t x, int r) { return (x << r) | (x >> (64 - r)); };
+  std::uint64_t h = P3 ^ (static_cast<std::uint64_t>(n) * P1);
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, data + k, 8);
+    h ^= rotl(w * P2, 31) * P1;
+    h = rotl(h, 27) * P1 + P4;
+  }
+  for (; k < n; ++k) {
+    h ^= static_cast<std::uint64_t>(static_cast<unsigned char>(data[k])) * P3;
+    h = rotl(h, 11) * P1;
+  }
+  h ^= h >> 33;
+  h *= P2;
+  h ^= h >> 29;
+  h *= P3;
+  h ^= h >> 32;
+  return h;
+}
 
 struct Out {
   std::ostream& os;
@@ -31,35 +62,51 @@ struct Out {
   }
 };
 
+// Reads from the whole file in memory: every count is checked against the bytes left
+// before anything is allocated for it, so a damaged count is an error, never a huge
+// allocation or a read past the end.
 struct In {
-  std::istream& is;
+  const char* p;
+  std::size_t left;
   std::string path;
-  void check() {
-    if (!is) throw CheckpointError(path + ": truncated or unreadable checkpoint");
+  [[noreturn]] void fail(const std::string& what) const { throw CheckpointError(path + ": " + what); }
+  void bytes(void* to, std::size_t n) {
+    if (n > left) fail("truncated checkpoint (" + std::to_string(n) + " bytes wanted, " + std::to_string(left) + " left)");
+    std::memcpy(to, p, n);
+    p += n;
+    left -= n;
   }
   template <class T>
   void pod(T& v) {
-    is.read(reinterpret_cast<char*>(&v), sizeof v);
-    check();
+    bytes(&v, sizeof v);
   }
   template <class T>
   void vec(std::vector<T>& v) {
     std::uint64_t n = 0;
     pod(n);
-    if (n > (1ull << 34)) throw CheckpointError(path + ": corrupt checkpoint (array of " + std::to_string(n) + ")");
+    if (n > left / sizeof(T))
+      fail("corrupt checkpoint (an array of " + std::to_string(n) + " elements of " + std::to_string(sizeof(T)) +
+           " bytes, with " + std::to_string(left) + " bytes left in the file)");
     v.resize(n);
-    if (n) is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-    check();
+    if (n) bytes(v.data(), n * sizeof(T));
   }
   void str(std::string& s) {
     std::uint64_t n = 0;
     pod(n);
-    if (n > (1ull << 30)) throw CheckpointError(path + ": corrupt checkpoint (string)");
-    s.resize(n);
-    is.read(s.data(), static_cast<std::streamsize>(n));
-    check();
+    if (n > left) fail("corrupt checkpoint (a string of " + std::to_string(n) + " bytes, with " + std::to_string(left) + " left)");
+    s.assign(p, n);
+    p += n;
+    left -= n;
+  }
+  // A count of items of at least `min_bytes` each, bounded by the bytes left.
+  std::uint64_t count(std::size_t min_bytes, const char* what) {
+    std::uint64_t n = 0;
+    pod(n);
+    if (n > left / min_bytes) fail("corrupt checkpoint (" + std::to_string(n) + " " + what + ")");
+    return n;
   }
 };
+
 // v9: the numerical options the run ran with (WorldOptions apart from dt, which has its own
 // field), one "key=value" line each, numbers to 17 digits. A checkpoint of the same scene
 // resumes with these rather than with this build's defaults: the scene text is the same
@@ -218,8 +265,7 @@ struct CheckpointIO {
                    std::vector<std::string>* notes, ResumeNumerics numerics_from) {
     World& w = sim.world;
     char magic[8];
-    in.is.read(magic, 8);
-    in.check();
+    in.bytes(magic, 8);
     if (std::memcmp(magic, kMagic, 8) != 0) throw CheckpointError(in.path + ": not a grains checkpoint");
     std::uint32_t version = 0;
     in.pod(version);
@@ -245,8 +291,7 @@ struct CheckpointIO {
     // then, and every other option at the value it has now.
     std::string numerics = "carry_steps=1\n";
     if (version >= 9) in.str(numerics);
-    std::uint64_t ns = 0;
-    in.pod(ns);
+    const std::uint64_t ns = in.count(sizeof(std::array<double, 8>) + sizeof(double), "shapes");
     // The scene just loaded made these shapes already (the same scene, so the same
     // generation): an entry whose parameters match is kept and only rescaled, which is the
     // same state a new one reaches (ShapeEntry depends on its parameters alone, set_scale on
@@ -283,6 +328,17 @@ struct CheckpointIO {
     in.vec(p.x); in.vec(p.v); in.vec(p.w); in.vec(p.f); in.vec(p.t); in.vec(p.q); in.vec(p.rot);
     in.vec(p.mass); in.vec(p.inv_mass); in.vec(p.inertia); in.vec(p.radius);
     in.vec(p.shape); in.vec(p.material); in.vec(p.id); in.vec(p.fixed);
+    // A file without a checksum (before v10) may be damaged anywhere: every index the step
+    // follows is checked here, so damage is an error rather than a read out of bounds.
+    const std::size_t n = p.x.size();
+    for (std::size_t size : {p.v.size(), p.w.size(), p.f.size(), p.t.size(), p.q.size(), p.rot.size(), p.mass.size(),
+                             p.inv_mass.size(), p.inertia.size(), p.radius.size(), p.shape.size(), p.material.size(),
+                             p.id.size(), p.fixed.size()})
+      if (size != n) in.fail("corrupt checkpoint (particle columns of " + std::to_string(n) + " and " + std::to_string(size) + " rows)");
+    for (std::size_t k = 0; k < n; ++k)
+      if (p.shape[k] >= ns || p.material[k] >= nm)
+        in.fail("corrupt checkpoint (particle " + std::to_string(k) + ": shape " + std::to_string(p.shape[k]) + " of " +
+                std::to_string(ns) + ", material " + std::to_string(p.material[k]) + " of " + std::to_string(nm) + ")");
     std::uint64_t nw = 0;
     in.pod(nw);
     if (nw != w.walls.size()) throw CheckpointError(in.path + ": wall count differs from the scene");
@@ -300,8 +356,23 @@ struct CheckpointIO {
     PairStore& s = w.pairs;
     in.vec(s.i); in.vec(s.j); in.vec(s.normal); in.vec(s.spring); in.vec(s.touching); in.vec(s.force);
     in.vec(s.torque_i); in.vec(s.torque_j); in.vec(s.point); in.vec(s.depth); in.vec(s.fn);
+    {
+      const std::size_t np = s.i.size();
+      for (std::size_t size : {s.j.size(), s.normal.size(), s.touching.size(), s.force.size(), s.torque_i.size(),
+                               s.torque_j.size(), s.point.size(), s.depth.size(), s.fn.size()})
+        if (size != np) in.fail("corrupt checkpoint (pair columns of " + std::to_string(np) + " and " + std::to_string(size) + " rows)");
+      if (!s.spring.empty() && s.spring.size() != np) in.fail("corrupt checkpoint (pair springs do not match the pair list)");
+      for (std::size_t k = 0; k < np; ++k)
+        if (s.i[k] >= n || s.j[k] >= n) in.fail("corrupt checkpoint (pair " + std::to_string(k) + " names a particle beyond " + std::to_string(n) + ")");
+    }
     PlaneContacts& c = w.plane_contacts;
     in.vec(c.force); in.vec(c.point); in.vec(c.fn); in.vec(c.kn); in.vec(c.spring); in.vec(c.touching);
+    {
+      const std::size_t nplane = w.walls.size() * n;
+      for (std::size_t size : {c.force.size(), c.point.size(), c.fn.size(), c.kn.size(), c.touching.size()})
+        if (size != nplane) in.fail("corrupt checkpoint (plane contacts of " + std::to_string(size) + " rows, not walls x particles)");
+      if (!c.spring.empty() && c.spring.size() != nplane) in.fail("corrupt checkpoint (plane springs do not match the walls)");
+    }
     if (version >= 3) {
       MeshContacts& mc = w.mesh_contacts;
       std::vector<MeshContacts::Slot> slots;
@@ -324,6 +395,13 @@ struct CheckpointIO {
     if (w.uses_support_cache() && s.cache.size() != s.i.size()) s.cache.assign(s.i.size(), contact::SupportCache{});
     if (!w.uses_support_cache()) s.cache.clear();
     in.vec(w.x_at_build_); in.vec(w.wall_at_build_); in.vec(w.radius_at_build_); in.vec(w.off_); in.vec(w.ref_);
+    {
+      bool ok = w.x_at_build_.size() == n && w.radius_at_build_.size() == n &&
+                w.off_.size() == n + 1 && w.off_.front() == 0 && w.off_.back() == w.ref_.size();
+      for (std::size_t k = 0; ok && k < n; ++k) ok = w.off_[k] <= w.off_[k + 1];
+      for (std::size_t e = 0; ok && e < w.ref_.size(); ++e) ok = (w.ref_[e] >> 1) < s.i.size();
+      if (!ok) in.fail("corrupt checkpoint (the neighbour list's particle index does not fit its pairs)");
+    }
     in.pod(w.rebuilds_since_sort_);
     in.pod(w.skin_);
     if (version >= 6) {
@@ -373,20 +451,25 @@ struct CheckpointIO {
     std::string out_record;
     if (version >= 2) in.str(out_record);
     if (outputs) *outputs = std::move(out_record);
-    in.is.read(magic, 8);
-    in.check();
+    in.bytes(magic, 8);
     if (std::memcmp(magic, kMagic, 8) != 0) throw CheckpointError(in.path + ": corrupt checkpoint (bad trailer)");
+    if (in.left != 0) in.fail("corrupt checkpoint (" + std::to_string(in.left) + " bytes after the trailer)");
   }
 };
 
 void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t scene_hash,
                      const std::string& outputs) {
+  std::ostringstream buf;
+  Out o{buf};
+  CheckpointIO::write(o, sim, scene_hash, outputs);
+  std::string bytes = std::move(buf).str();
+  const std::uint64_t sum = checksum64(bytes.data(), bytes.size());
+  bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
     if (!os) throw CheckpointError(tmp + ": cannot write");
-    Out o{os};
-    CheckpointIO::write(o, sim, scene_hash, outputs);
+    os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     os.flush();
     if (!os) throw CheckpointError(tmp + ": write failed");
   }
@@ -399,8 +482,35 @@ void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t sce
                      std::string* outputs, std::vector<std::string>* notes, ResumeNumerics numerics) {
   std::ifstream is(path, std::ios::binary);
   if (!is) throw CheckpointError(path + ": cannot open");
-  In in{is, path};
-  CheckpointIO::read(in, sim, scene_hash, outputs, notes, numerics);
+  std::string bytes{std::istreambuf_iterator<char>(is), std::istreambuf_iterator<char>()};
+  if (is.bad()) throw CheckpointError(path + ": read failed");
+  constexpr std::size_t kHead = sizeof kMagic + sizeof(std::uint32_t);
+  std::size_t body = bytes.size();
+  if (bytes.size() >= kHead && std::memcmp(bytes.data(), kMagic, sizeof kMagic) == 0) {
+    std::uint32_t version = 0;
+    std::memcpy(&version, bytes.data() + sizeof kMagic, sizeof version);
+    // The whole payload is checked before any of it is read: a damaged file is refused
+    // before it has touched the simulation (or, through it, the run's outputs).
+    if (version >= kFirstChecksummed && version <= kCheckpointVersion) {
+      std::uint64_t stored = 0;
+      if (bytes.size() < kHead + sizeof stored)
+        throw CheckpointError(path + ": truncated checkpoint (" + std::to_string(bytes.size()) + " bytes)");
+      body = bytes.size() - sizeof stored;
+      std::memcpy(&stored, bytes.data() + body, sizeof stored);
+      if (checksum64(bytes.data(), body) != stored)
+        throw CheckpointError(path + ": damaged checkpoint: its checksum does not match its " + std::to_string(body) +
+                              " bytes (flipped bits or a truncated or extended file); not resumed");
+    }
+  }
+  In in{bytes.data(), body, path};
+  try {
+    CheckpointIO::read(in, sim, scene_hash, outputs, notes, numerics);
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // What the state's own constructors refuse (a shape's parameters, an effect's state).
+    throw CheckpointError(path + ": corrupt checkpoint (" + e.what() + ")");
+  }
 }
 
 }  // namespace grains::dem

@@ -1,6 +1,7 @@
 #include "grains/dem/stage.h"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace grains::dem {
@@ -77,6 +78,9 @@ void Simulation::run(Observer* obs) {
     while (why.empty()) {
       world.step(lists_);
       ++stage_step;
+      // Before the observer: the outputs (a checkpoint above all) never take a state the
+      // guard has failed.
+      if (guard.due(world.step_count)) check_stability(k);
       if (obs) obs->stepped(world, stages[k], k, stage_step);
       if (stop_requested) {
         why = "interrupted";
@@ -84,11 +88,98 @@ void Simulation::run(Observer* obs) {
       }
       why = should_stop(k);
     }
+    if (guard.enabled) check_stability(k);
     if (obs) obs->stage_ended(world, stages[k], k, why);
     if (why == "interrupted") return;
     ++stage_index;
     stage_step = 0;
   }
+}
+
+std::string StabilityGuard::check(const World& w) {
+  const Particles& p = w.p;
+  const std::size_t n = p.size();
+  std::ostringstream o;
+  o.precision(6);
+  // Non-finite state: one sum over every coordinate (a NaN or inf anywhere makes it so),
+  // then a search only when it fails.
+  double acc = 0;
+  for (std::size_t k = 0; k < n; ++k) acc += p.x[k].sum() + p.v[k].sum() + p.w[k].sum() + p.f[k].sum();
+  if (!std::isfinite(acc)) {
+    std::size_t bad = n;
+    for (std::size_t k = 0; k < n && bad == n; ++k)
+      if (!p.x[k].allFinite() || !p.v[k].allFinite() || !p.w[k].allFinite() || !p.f[k].allFinite()) bad = k;
+    if (bad < n)
+      o << "grain " << p.id[bad] << " has a non-finite state (position " << p.x[bad].transpose() << ", velocity "
+        << p.v[bad].transpose() << ", force " << p.f[bad].transpose() << ")";
+    else
+      o << "the grains' positions, velocities or forces overflow (their sum is " << acc << ")";
+    return o.str();
+  }
+  auto size_of = [&](std::size_t k) { return w.shape_of(k).equivalent_radius(); };
+  const PairStore& s = w.pairs;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (!s.touching[k]) continue;
+    const std::uint32_t i = s.i[k], j = s.j[k];
+    const double lim = overlap_fraction * std::min(size_of(i), size_of(j));
+    if (s.depth[k] > lim) {
+      o << "grains " << p.id[i] << " and " << p.id[j] << " overlap by " << s.depth[k] << " m, "
+        << s.depth[k] / std::min(size_of(i), size_of(j)) << " of the smaller one's equivalent radius (the guard allows "
+        << overlap_fraction << ")";
+      return o.str();
+    }
+  }
+  for (std::size_t wall = 0; wall < w.walls.size(); ++wall) {
+    if (w.walls[wall].kind != Wall::Kind::Plane) continue;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!w.plane_contacts.touching[wall * n + k]) continue;
+      const double d = w.plane_contact_depth(wall, k);
+      if (d > overlap_fraction * size_of(k)) {
+        o << "grain " << p.id[k] << " overlaps wall '" << w.walls[wall].name << "' by " << d << " m, " << d / size_of(k)
+          << " of its equivalent radius (the guard allows " << overlap_fraction << ")";
+        return o.str();
+      }
+    }
+  }
+  const MeshContacts& mc = w.mesh_contacts;
+  for (std::size_t m = 0; m < mc.size(); ++m)
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t e = m * n + k;
+      for (int c = 0; c < mc.count[e]; ++c) {
+        const double d = mc.cur[e * MeshContacts::kSlots + c].depth;
+        if (d > overlap_fraction * size_of(k)) {
+          o << "grain " << p.id[k] << " overlaps mesh wall '" << w.walls[mc.wall[m]].name << "' by " << d << " m, "
+            << d / size_of(k) << " of its equivalent radius (the guard allows " << overlap_fraction << ")";
+          return o.str();
+        }
+      }
+    }
+  const double ke = w.kinetic_translational() + w.kinetic_rotational();
+  growing = last_kinetic > 0 && ke >= 2 * last_kinetic ? growing + 1 : 0;
+  if (growing >= growth_checks) {
+    std::size_t fast = 0;
+    for (std::size_t k = 1; k < n; ++k)
+      if (p.v[k].squaredNorm() > p.v[fast].squaredNorm()) fast = k;
+    o << "the kinetic energy doubled at each of the last " << growing << " checks (every " << every << " steps), to "
+      << ke << " J; the fastest grain is " << (n ? p.id[fast] : -1) << " at " << (n ? p.v[fast].norm() : 0.0) << " m/s";
+    growing = 0;
+    last_kinetic = ke;
+    return o.str();
+  }
+  last_kinetic = ke;
+  return {};
+}
+
+void Simulation::check_stability(int k) {
+  const std::string bad = guard.check(world);
+  if (bad.empty()) return;
+  const double tc = world.critical_dt();
+  std::ostringstream o;
+  o.precision(6);
+  o << "unstable run at step " << world.step_count << " (stage " << k << " '" << stages[k].name << "', t = " << world.time
+    << " s): " << bad << "; the time step dt = " << world.opt.dt << " s is " << world.opt.dt / tc
+    << " x the critical step " << tc << " s (sqrt(m_min/k_max)): lower [time] dt or safety";
+  throw UnstableRun(o.str());
 }
 
 }  // namespace grains::dem

@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "dem/atomic_file.h"
 #include "grains/checkpoint/checkpoint.h"
@@ -55,6 +56,22 @@ RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool pro
   const std::string csv = dir_ + "/series.csv", coord = dir_ + "/coordination.csv";
   const bool append = resumed && fs::exists(csv);
   const OutputsRecord rec = parse_record(resume_record);
+  if (resumed) {
+    // A run killed while writing left the temporaries of its atomic writes ("NAME.tmpPID",
+    // "checkpoint.bin.tmp", a walls frame's ".probe"): never listed, never complete.
+    for (const fs::path& folder : {fs::path(dir_), fs::path(dir_) / "vtk"}) {
+      std::error_code ec;
+      std::vector<fs::path> stale;
+      for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        const auto t = name.rfind(".tmp");
+        const bool tmp = t != std::string::npos && name.find_first_not_of("0123456789", t + 4) == std::string::npos;
+        const bool probe = name.size() > 6 && name.compare(name.size() - 6, 6, ".probe") == 0;
+        if ((tmp || probe) && it->is_regular_file()) stale.push_back(it->path());
+      }
+      for (const fs::path& f : stale) fs::remove(f, ec);
+    }
+  }
   if (append) {
     std::string last_row;
     // Cut the outputs back to the checkpoint: an interrupted run wrote rows after it that the
@@ -226,6 +243,11 @@ void RunOutput::stage_ended(const World& w, const Stage& s, int index, const std
   checkpoint(scene_.sim, true);
 }
 
+void RunOutput::note(const std::string& line) {
+  log_ << line << "\n";
+  log_.flush();
+}
+
 void RunOutput::write_row(const World& w, int index) {
   if (w.step_count == last_row_step_ && index == last_row_stage_) return;
   // Flushed per row (one write per csv_every steps), as triaxial.csv is: a long run's
@@ -244,6 +266,7 @@ void RunOutput::checkpoint(const Simulation& sim, bool stage_end) {
       << " vtk_frames=" << (vtk_ ? static_cast<long long>(vtk_->frames()) : -1LL) << " stage=" << sim.stage_index
       << " stage_end=" << (stage_end ? 1 : 0);
   save_checkpoint(checkpoint_path(), sim, scene_.hash, rec.str());
+  ++checkpoints_;
 }
 
 void RunOutput::write_vtk(const World& w) {

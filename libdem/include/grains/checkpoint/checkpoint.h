@@ -27,7 +27,11 @@ namespace grains::dem {
 // 8: adds the pairs' carried contacts (PairStore::carry, empty unless carry_steps > 1).
 // 9: adds the numerical options the run ran with (carry, detector, broad phase) after the
 //    stage position; resuming the same scene keeps them (a version 1-8 file: carry_steps 1).
-inline constexpr std::uint32_t kCheckpointVersion = 9;
+// 10: the same fields, followed by a 64-bit checksum of every byte before it; loading checks
+//    it before reading anything (a damaged file is refused, exit 2 in `grains run`).
+//    Versions 1-9 have none and still load; every count in any version is bounded by the
+//    bytes left in the file before it is allocated, and the indices are checked.
+inline constexpr std::uint32_t kCheckpointVersion = 10;
 
 class CheckpointError : public std::runtime_error {
  public:

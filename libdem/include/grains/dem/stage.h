@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,41 @@ class Observer {
   virtual void stage_ended(const World&, const Stage&, int /*index*/, const std::string& /*why*/) {}
 };
 
+// A run that went unstable (Simulation::run throws it): the state is not finite, two
+// bodies overlap by a large part of their size, or the kinetic energy keeps doubling.
+// what(): the step, the stage, the grain, what was wrong, the time step and the critical one.
+class UnstableRun : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The run-time stability guard: checked every `every` steps, at every multiple of `sync`
+// (a run sets it to its checkpoint interval, so no checkpoint holds a state the guard has
+// not passed) and before every stage end. It reads the state and changes nothing: a stable
+// run goes exactly as without it.
+struct StabilityGuard {
+  bool enabled = true;
+  // Every 100 steps keeps its cost near 0.3 % of a sphere packing's step (bench/dem.md,
+  // "Stability guard"); an unstable step blows up overlaps within tens of steps.
+  std::int64_t every = 100;
+  std::int64_t sync = 0;
+  // An overlap (particle-particle, plane or facet wall) beyond this fraction of the smaller
+  // grain's equivalent radius: a working contact overlaps by a few percent of it.
+  double overlap_fraction = 0.5;
+  // This many checks in a row with the kinetic energy at least doubled since the one before
+  // (exponential growth, 16x in 400 steps; a grain falling from rest doubles only at the
+  // first two checks).
+  int growth_checks = 4;
+  // Kept between checks (not checkpointed: a resumed run starts the count afresh).
+  double last_kinetic = -1;
+  int growing = 0;
+  bool due(std::int64_t step) const {
+    return enabled && ((every > 0 && step % every == 0) || (sync > 0 && step % sync == 0));
+  }
+  // Empty when the state passes; else what is wrong (the step, the grain, the value).
+  std::string check(const World& w);
+};
+
 class Simulation {
  public:
   World world;
@@ -62,6 +98,7 @@ class Simulation {
   double stage_start_time = 0;
   bool forces_ready = false;  // the first force evaluation happened
   bool stop_requested = false;  // set from outside (signal handler) to stop after the step
+  StabilityGuard guard;
 
   // Runs from the current position (stage_index, stage_step) to the end of the last stage.
   // `resumed`: the effects' states were just loaded from a checkpoint (do not re-initialise).
@@ -74,6 +111,9 @@ class Simulation {
   bool stage_prepared() const { return prepared_ == stage_index; }
   // Why stage k should stop now (empty: keep going).
   std::string should_stop(int k) const;
+  // Runs the guard now; throws UnstableRun (with the time step and the critical one) if the
+  // state fails it.
+  void check_stability(int k);
 
  private:
   PhaseLists lists_;

@@ -35,8 +35,12 @@ class RunOutput : public Observer {
   void stage_ended(const World& w, const Stage& s, int index, const std::string& why) override;
   // Write a checkpoint now (e.g. on SIGINT), with the outputs record of this moment.
   void checkpoint(const Simulation& sim) { checkpoint(sim, false); }
+  // One line into log.txt (e.g. why the run stopped).
+  void note(const std::string& line);
   const std::string& dir() const { return dir_; }
   std::string checkpoint_path() const { return dir_ + "/checkpoint.bin"; }
+  // Checkpoints this object wrote.
+  std::int64_t checkpoints_written() const { return checkpoints_; }
 
   // One row of series.csv for the current state, and its header (for tests and benches).
   static std::string csv_header(const World& w);
@@ -60,6 +64,7 @@ class RunOutput : public Observer {
   int last_row_stage_ = -1;
   // Resumed from a checkpoint taken at the end of this stage: its end was already written.
   int ended_stage_ = -1;
+  std::int64_t checkpoints_ = 0;
 };
 
 }  // namespace grains::dem
