@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "grains/demio/vtk_output.h"
+#include "support/dem_scratch.h"
 
 namespace fs = std::filesystem;
 using namespace grains::dem;
@@ -339,8 +340,17 @@ TEST(VtkOutput, AppendingSeriesDropsFramesAfterTheResumeTime) {
   EXPECT_EQ(e[0].time, 0.0);
   EXPECT_EQ(e[1].time, 0.1);
   EXPECT_EQ(e[2].time, 0.2);
-  EXPECT_EQ(e[2].file, "particles_000004.vtu");
-  EXPECT_EQ(read_pvd(d / "walls.pvd").size(), 3u);
+  // Numbered as an uninterrupted run numbers it: the frame at 0.2 is frame 2 again, and its
+  // walls (unchanged) point at the kept walls file, as the uninterrupted run's do.
+  EXPECT_EQ(e[2].file, "particles_000002.vtu");
+  const fs::path ref = fresh_dir("append_straight");
+  {
+    VtkSeries s(ref);
+    for (int i = 0; i < 3; ++i) s.write(0.1 * i, p, make_contacts(p), make_walls(0));
+  }
+  for (const char* kind : {"particles.pvd", "contacts.pvd", "walls.pvd"}) EXPECT_EQ(grains::testdem::slurp(d / kind), grains::testdem::slurp(ref / kind)) << kind;
+  EXPECT_EQ(read_pvd(d / "walls.pvd")[2].file, "walls_000000.vtp");
+  for (const auto& f : fs::directory_iterator(d)) EXPECT_NE(f.path().extension(), ".probe") << f.path();
 }
 
 TEST(VtkOutput, ReadPvdRejectsBrokenFiles) {

@@ -1,6 +1,8 @@
 // .pvd collections and the VtkSeries time-series writer.
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
 
@@ -106,18 +108,24 @@ VtkSeries::VtkSeries(fs::path dir, std::string basename, VtkSeriesOptions option
     load("contacts", contacts_);
     load("walls", walls_);
     load("surfaces", surfaces_);
-    // Continue after the highest number any listed file has: after an earlier resume the
-    // numbers have gaps, and the count alone could land on a kept file.
-    next_ = particles_.size();
-    for (const auto* list : {&particles_, &contacts_, &walls_, &surfaces_})
-      for (const PvdEntry& e : *list) {
-        const std::size_t dot = e.file.rfind('.'), us = e.file.rfind('_', dot);
-        if (dot == std::string::npos || us == std::string::npos || dot <= us + 1) continue;
-        const std::string digits = e.file.substr(us + 1, dot - us - 1);
-        if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
-        next_ = std::max<std::size_t>(next_, std::stoull(digits) + 1);
-      }
+    renumber();
   }
+}
+
+void VtkSeries::renumber() {
+  // Frame k is numbered k, as an uninterrupted run numbers it: a frame an interrupted run
+  // wrote after its last checkpoint is listed nowhere and is written again under its own
+  // number. Only collections with gaps (from a build that numbered past such frames) go on
+  // after their highest listed number, so no listed file is replaced.
+  next_ = particles_.size();
+  for (const auto* list : {&particles_, &contacts_, &walls_, &surfaces_})
+    for (const PvdEntry& e : *list) {
+      const std::size_t dot = e.file.rfind('.'), us = e.file.rfind('_', dot);
+      if (dot == std::string::npos || us == std::string::npos || dot <= us + 1) continue;
+      const std::string digits = e.file.substr(us + 1, dot - us - 1);
+      if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+      next_ = std::max<std::size_t>(next_, std::stoull(digits) + 1);
+    }
 }
 
 void VtkSeries::truncate(std::size_t n) {
@@ -133,8 +141,10 @@ void VtkSeries::truncate(std::size_t n) {
   write_pvd(pvd_path("contacts"), contacts_);
   write_pvd(pvd_path("walls"), walls_);
   if (fs::exists(pvd_path("surfaces"))) write_pvd(pvd_path("surfaces"), surfaces_);
-  // The wall file of the last kept frame may differ from the cached one: write walls afresh.
+  // The wall file of the last kept frame may differ from the cached one (write() compares
+  // the next frame's walls with that file's bytes).
   last_walls_.reset();
+  renumber();
 }
 
 fs::path VtkSeries::pvd_path(const std::string& kind) const { return dir_ / (base_ + kind + ".pvd"); }
@@ -152,7 +162,8 @@ std::size_t VtkSeries::write(double time, const ParticleFrame& particles, const 
     trim(walls_);
     trim(surfaces_);
     opt_.append = false;
-    // Continue numbering after the highest frame ever written, so no kept file is overwritten.
+    renumber();
+    last_walls_.reset();
   }
   const std::size_t i = next_;
   const std::string pf = numbered(base_, "particles", i, ".vtu");
@@ -162,6 +173,26 @@ std::size_t VtkSeries::write(double time, const ParticleFrame& particles, const 
   std::string wf;
   if (last_walls_ && *last_walls_ == walls) {
     wf = last_walls_file_;
+  } else if (!last_walls_ && !walls_.empty()) {
+    // Resumed: the walls an uninterrupted run would have cached are those of the last kept
+    // frame's file; the same walls give the same bytes (raw binary values), and then that
+    // file is listed again, as the uninterrupted run lists it.
+    const std::string fresh = numbered(base_, "walls", i, ".vtp");
+    const fs::path probe = dir_ / (fresh + ".probe");
+    write_walls_vtp(probe, walls, opt_.write);
+    std::ifstream a(probe, std::ios::binary), b(dir_ / walls_.back().file, std::ios::binary);
+    const std::string pa{std::istreambuf_iterator<char>(a), {}}, pb{std::istreambuf_iterator<char>(b), {}};
+    std::error_code ec;
+    if (b && pa == pb) {
+      wf = walls_.back().file;
+      fs::remove(probe, ec);
+    } else {
+      wf = fresh;
+      fs::rename(probe, dir_ / wf, ec);
+      if (ec) throw std::runtime_error((dir_ / wf).string() + ": cannot rename the walls frame into place: " + ec.message());
+    }
+    last_walls_ = walls;
+    last_walls_file_ = wf;
   } else {
     wf = numbered(base_, "walls", i, ".vtp");
     write_walls_vtp(dir_ / wf, walls, opt_.write);

@@ -165,12 +165,14 @@ class VtkSeries {
   std::size_t frames() const { return particles_.size(); }
   double last_time() const { return particles_.empty() ? -INFINITY : particles_.back().time; }
   // Keeps the first `n` frames of every collection and rewrites the .pvd files (atomically);
-  // numbering continues after the highest frame ever written, so no kept file is replaced.
+  // the next frame is numbered n (as in an uninterrupted run), unless the collections have
+  // gaps from an older build, where numbering goes on after the highest listed file.
   void truncate(std::size_t n);
   const std::filesystem::path& dir() const { return dir_; }
   std::filesystem::path pvd_path(const std::string& kind) const;  // kind: "particles", ...
 
  private:
+  void renumber();  // next_ after the collections were loaded or cut
   std::filesystem::path dir_;
   std::string base_;
   VtkSeriesOptions opt_;
