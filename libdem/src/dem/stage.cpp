@@ -157,14 +157,21 @@ std::string StabilityGuard::check(const World& w) {
   const double ke = w.kinetic_translational() + w.kinetic_rotational();
   growing = last_kinetic > 0 && ke >= 2 * last_kinetic ? growing + 1 : 0;
   if (growing >= growth_checks) {
+    // Growth from next to nothing is physical (grains expanding into contact, a bed set in
+    // motion): it counts only once some grain moves by 5 % of its radius in one step, which
+    // an unstable step reaches within a few checks and a resolved motion does not.
     std::size_t fast = 0;
-    for (std::size_t k = 1; k < n; ++k)
-      if (p.v[k].squaredNorm() > p.v[fast].squaredNorm()) fast = k;
-    o << "the kinetic energy doubled at each of the last " << growing << " checks (every " << every << " steps), to "
-      << ke << " J; the fastest grain is " << (n ? p.id[fast] : -1) << " at " << (n ? p.v[fast].norm() : 0.0) << " m/s";
-    growing = 0;
-    last_kinetic = ke;
-    return o.str();
+    double most = -1;
+    for (std::size_t k = 0; k < n; ++k)
+      if (const double m = p.v[k].norm() * w.opt.dt / p.radius[k]; m > most) most = m, fast = k;
+    if (most > 0.05) {
+      o << "the kinetic energy doubled at each of the last " << growing << " checks (every " << every
+        << " steps), to " << ke << " J; the fastest grain, " << p.id[fast] << ", moves " << most
+        << " of its radius per step (" << p.v[fast].norm() << " m/s)";
+      growing = 0;
+      last_kinetic = ke;
+      return o.str();
+    }
   }
   last_kinetic = ke;
   return {};
