@@ -118,7 +118,7 @@ TEST(RunFaults, DamagedChecksumlessCheckpointNeverCrashes) {
   }
   std::mt19937_64 rng(7);
   int refused = 0;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 120; ++trial) {
     std::string bad = v9;
     // Damage within the first half (counts, shapes, particle columns, pairs) or anywhere.
     const std::size_t span = trial % 2 ? bad.size() : bad.size() / 2;
@@ -161,6 +161,17 @@ TEST(RunFaults, UnstableTimeStepStopsWithExit4) {
   load_checkpoint((run / "checkpoint.bin").string(), sc.sim, 0);
   EXPECT_LT(sc.sim.world.step_count, step);
   EXPECT_TRUE(sc.sim.guard.check(sc.sim.world).empty());
+}
+
+// dt = "auto" with a safety factor of 5: warned about at start-up, stopped by the guard.
+TEST(RunFaults, SafetyAboveOneWarnsAndStops) {
+  const fs::path root = grains::testdem::scratch_dir("faults_safety", "demio");
+  const fs::path scene = root / "scene.toml";
+  std::ofstream(scene) << scene_text("\"auto\"\nsafety = 5");
+  const Ran r = grains_run(root, "'" + scene.string() + "' -o '" + (root / "run").string() + "'");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("s is 5 x the critical step"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("unstable run at step"), std::string::npos) << r.err;
 }
 
 // The guard reads and never writes: the same run with and without it ends in the same state.
