@@ -18,6 +18,6 @@ if(GRAINS_WITH_HEAVY)
                 PRIVATE_LIBS ${PCL_LIBRARIES} CGAL::CGAL
                 PRIVATE_INCLUDES ${PCL_INCLUDE_DIRS})
   grains_module(morphology DIR libshape DEPENDS shape io PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS CGAL::CGAL)
-  grains_module(fit        DIR libshape DEPENDS shape io PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
+  grains_module(fit        DIR libshape DEPENDS shape io morphology PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
   grains_module(library    DIR libshape DEPENDS shape io morphology fit PUBLIC_LIBS nlohmann_json::nlohmann_json)
 endif()

@@ -106,7 +106,7 @@ void run(const FitArgs& a) {
     }
     const auto& p = *results[i];
     const auto& r = *p.fit;
-    std::cout << p.id << ": rms " << r.rms_distance << " (" << 100 * r.rms_relative << " % of r_eq), max "
+    std::cout << p.id << ": rms " << r.rms_distance << " (" << 100 * r.rms_relative << " % of the scan's r_eq), max "
               << r.max_distance << " (" << 100 * r.max_relative << " %), e " << p.shape.e1() << " " << p.shape.e2()
               << ", " << r.iterations << " it, " << r.time_s << " s" << (r.converged ? "" : ", NOT CONVERGED")
               << (r.orientation_ill_posed ? ", orientation ill-posed" : "") << "\n";

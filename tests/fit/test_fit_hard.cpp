@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "fit/dense_distance.h"
 #include "fit/fit_compare.h"
 #include "grains/fit/fit.h"
 #include "grains/fit/sample.h"
@@ -82,16 +83,24 @@ TEST(FitHard, HalfTheSurfaceMissing) {
   o.missing = 0.5;
   o.view = Vec3(0, 0, 1);
   const auto pts = sample_surface(s, kCentre, Eigen::Quaterniond::Identity(), o);
-  const FitResult f = fit_points(pts);
+  // The missing side is free: the fit may put a radius far beyond the points there, which
+  // the plausibility gate rejects by default (checked below).
+  FitOptions fo;
+  fo.reject_implausible = false;
+  const FitResult f = fit_points(pts, fo);
   EXPECT_LT(f.report.rms_relative, 0.005);
+  if (!f.report.implausible.empty()) {
+    EXPECT_THROW(fit_points(pts), ImplausibleFit);
+  }
   // Map the fit into the true frame and check the surface points of the kept half.
   double worst = 0;
   const Mat3 R = f.orientation.toRotationMatrix();
+  const SurfaceDistance dist(f.shape);
   for (int i = 0; i < 200; ++i) {
     const double th = 2 * M_PI * i / 200.0, ph = 0.1 + 1.3 * ((i * 37) % 200) / 200.0;  // z > 0 side
     const Vec3 x_true = s.surface_point(th, ph) + kCentre;
     const Vec3 local = R.transpose() * (x_true - f.centre);
-    worst = std::max(worst, std::abs(surface_distance(f.shape, local)));
+    worst = std::max(worst, std::abs(dist(local)));
   }
   EXPECT_LT(worst / s.mean_radius(), 0.02);
 }
@@ -111,7 +120,12 @@ TEST(FitHard, FivePercentOutliersWithRobustLoss) {
   EXPECT_LT(cmp.e1_err, 0.1) << cmp.describe();
   EXPECT_LT(cmp.e2_err, 0.1) << cmp.describe();
   // Without the robust loss the outliers pull the fit off: the robust one is better.
-  const FitResult plain = fit_points(pts);
+  // (Its hull is the outliers' box: without a robust loss the gate calls the fit implausible.)
+  FitOptions plain_opt;
+  plain_opt.reject_implausible = false;
+  const FitResult plain = fit_points(pts, plain_opt);
+  EXPECT_FALSE(plain.report.implausible.empty());
+  EXPECT_EQ(f.report.scan_volume_source, "convex hull of inliers");
   EXPECT_GT(fit_test::compare(s, kCentre, kPose, plain).max_radius_rel, cmp.max_radius_rel);
 }
 
@@ -170,13 +184,14 @@ TEST(FitReport, TrueDistanceMatchesOffsetsAlongNormals) {
                                                   PolySuperellipsoid({1.2, 1.0, 0.8, 0.9, 0.6, 0.5}, 0.2, 1.8)};
   for (std::size_t k = 0; k < shapes.size(); ++k) {
     const auto& s = shapes[k];
+    const SurfaceDistance dist(s);
     for (int i = 0; i < 300; ++i) {
       const Vec3 n = Vec3(g(rng), g(rng), g(rng)).normalized();
       const Vec3 x = s.support(n);
       // Outside: p = x + d n has distance d exactly (the supporting plane separates).
       const double d = 0.2 * std::abs(g(rng));
       double acc = 0;
-      EXPECT_NEAR(surface_distance(s, x + d * n, &acc), d, 1e-7) << i;
+      EXPECT_NEAR(dist(x + d * n, &acc), d, 1e-7) << i;
       // The bracket is tight on smooth shapes; at the near-edges of e = 0.2 / 1.8 the normal
       // turns so fast that it is loose even when the distance is right.
       if (k == 0) {
@@ -187,7 +202,7 @@ TEST(FitReport, TrueDistanceMatchesOffsetsAlongNormals) {
       // only an upper bound, and a dense sampling of the surface is the reference.
       const double di = 0.01;
       const Vec3 pin = x - di * n;
-      const double got = surface_distance(s, pin);
+      const double got = dist(pin);
       if (k == 0) {
         EXPECT_NEAR(got, -di, 2e-4) << i;
       } else if (s.inside_outside(pin) < 1 - 1e-9) {
@@ -207,6 +222,27 @@ TEST(FitReport, TrueDistanceMatchesOffsetsAlongNormals) {
   }
 }
 
+TEST(FitReport, TrueDistancesAgreeWithDenseSampling) {
+  // Blocky, sharp, flat and elongated grains with 3 % noise: every reported distance is the
+  // globally closest surface point (never farther than a dense sampling's), RMS within 2 %,
+  // max within 5 %.
+  const std::vector<std::pair<const char*, PolySuperellipsoid>> cases = {
+      {"blocky", PolySuperellipsoid({1.2, 1.0, 0.8, 0.9, 0.6, 0.5}, 0.15, 0.2)},
+      {"sharp", PolySuperellipsoid({1.2, 1.0, 0.8, 0.9, 0.6, 0.5}, 1.8, 1.85)},
+      {"flat", PolySuperellipsoid({1.5, 1.4, 1.2, 1.3, 0.15, 0.12}, 0.5, 0.3)},
+      {"elongated", PolySuperellipsoid({1.6, 1.8, 0.2, 0.25, 0.22, 0.2}, 0.8, 1.4)},
+  };
+  for (const auto& [name, s] : cases) {
+    SCOPED_TRACE(name);
+    const auto pts = sample(s, 800, 0.03);
+    const FitResult f = fit_points(pts);
+    fit_test::expect_true_distances(f, pts);
+    // Relative to the scan's own size: here the hull of the points.
+    EXPECT_EQ(f.report.scan_volume_source, "convex hull");
+    EXPECT_NEAR(f.report.rms_relative * f.report.scan_equivalent_radius, f.report.rms_distance, 1e-12);
+  }
+}
+
 TEST(FitReport, FieldsAreFilled) {
   const auto s = PolySuperellipsoid({1.6, 1.1, 0.9, 0.7, 0.5, 0.4}, 0.7, 1.2);
   const FitResult f = fit_points(sample(s, 500, 0.01));
@@ -217,7 +253,7 @@ TEST(FitReport, FieldsAreFilled) {
   EXPECT_GT(r.iterations, 0);
   EXPECT_GT(r.time_s, 0);
   EXPECT_GT(r.max_distance, r.rms_distance);
-  EXPECT_NEAR(r.rms_relative, r.rms_distance / r.equivalent_radius, 1e-12);
+  EXPECT_NEAR(r.rms_relative, r.rms_distance / r.scan_equivalent_radius, 1e-12);
   EXPECT_GT(r.fitted_volume, 0);
   // Euler angles reproduce the rotation.
   const auto e = r.euler_zyx_deg;

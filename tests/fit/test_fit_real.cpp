@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "fit/dense_distance.h"
 #include "fit/fit_compare.h"
 #include "grains/fit/fit.h"
 #include "grains/io/scan.h"
@@ -55,6 +56,13 @@ TEST(FitReal, EveryScanReadsAndFits) {
       for (const Vec3& p : scan.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
       const Vec3 c = r.centre - scan.offset;
       EXPECT_TRUE((c.array() > lo.array()).all() && (c.array() < hi.array()).all());
+      // The true distances are the globally closest points (checked against a dense sampling
+      // of the posed surface), relative to the scan's own size.
+      fit_test::expect_true_distances(r, scan.points, scan.offset);
+      const double v_ref = scan.closed ? *r.report.mesh_volume : *r.report.hull_volume;
+      EXPECT_EQ(r.report.scan_volume_source, scan.closed ? "closed mesh" : "convex hull");
+      EXPECT_NEAR(r.report.scan_equivalent_radius, std::cbrt(3 * v_ref / (4 * M_PI)), 1e-12 * r.report.scan_equivalent_radius);
+      EXPECT_NEAR(r.report.rms_relative, r.report.rms_distance / r.report.scan_equivalent_radius, 1e-12);
       if (scan.closed) {
         ASSERT_TRUE(r.report.mesh_volume.has_value());
         // Same grain: the fitted volume within 25 % of the mesh's.

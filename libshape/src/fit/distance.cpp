@@ -7,6 +7,10 @@
 // agree exactly when p - X is parallel to n, so their gap is the reported accuracy.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
+#include <utility>
+#include <vector>
 
 #include "grains/fit/fit.h"
 #include "residual.h"
@@ -62,13 +66,12 @@ void minimise_on_chart(const Chart& X, const Vec3& p, double size, Vec3& u, Vec3
   }
 }
 
-}  // namespace
-
-double surface_distance(const PolySuperellipsoid& shape, const Vec3& p, double* accuracy) {
+// Local search from the surface point in direction u0: the closest surface point of the
+// basin p falls in there. Returns the signed distance, `acc` the bracket's gap, `xs` the
+// surface point.
+double refine(const PolySuperellipsoid& shape, const double* s, const Vec3& p, const Vec3& u0, double& acc, Vec3& xs) {
   const double size = shape.max_radius();
   const double F = shape.inside_outside(p);
-  const double s[8] = {shape.radius(RxPos), shape.radius(RxNeg), shape.radius(RyPos), shape.radius(RyNeg),
-                       shape.radius(RzPos), shape.radius(RzNeg), shape.e1(), shape.e2()};
   // Two charts of the surface by unit vectors, each well conditioned where the other is not:
   // the radial chart X(u) = d_s(u) u is Lipschitz everywhere but only C1 where the surface's
   // curvature is unbounded (the poles and rims of shapes with e > 1); the support map S(n) is
@@ -76,23 +79,9 @@ double surface_distance(const PolySuperellipsoid& shape, const Vec3& p, double* 
   // in the radial chart, polish in the support chart, keep the closer surface point.
   auto radial = [&](const Vec3& u) { return Vec3(detail::ray_surface_distance(s, u.data()) * u); };
   auto support = [&](const Vec3& n) { return shape.support(n); };
-  const double len = p.norm();
-  Vec3 u = len > 1e-300 ? Vec3(p / len) : Vec3(0, 0, 1);  // start: the radial projection
-  Vec3 x;
+  Vec3 u = u0, x;
   double f;
   minimise_on_chart(radial, p, size, u, x, f);
-  if (F < 1.0) {
-    // Inside, |X(u) - p| has one local minimum per nearby face (near an edge of a box-like
-    // grain, two): also start from the axis directions towards p and keep the best.
-    for (int k = 0; k < 3; ++k) {
-      Vec3 uk = Vec3::Zero();
-      uk[k] = p[k] >= 0 ? 1.0 : -1.0;
-      Vec3 xk;
-      double fk;
-      minimise_on_chart(radial, p, size, uk, xk, fk);
-      if (fk < f) u = uk, x = xk, f = fk;
-    }
-  }
   Vec3 n = shape.normal(x), x2;
   double f2;
   minimise_on_chart(support, p, size, n, x2, f2);
@@ -121,25 +110,205 @@ double surface_distance(const PolySuperellipsoid& shape, const Vec3& p, double* 
     }
     n = shape.normal(x);
   }
+  xs = x;
   const double upper = std::sqrt(f);
   const double plane = std::abs(n.dot(p - x));
-  if (accuracy) *accuracy = std::abs(upper - plane);
+  acc = std::abs(upper - plane);
   // Inside, both numbers are upper bounds: take the smaller.
   if (F < 1.0) return -std::min(upper, plane);
   return upper;
 }
 
+// A static 3-d tree over the surface samples: nearest sample, and all samples in a ball.
+struct KdTree {
+  struct Node {
+    int lo, hi;  // index range in `idx`
+    int dim = -1;  // -1: leaf
+    double split = 0;
+    int left = -1, right = -1;
+  };
+  std::span<const Vec3> pts;
+  std::vector<int> idx;
+  std::vector<Node> nodes;
+
+  void build(std::span<const Vec3> p) {
+    pts = p;
+    idx.resize(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) idx[i] = static_cast<int>(i);
+    nodes.clear();
+    nodes.reserve(2 * p.size() / 8 + 2);
+    make(0, static_cast<int>(p.size()));
+  }
+  int make(int lo, int hi) {
+    const int id = static_cast<int>(nodes.size());
+    nodes.push_back({lo, hi});
+    if (hi - lo <= 8) return id;
+    Vec3 a = pts[idx[lo]], b = a;
+    for (int i = lo; i < hi; ++i) a = a.cwiseMin(pts[idx[i]]), b = b.cwiseMax(pts[idx[i]]);
+    int dim;
+    (b - a).maxCoeff(&dim);
+    const int mid = (lo + hi) / 2;
+    std::nth_element(idx.begin() + lo, idx.begin() + mid, idx.begin() + hi,
+                     [&](int i, int j) { return pts[i][dim] < pts[j][dim]; });
+    const double split = pts[idx[mid]][dim];
+    const int l = make(lo, mid), r = make(mid, hi);
+    nodes[id].dim = dim, nodes[id].split = split, nodes[id].left = l, nodes[id].right = r;
+    return id;
+  }
+  void nearest(int id, const Vec3& p, int& best, double& best_d2) const {
+    const Node& nd = nodes[id];
+    if (nd.dim < 0) {
+      for (int i = nd.lo; i < nd.hi; ++i) {
+        const double d2 = (pts[idx[i]] - p).squaredNorm();
+        if (d2 < best_d2) best_d2 = d2, best = idx[i];
+      }
+      return;
+    }
+    const double t = p[nd.dim] - nd.split;
+    nearest(t < 0 ? nd.left : nd.right, p, best, best_d2);
+    if (t * t < best_d2) nearest(t < 0 ? nd.right : nd.left, p, best, best_d2);
+  }
+  template <class Fn>
+  void ball(int id, const Vec3& p, double r2, const Fn& fn) const {
+    const Node& nd = nodes[id];
+    if (nd.dim < 0) {
+      for (int i = nd.lo; i < nd.hi; ++i) {
+        const double d2 = (pts[idx[i]] - p).squaredNorm();
+        if (d2 <= r2) fn(idx[i], d2);
+      }
+      return;
+    }
+    const double t = p[nd.dim] - nd.split;
+    ball(t < 0 ? nd.left : nd.right, p, r2, fn);
+    if (t * t <= r2) ball(t < 0 ? nd.right : nd.left, p, r2, fn);
+  }
+};
+
+}  // namespace
+
+struct SurfaceDistance::Impl {
+  PolySuperellipsoid shape;
+  double s[8];
+  double h = 0;  // every surface point lies within h/2 of a sample (up to the cells' bulge)
+  std::vector<Vec3> pts, dirs;
+  KdTree tree;
+  explicit Impl(const PolySuperellipsoid& sh) : shape(sh) {}
+};
+
+SurfaceDistance::SurfaceDistance(const PolySuperellipsoid& shape, double spacing)
+{
+  auto built = std::make_shared<Impl>(shape);
+  Impl& m = *built;
+  const auto& r = shape.radii();
+  const double sv[8] = {r[0], r[1], r[2], r[3], r[4], r[5], shape.e1(), shape.e2()};
+  std::copy(sv, sv + 8, m.s);
+  m.h = spacing * shape.max_radius();
+  auto X = [&](const Vec3& u) { return Vec3(detail::ray_surface_distance(m.s, u.data()) * u); };
+  // The radial chart on the six faces of a cube (tangent-warped, so the directions spread
+  // evenly), each face cell split into four while one of its corners lies farther than h/2
+  // from its centre: where the surface is oblique to the ray (a flat grain's rim, the ends
+  // of a needle, a box's edges) the cells shrink until the surface spacing is h.
+  auto dir = [](int face, double a, double b) {
+    const int ax = face / 2;
+    Vec3 v;
+    v[ax] = face % 2 ? -1.0 : 1.0;
+    v[(ax + 1) % 3] = std::tan(a * M_PI / 4);
+    v[(ax + 2) % 3] = std::tan(b * M_PI / 4);
+    return Vec3(v.normalized());
+  };
+  const int max_depth = 12;
+  struct Cell {
+    int face;
+    double a0, a1, b0, b1;
+    int depth;
+  };
+  std::vector<Cell> stack;
+  const int n0 = 8;
+  for (int f = 0; f < 6; ++f)
+    for (int i = 0; i < n0; ++i)
+      for (int j = 0; j < n0; ++j)
+        stack.push_back({f, -1 + 2.0 * i / n0, -1 + 2.0 * (i + 1) / n0, -1 + 2.0 * j / n0, -1 + 2.0 * (j + 1) / n0, 0});
+  while (!stack.empty()) {
+    const Cell c = stack.back();
+    stack.pop_back();
+    const double am = 0.5 * (c.a0 + c.a1), bm = 0.5 * (c.b0 + c.b1);
+    const Vec3 uc = dir(c.face, am, bm), xc = X(uc);
+    double far = 0;
+    for (double a : {c.a0, c.a1})
+      for (double b : {c.b0, c.b1}) far = std::max(far, (X(dir(c.face, a, b)) - xc).norm());
+    if (far > 0.5 * m.h && c.depth < max_depth) {
+      stack.push_back({c.face, c.a0, am, c.b0, bm, c.depth + 1});
+      stack.push_back({c.face, am, c.a1, c.b0, bm, c.depth + 1});
+      stack.push_back({c.face, c.a0, am, bm, c.b1, c.depth + 1});
+      stack.push_back({c.face, am, c.a1, bm, c.b1, c.depth + 1});
+    } else {
+      m.pts.push_back(xc);
+      m.dirs.push_back(uc);
+    }
+  }
+  m.tree.build(m.pts);
+  impl_ = std::move(built);
+}
+
+std::size_t SurfaceDistance::samples() const { return impl_->pts.size(); }
+double SurfaceDistance::spacing() const { return impl_->h; }
+
+double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
+  const Impl& m = *impl_;
+  // Bracket globally: the closest surface point x* has a sample within h/2, so that sample
+  // lies within d* + h/2 of p, and d* <= the distance of any refined surface point. Refine
+  // from the nearest sample, then from every sample in the ball of radius (best + h) that is
+  // not within 2h of a surface point already reached (another basin: the far face of a thin
+  // slab, the other side of a box's edge), at most kMaxStarts in all.
+  constexpr int kMaxStarts = 8;
+  int j0 = 0;
+  double d2 = std::numeric_limits<double>::infinity();
+  m.tree.nearest(0, p, j0, d2);
+  double acc = 0;
+  Vec3 x;
+  double best = refine(m.shape, m.s, p, m.dirs[j0], acc, x);
+  std::vector<Vec3> reached{x, m.pts[j0]};
+  std::vector<std::pair<double, int>> cand;
+  const double reach = std::abs(best) + m.h;
+  m.tree.ball(0, p, reach * reach, [&](int j, double dd) { cand.emplace_back(dd, j); });
+  std::sort(cand.begin(), cand.end());
+  int starts = 1;
+  for (const auto& [dd, j] : cand) {
+    if (starts >= kMaxStarts) break;
+    if (std::sqrt(dd) > std::abs(best) + m.h) break;
+    bool near = false;
+    for (const Vec3& y : reached) near |= (m.pts[j] - y).squaredNorm() < 4 * m.h * m.h;
+    if (near) continue;
+    double a = 0;
+    Vec3 xj;
+    const double dj = refine(m.shape, m.s, p, m.dirs[j], a, xj);
+    ++starts;
+    reached.push_back(m.pts[j]);
+    reached.push_back(xj);
+    if (std::abs(dj) < std::abs(best)) best = dj, acc = a;
+  }
+  if (accuracy) *accuracy = acc;
+  return best;
+}
+
+double surface_distance(const PolySuperellipsoid& shape, const Vec3& p, double* accuracy) {
+  return SurfaceDistance(shape)(p, accuracy);
+}
+
 DistanceStats distance_stats(const PolySuperellipsoid& shape, const Vec3& centre, const Quat& q,
-                             std::span<const Vec3> points) {
+                             std::span<const Vec3> points, std::vector<double>* each) {
   DistanceStats st;
+  if (each) each->assign(points.size(), 0.0);
   if (points.empty()) return st;
+  const SurfaceDistance dist(shape);
   const Mat3 Rt = q.normalized().toRotationMatrix().transpose();
   double sum = 0;
-  for (const Vec3& p : points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
     double acc = 0;
-    const double d = std::abs(surface_distance(shape, Rt * (p - centre), &acc));
+    const double d = std::abs(dist(Rt * (points[i] - centre), &acc));
     sum += d * d;
-    st.max = std::max(st.max, d);
+    if (each) (*each)[i] = d;
+    if (d > st.max) st.max = d, st.argmax = i;
     st.accuracy = std::max(st.accuracy, acc);
   }
   st.rms = std::sqrt(sum / static_cast<double>(points.size()));

@@ -9,6 +9,7 @@
 
 #include "grains/fit/fit.h"
 #include "grains/io/scan.h"
+#include "grains/morphology/descriptors.h"
 #include "grains/shape/mass_properties.h"
 #include "residual.h"
 
@@ -52,6 +53,7 @@ void FitOptions::validate() const {
   if (!(tolerance > 0 && tolerance < 1)) bad("tolerance must lie in (0, 1)");
   if (starts < 1 || starts > 3) bad("starts = " + std::to_string(starts) + " must be 1, 2 or 3");
   if (threads < 1) bad("threads must be >= 1");
+  if (!(plausible_factor > 1)) bad("plausible_factor = " + std::to_string(plausible_factor) + " must be > 1");
 }
 
 namespace {
@@ -127,7 +129,9 @@ double detail::mean_cost(const Problem& pr, const Params& x) {
   return sum / static_cast<double>(pr.points.size());
 }
 
-FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
+namespace {
+
+FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::optional<double> mesh_vol) {
   const auto t0 = Clock::now();
   opt.validate();
   if (points.size() < 10)
@@ -222,15 +226,46 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
   rep.starts = opt.starts;
   rep.final_cost = fin.cost;
   rep.n_points = points.size();
-  const DistanceStats ds = distance_stats(shape_n, c_n, q_n, u);
+  std::vector<double> dist_each;
+  const DistanceStats ds = distance_stats(shape_n, c_n, q_n, u, &dist_each);
   const double volume = mass_properties(res.shape).volume;
   rep.fitted_volume = volume;
   rep.equivalent_radius = std::cbrt(3.0 * volume / (4.0 * M_PI));
+  // The scan's own size: its mesh volume for a closed mesh, else its points' convex hull.
+  // With a robust loss the points include outliers by assumption, and a hull would be
+  // theirs: the cloud's size is then the hull of the inliers (within 5 loss scales).
+  const double s3 = scale * scale * scale;
+  auto hull_of = [&](const std::vector<Vec3>& pts) {
+    try {
+      return morphology::convex_hull_volume(pts) * s3;
+    } catch (const std::exception& e) {
+      throw FitError(std::string("the points' convex hull is degenerate: ") + e.what());
+    }
+  };
+  rep.hull_volume = hull_of(u);
+  std::vector<Vec3> inliers;
+  if (opt.loss != Loss::None) {
+    for (std::size_t i = 0; i < u.size(); ++i)
+      if (dist_each[i] <= 5.0 * opt.loss_scale) inliers.push_back(u[i]);
+  }
+  if (mesh_vol && *mesh_vol > 0) {
+    rep.mesh_volume = *mesh_vol;
+    rep.scan_volume = *mesh_vol;
+    rep.scan_volume_source = "closed mesh";
+  } else if (opt.loss != Loss::None && inliers.size() >= 10) {
+    rep.scan_volume = hull_of(inliers);
+    rep.scan_volume_source = "convex hull of inliers";
+  } else {
+    rep.scan_volume = *rep.hull_volume;
+    rep.scan_volume_source = "convex hull";
+  }
+  const std::vector<Vec3>& own = rep.scan_volume_source == "convex hull of inliers" ? inliers : u;
+  rep.scan_equivalent_radius = std::cbrt(3.0 * rep.scan_volume / (4.0 * M_PI));
   rep.rms_distance = ds.rms * scale;
   rep.max_distance = ds.max * scale;
   rep.distance_accuracy = ds.accuracy * scale;
-  rep.rms_relative = rep.rms_distance / rep.equivalent_radius;
-  rep.max_relative = rep.max_distance / rep.equivalent_radius;
+  rep.rms_relative = rep.rms_distance / rep.scan_equivalent_radius;
+  rep.max_relative = rep.max_distance / rep.scan_equivalent_radius;
   rep.euler_zyx_deg = euler_zyx_deg(res.orientation);
 
   // Orientation sensitivity: rotate the fitted shape by +-delta about each of its own axes
@@ -278,16 +313,73 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
   for (int i = 0; i < 6; ++i)
     if (xs[i] <= opt.radius_floor * 1.0001) rep.notes.push_back("a radius sits at the floor (points may miss a side)");
   if (!fin.converged) rep.notes.push_back("solver did not report convergence: " + fin.status);
+
+  // Plausibility gate: the fit against the scan's own volume and extents along the fitted
+  // axes (normalised units). A radius may exceed the points' reach on its side (a partial
+  // scan's missing side), so radii are bounded by the whole span, spans and volume both ways.
+  {
+    const double k = opt.plausible_factor;
+    std::vector<std::string> why;
+    auto num = [](double v) {
+      std::ostringstream o;
+      o.precision(4);
+      o << v;
+      return o.str();
+    };
+    const double vr = volume / rep.scan_volume;
+    if (vr > k || vr < 1.0 / k)
+      why.push_back("fitted volume " + num(volume) + " is " + num(vr) + " x the scan's " + rep.scan_volume_source +
+                    " volume " + num(rep.scan_volume));
+    const Mat3 Rn = q_n.toRotationMatrix();
+    const char* axis[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      double lo = 1e300, hi = -1e300;
+      for (const Vec3& p : own) {
+        const double t = Rn.col(a).dot(p - c_n);
+        lo = std::min(lo, t), hi = std::max(hi, t);
+      }
+      const double span = (hi - lo) * scale;
+      const double rp = res.shape.radius(static_cast<Radius>(2 * a)), rm = res.shape.radius(static_cast<Radius>(2 * a + 1));
+      const double fspan = rp + rm;
+      if (fspan > k * span || fspan < span / k)
+        why.push_back("fitted extent along " + std::string(axis[a]) + " " + num(fspan) + " against the scan's " +
+                      num(span));
+      for (int sgn = 0; sgn < 2; ++sgn) {
+        const double r = sgn ? rm : rp;
+        if (r > k * span)
+          why.push_back("r" + std::string(axis[a]) + (sgn ? "-" : "+") + " = " + num(r) + " exceeds " + num(k) +
+                        " x the scan's extent " + num(span) + " along that axis");
+      }
+    }
+    for (std::size_t i = 0; i < why.size(); ++i) {
+      if (i) rep.implausible += "; ";
+      rep.implausible += why[i];
+    }
+  }
   rep.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   rep.solve_time_s = std::chrono::duration<double>(t_solved - t0).count();
+  if (!rep.implausible.empty() && opt.reject_implausible)
+    throw ImplausibleFit("implausible fit (" + rep.objective + " objective): " + rep.implausible, res);
   return res;
 }
 
+}  // namespace
+
+FitResult fit_points(std::span<const Vec3> points, const FitOptions& options) {
+  return fit_impl(points, options, std::nullopt);
+}
+
 FitResult fit_scan(const io::Scan& scan, const FitOptions& options) {
-  FitResult r = fit_points(scan.points, options);
-  r.centre += scan.offset;
-  if (scan.closed && !scan.triangles.empty()) r.report.mesh_volume = std::abs(mesh_volume(scan.points, scan.triangles));
-  return r;
+  std::optional<double> mv;
+  if (scan.closed && !scan.triangles.empty()) mv = std::abs(mesh_volume(scan.points, scan.triangles));
+  try {
+    FitResult r = fit_impl(scan.points, options, mv);
+    r.centre += scan.offset;
+    return r;
+  } catch (ImplausibleFit& e) {
+    e.result.centre += scan.offset;
+    throw;
+  }
 }
 
 }  // namespace grains::fit

@@ -185,12 +185,16 @@ json to_json(const fit::FitReport& r) {
   j["rms_relative"] = r.rms_relative;
   j["max_relative"] = r.max_relative;
   j["equivalent_radius"] = r.equivalent_radius;
+  j["scan_volume"] = r.scan_volume;
+  j["scan_volume_source"] = r.scan_volume_source;
+  j["scan_equivalent_radius"] = r.scan_equivalent_radius;
   j["distance_accuracy"] = r.distance_accuracy;
   j["fitted_volume"] = r.fitted_volume;
   j["mesh_volume"] = optional_number(r.mesh_volume);
   j["hull_volume"] = optional_number(r.hull_volume);
   j["euler_zyx_deg"] = r.euler_zyx_deg;
   j["orientation_ill_posed"] = r.orientation_ill_posed;
+  j["implausible"] = r.implausible;
   j["notes"] = r.notes;
   return j;
 }
@@ -221,6 +225,8 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   str("objective", r.objective);
   str("loss", r.loss);
   str("status", r.status);
+  str("scan_volume_source", r.scan_volume_source);
+  str("implausible", r.implausible);
   boolean("converged", r.converged);
   boolean("orientation_ill_posed", r.orientation_ill_posed);
   double it = 0, st = 0, np = 0;
@@ -236,6 +242,8 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   num("rms_relative", r.rms_relative);
   num("max_relative", r.max_relative);
   num("equivalent_radius", r.equivalent_radius);
+  num("scan_volume", r.scan_volume);
+  num("scan_equivalent_radius", r.scan_equivalent_radius);
   num("distance_accuracy", r.distance_accuracy);
   num("fitted_volume", r.fitted_volume);
   r.mesh_volume = optional_number_from(j, "mesh_volume", where);

@@ -189,6 +189,13 @@ void undefined_for_scan_shape_params(Descriptors& d) {
 
 }  // namespace
 
+double convex_hull_volume(const std::vector<Vec3>& points) {
+  std::vector<Vec3> hp;
+  std::vector<detail::Tri> ht;
+  detail::convex_hull(points, hp, ht);
+  return detail::integrate(hp, ht).volume;
+}
+
 Descriptors describe_scan(const io::Scan& scan) {
   Descriptors d;
   d.points = scan.points.size();

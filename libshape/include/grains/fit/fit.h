@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -65,6 +66,12 @@ struct FitOptions {
   // the distance report always uses every point.
   std::size_t max_points = 0;
   int threads = 1;  // threads inside one solve (Ceres residual evaluation)
+  // Plausibility gate (docs/fit.md): the fitted volume, the fitted span along each fitted
+  // axis and each radius must lie within this factor of the scan's own (its mesh or hull
+  // volume, the points' extent along that axis). A fit outside it throws ImplausibleFit
+  // unless reject_implausible is false (then report.implausible says why).
+  double plausible_factor = 3.0;
+  bool reject_implausible = true;
   // Throws FitError if an option is out of range.
   void validate() const;
 };
@@ -79,11 +86,15 @@ struct FitReport {
   double solve_time_s = 0; // of which in the solvers (screening + final solve)
   double final_cost = 0;   // objective value at the optimum (normalised units)
   std::size_t n_points = 0;
-  // True point-to-surface distances over every point (scan units), and relative to the
-  // fitted shape's equivalent-volume radius.
+  // True point-to-surface distances over every point (scan units: the globally closest
+  // point of the posed fitted surface), and relative to the SCAN's equivalent-volume radius
+  // (scan_equivalent_radius), never the fit's.
   double rms_distance = 0, max_distance = 0;
   double rms_relative = 0, max_relative = 0;
-  double equivalent_radius = 0;
+  double equivalent_radius = 0;       // of the fitted shape, (3 V_fit / 4 pi)^(1/3)
+  double scan_volume = 0;             // mesh volume (closed mesh) or convex hull volume
+  std::string scan_volume_source;     // "closed mesh" or "convex hull"
+  double scan_equivalent_radius = 0;  // (3 scan_volume / 4 pi)^(1/3)
   // Largest disagreement between the two bounds that bracket each true distance (see
   // docs/fit.md): the accuracy of rms_distance and max_distance.
   double distance_accuracy = 0;
@@ -93,6 +104,9 @@ struct FitReport {
   // Rotation as intrinsic Z-Y'-X'' Euler angles (yaw, pitch, roll) in degrees.
   std::array<double, 3> euler_zyx_deg{0, 0, 0};
   bool orientation_ill_posed = false;
+  // Empty for a plausible fit; else why the fit is implausible against the scan (the
+  // plausibility gate's reasons, "; "-separated).
+  std::string implausible;
   std::vector<std::string> notes;
 };
 
@@ -103,25 +117,55 @@ struct FitResult {
   FitReport report;
 };
 
+// A fit that converged to something the scan cannot be (FitOptions::plausible_factor); the
+// result is kept for inspection, what() names the reasons.
+class ImplausibleFit : public FitError {
+ public:
+  ImplausibleFit(const std::string& what, FitResult r) : FitError(what), result(std::move(r)) {}
+  FitResult result;
+};
+
 // Fit points given in any frame (they are centred and scaled internally). Throws FitError
-// for fewer than 10 points, non-finite coordinates, or points that span no volume.
+// for fewer than 10 points, non-finite coordinates, or points that span no volume, and
+// ImplausibleFit (see FitOptions). The reference volume is the points' convex hull.
 FitResult fit_points(std::span<const Vec3> points, const FitOptions& options = {});
 
 // Fit a scan: the points are the scan's (already centred by scan.offset); the returned
-// centre is in the file's frame (offset added back). Fills mesh_volume for closed meshes.
+// centre is in the file's frame (offset added back). A closed mesh's own volume is the
+// reference volume (mesh_volume); otherwise the hull's.
 FitResult fit_scan(const io::Scan& scan, const FitOptions& options = {});
 
-// Signed true distance (positive outside) from a point in the shape frame to the surface,
-// found by minimising over the support map; `accuracy` (if given) receives the gap between
-// the two bounds that bracket it (docs/fit.md).
+// Signed true distance (positive outside) from points in the shape frame to one shape's
+// surface: the globally closest surface point. Built once per shape: a dense sampling of
+// the surface (every surface point within about spacing/2 of a sample, spacing relative to
+// the largest radius) brackets the closest point globally, then a local search from each
+// candidate basin refines it (docs/fit.md, "True distance").
+class SurfaceDistance {
+ public:
+  explicit SurfaceDistance(const PolySuperellipsoid& shape, double spacing = 0.03);
+  // `accuracy` (if given) receives the gap between the two bounds that bracket the refined
+  // distance (docs/fit.md).
+  double operator()(const Vec3& p, double* accuracy = nullptr) const;
+  std::size_t samples() const;
+  double spacing() const;  // absolute
+
+ private:
+  struct Impl;
+  std::shared_ptr<const Impl> impl_;
+};
+
+// One-off SurfaceDistance(shape)(p): builds the sampling each call (use the class for many
+// points).
 double surface_distance(const PolySuperellipsoid& shape, const Vec3& p, double* accuracy = nullptr);
 
 struct DistanceStats {
   double rms = 0, max = 0, accuracy = 0;
+  std::size_t argmax = 0;  // index of the farthest point
 };
-// True-distance statistics of points (input frame) against a posed shape.
+// True-distance statistics of points (input frame) against a posed shape; `each` (if given)
+// receives every point's unsigned distance.
 DistanceStats distance_stats(const PolySuperellipsoid& shape, const Vec3& centre, const Quat& q,
-                             std::span<const Vec3> points);
+                             std::span<const Vec3> points, std::vector<double>* each = nullptr);
 
 // Intrinsic Z-Y'-X'' angles (yaw about z, then pitch about the new y, then roll), degrees.
 std::array<double, 3> euler_zyx_deg(const Quat& q);

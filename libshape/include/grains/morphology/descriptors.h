@@ -76,6 +76,10 @@ struct Descriptors {
 // of its points are given). Throws io::ScanError if the hull is degenerate.
 Descriptors describe_scan(const io::Scan& scan);
 
+// Volume of the convex hull of points (the fit's reference volume for a cloud). Throws
+// std::runtime_error if the hull is degenerate (coplanar points).
+double convex_hull_volume(const std::vector<Vec3>& points);
+
 // From a fitted shape (shape frame): exact volume and inertia (closed form); surface area
 // from watertight surface meshes with resolution/2 and `resolution` cells per cube-face edge
 // and one Richardson step (64: relative error 4e-8 sphere, 6e-5 rounded cube, 2e-4 for an

@@ -1,0 +1,129 @@
+// An independent reference for the true distance: a dense sampling of the posed surface,
+// made without the fit module (F from the shape's own inside_outside, its homogeneity for
+// the radial surface point, and the shape's support map), brute-force nearest sample, then a
+// grid zoom in the radial chart around it. It gives a real surface point for every query,
+// so its distance is an upper bound on the true one, tight to the zoom's last step.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "grains/shape/poly_superellipsoid.h"
+
+namespace fit_test {
+
+class DenseSurface {
+ public:
+  // n: grid cells per cube face edge (6 n^2 radial samples plus as many support samples).
+  explicit DenseSurface(const grains::PolySuperellipsoid& s, int n = 200) : s_(s), n_(n) {
+    for (int f = 0; f < 6; ++f)
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const grains::Vec3 u = dir(f, -1 + (2 * i + 1.0) / n, -1 + (2 * j + 1.0) / n);
+          pts_.push_back(radial(u));
+          pts_.push_back(s.support(u));
+        }
+  }
+
+  // Distance from p (shape frame) to the sampled surface, refined by a grid zoom.
+  double distance(const grains::Vec3& p) const {
+    double best = std::numeric_limits<double>::infinity();
+    grains::Vec3 bx = pts_[0];
+    for (const auto& x : pts_) {
+      const double d2 = (x - p).squaredNorm();
+      if (d2 < best) best = d2, bx = x;
+    }
+    grains::Vec3 u = bx.normalized();
+    double step = 2.0 / n_;  // about one cell, in tangent units
+    for (int level = 0; level < 5; ++level) {
+      const grains::Vec3 a = std::abs(u.x()) < 0.6 ? grains::Vec3(1, 0, 0) : grains::Vec3(0, 1, 0);
+      const grains::Vec3 t1 = u.cross(a).normalized(), t2 = u.cross(t1);
+      grains::Vec3 ub = u;
+      for (int i = -5; i <= 5; ++i)
+        for (int j = -5; j <= 5; ++j) {
+          const grains::Vec3 v = (u + step * (0.3 * i * t1 + 0.3 * j * t2)).normalized();
+          const double d2 = (radial(v) - p).squaredNorm();
+          if (d2 < best) best = d2, ub = v;
+        }
+      u = ub;
+      step *= 0.25;
+    }
+    return std::sqrt(best);
+  }
+
+ private:
+  static grains::Vec3 dir(int face, double a, double b) {
+    const int ax = face / 2;
+    grains::Vec3 v;
+    v[ax] = face % 2 ? -1.0 : 1.0;
+    v[(ax + 1) % 3] = a;
+    v[(ax + 2) % 3] = b;
+    return v.normalized();
+  }
+  // F is homogeneous of degree 2/e2: the surface point on the ray u is F(u)^(-e2/2) u.
+  grains::Vec3 radial(const grains::Vec3& u) const { return std::pow(s_.inside_outside(u), -0.5 * s_.e2()) * u; }
+
+  grains::PolySuperellipsoid s_;
+  int n_;
+  std::vector<grains::Vec3> pts_;
+};
+
+}  // namespace fit_test
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "grains/fit/fit.h"
+
+namespace fit_test {
+
+// The fit's reported RMS and max true distance against the dense reference: on every point
+// of a seeded random subset and on the farthest point, the reported distance is never
+// farther than the dense sampling's (a real surface point), and the subset's RMS and the
+// max agree within rms_tol and max_tol (relative). `points` in the fit's input frame.
+inline void expect_true_distances(const grains::fit::FitResult& f, const std::vector<grains::Vec3>& points,
+                                  const grains::Vec3& offset = grains::Vec3::Zero(), double rms_tol = 0.02,
+                                  double max_tol = 0.05, std::size_t subset = 300) {
+  using grains::Vec3;
+  const grains::fit::SurfaceDistance dist(f.shape);
+  const DenseSurface dense(f.shape);
+  const grains::Mat3 Rt = f.orientation.toRotationMatrix().transpose();
+  const Vec3 c = f.centre - offset;
+  std::vector<double> d(points.size());
+  double sum = 0, mx = 0;
+  std::size_t arg = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    d[i] = std::abs(dist(Rt * (points[i] - c)));
+    sum += d[i] * d[i];
+    if (d[i] > mx) mx = d[i], arg = i;
+  }
+  // The report says what the distance object says (same shape, pose and points).
+  EXPECT_NEAR(f.report.rms_distance, std::sqrt(sum / points.size()), 1e-6 * f.report.rms_distance);
+  EXPECT_NEAR(f.report.max_distance, mx, 1e-6 * mx);
+  std::mt19937_64 rng(17);
+  std::vector<std::size_t> pick{arg};
+  for (std::size_t k = 0; k < std::min(subset, points.size()); ++k) pick.push_back(rng() % points.size());
+  const double size = f.shape.max_radius();
+  double s_rep = 0, s_dense = 0, worst_over = 0;
+  for (std::size_t k = 0; k < pick.size(); ++k) {
+    const std::size_t i = pick[k];
+    const double ref = dense.distance(Rt * (points[i] - c));
+    worst_over = std::max(worst_over, (d[i] - ref) / size);
+    if (k == 0) {
+      EXPECT_NEAR(mx, ref, max_tol * ref) << "max: reported " << mx << ", dense sampling " << ref;
+      continue;
+    }
+    s_rep += d[i] * d[i], s_dense += ref * ref;
+  }
+  EXPECT_LT(worst_over, 1e-6) << "a reported distance exceeds a sampled surface point's";
+  const double m = static_cast<double>(pick.size() - 1);
+  const double r_rep = std::sqrt(s_rep / m), r_dense = std::sqrt(s_dense / m);
+  EXPECT_NEAR(r_rep, r_dense, rms_tol * r_dense) << "RMS: reported " << r_rep << ", dense sampling " << r_dense;
+}
+
+}  // namespace fit_test
