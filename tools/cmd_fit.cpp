@@ -1,6 +1,7 @@
 // grains fit INPUT... -o LIBRARY.json: fit a poly-superellipsoid to every scan, in parallel,
 // and write the successes as one particle library. Each failure is reported and the others
 // go on; the exit code says whether some (3) or all (2) failed.
+#include <algorithm>
 #include <atomic>
 #include <iostream>
 #include <map>
@@ -20,7 +21,7 @@ struct FitArgs {
   std::vector<std::string> inputs;
   std::string output;
   std::string solver = "ceres", objective = "radial", loss = "none";
-  double loss_scale = 0.02, e_min = 0.1, e_max = 1.9, tolerance = 1e-10;
+  double loss_scale = 0.02, e_min = 0.1, e_max = 1.9, tolerance = 1e-10, plausible_factor = 3.0;
   std::size_t max_points = 0;
   int threads = 0, max_iterations = 200, starts = 3;
   bool quiet = false;
@@ -39,6 +40,7 @@ void run(const FitArgs& a) {
     opt.max_points = a.max_points;
     opt.max_iterations = a.max_iterations;
     opt.starts = a.starts;
+    opt.plausible_factor = a.plausible_factor;
     opt.validate();
   } catch (const fit::FitError& e) {
     throw Exit(BadInput, e.what());
@@ -65,6 +67,9 @@ void run(const FitArgs& a) {
       std::min<unsigned>(a.threads > 0 ? static_cast<unsigned>(a.threads) : hw, static_cast<unsigned>(files.size()));
   std::vector<std::optional<library::Particle>> results(files.size());
   std::vector<std::string> errors(files.size());
+  // A fit that ran but is implausible is a failure of the fit (exit 1 when all fail), not
+  // bad input (exit 2).
+  std::vector<char> fit_failed(files.size(), 0);
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex mu;
   dem::ProgressBar::Options po;
@@ -76,6 +81,9 @@ void run(const FitArgs& a) {
     for (std::size_t i; (i = next++) < files.size();) {
       try {
         results[i] = library::particle_from_scan_file(files[i], ids[i], opt);
+      } catch (const fit::ImplausibleFit& e) {
+        errors[i] = e.what();
+        fit_failed[i] = 1;
       } catch (const std::exception& e) {
         // ScanError and FitError already name the file; anything else gets it added.
         const std::string msg = e.what();
@@ -112,8 +120,11 @@ void run(const FitArgs& a) {
               << (r.orientation_ill_posed ? ", orientation ill-posed" : "") << "\n";
     lib.particles.push_back(p);
   }
-  if (failed == files.size())
-    throw Exit(BadInput, "all " + std::to_string(files.size()) + " inputs failed; " + a.output + " not written");
+  if (failed == files.size()) {
+    const bool any_fit = std::find(fit_failed.begin(), fit_failed.end(), 1) != fit_failed.end();
+    throw Exit(any_fit ? Failure : BadInput,
+               "all " + std::to_string(files.size()) + " inputs failed; " + a.output + " not written");
+  }
   try {
     library::write_library(lib, a.output);
   } catch (const library::LibraryError& e) {
@@ -142,6 +153,9 @@ void setup(CLI::App& sub) {
   sub.add_option("--max-iterations", a->max_iterations, "iterations of the final solve (default 200)");
   sub.add_option("--max-points", a->max_points, "solve on at most this many points (0: all; the report uses all)");
   sub.add_option("--starts", a->starts, "axis assignments tried, 1..3 (default 3)");
+  sub.add_option("--plausible-factor", a->plausible_factor,
+                 "a fit whose volume, extents or radii differ from the scan's by more than this factor fails "
+                 "(default 3)");
   sub.add_option("--threads", a->threads, "grains fitted in parallel (default: all cores)");
   sub.add_flag("-q,--quiet", a->quiet, "no progress bar (final line only)");
   sub.callback([a] { run(*a); });

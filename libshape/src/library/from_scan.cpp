@@ -14,6 +14,8 @@ Particle particle_from_scan_file(const std::string& path, const std::string& id,
   fit::FitResult f;
   try {
     f = fit::fit_scan(scan, options);
+  } catch (const fit::ImplausibleFit& e) {
+    throw fit::ImplausibleFit(path + ": " + e.what(), e.result);
   } catch (const fit::FitError& e) {
     throw fit::FitError(path + ": " + e.what());
   }
