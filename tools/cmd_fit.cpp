@@ -20,7 +20,7 @@ namespace {
 struct FitArgs {
   std::vector<std::string> inputs;
   std::string output;
-  std::string solver = "ceres", objective = "radial", loss = "none";
+  std::string solver = "ceres", objective = "distance", loss = "none";
   double loss_scale = 0.02, e_min = 0.1, e_max = 1.9, tolerance = 1e-10, plausible_factor = 3.0;
   std::size_t max_points = 0;
   int threads = 0, max_iterations = 200, starts = 3;
@@ -142,8 +142,10 @@ void setup(CLI::App& sub) {
       ->required();
   sub.add_option("-o,--output", a->output, "particle library to write (JSON)")->required();
   sub.add_option("--solver", a->solver, "ceres (default) or ipopt")->check(CLI::IsMember({"ceres", "ipopt"}));
-  sub.add_option("--objective", a->objective, "radial (default: radial distance) or inside-outside (paper eq. 8)")
-      ->check(CLI::IsMember({"radial", "inside-outside"}));
+  sub.add_option("--objective", a->objective,
+                 "distance (default: radial fit, then first-order true distance), radial (radial distance) or "
+                 "inside-outside (paper eq. 8)")
+      ->check(CLI::IsMember({"distance", "radial", "inside-outside"}));
   sub.add_option("--loss", a->loss, "robust loss: none (default), huber or cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   sub.add_option("--loss-scale", a->loss_scale, "robust-loss scale relative to the grain size (default 0.02)");

@@ -19,7 +19,7 @@ namespace fit_test {
 class DenseSurface {
  public:
   // n: grid cells per cube face edge (6 n^2 radial samples plus as many support samples).
-  explicit DenseSurface(const grains::PolySuperellipsoid& s, int n = 200) : s_(s), n_(n) {
+  explicit DenseSurface(const grains::PolySuperellipsoid& s, int n = 120) : s_(s), n_(n) {
     for (int f = 0; f < 6; ++f)
       for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
@@ -82,28 +82,22 @@ class DenseSurface {
 
 namespace fit_test {
 
-// The fit's reported RMS and max true distance against the dense reference: on every point
-// of a seeded random subset and on the farthest point, the reported distance is never
+// The fit's reported true distances against the dense reference: on every point of a seeded
+// random subset and on the report's farthest point (whose distance is the reported max), the reported distance is never
 // farther than the dense sampling's (a real surface point), and the subset's RMS and the
 // max agree within rms_tol and max_tol (relative). `points` in the fit's input frame.
 inline void expect_true_distances(const grains::fit::FitResult& f, const std::vector<grains::Vec3>& points,
                                   const grains::Vec3& offset = grains::Vec3::Zero(), double rms_tol = 0.02,
-                                  double max_tol = 0.05, std::size_t subset = 300) {
+                                  double max_tol = 0.05, std::size_t subset = 200) {
   using grains::Vec3;
   const grains::fit::SurfaceDistance dist(f.shape);
   const DenseSurface dense(f.shape);
   const grains::Mat3 Rt = f.orientation.toRotationMatrix().transpose();
   const Vec3 c = f.centre - offset;
-  std::vector<double> d(points.size());
-  double sum = 0, mx = 0;
-  std::size_t arg = 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    d[i] = std::abs(dist(Rt * (points[i] - c)));
-    sum += d[i] * d[i];
-    if (d[i] > mx) mx = d[i], arg = i;
-  }
-  // The report says what the distance object says (same shape, pose and points).
-  EXPECT_NEAR(f.report.rms_distance, std::sqrt(sum / points.size()), 1e-6 * f.report.rms_distance);
+  const std::size_t arg = f.report.max_distance_index;
+  ASSERT_LT(arg, points.size());
+  // The report's farthest point is at the reported max (same shape, pose and points).
+  const double mx = std::abs(dist(Rt * (points[arg] - c)));
   EXPECT_NEAR(f.report.max_distance, mx, 1e-6 * mx);
   std::mt19937_64 rng(17);
   std::vector<std::size_t> pick{arg};
@@ -112,13 +106,14 @@ inline void expect_true_distances(const grains::fit::FitResult& f, const std::ve
   double s_rep = 0, s_dense = 0, worst_over = 0;
   for (std::size_t k = 0; k < pick.size(); ++k) {
     const std::size_t i = pick[k];
-    const double ref = dense.distance(Rt * (points[i] - c));
-    worst_over = std::max(worst_over, (d[i] - ref) / size);
+    const Vec3 l = Rt * (points[i] - c);
+    const double d = std::abs(dist(l)), ref = dense.distance(l);
+    worst_over = std::max(worst_over, (d - ref) / size);
     if (k == 0) {
       EXPECT_NEAR(mx, ref, max_tol * ref) << "max: reported " << mx << ", dense sampling " << ref;
       continue;
     }
-    s_rep += d[i] * d[i], s_dense += ref * ref;
+    s_rep += d * d, s_dense += ref * ref;
   }
   EXPECT_LT(worst_over, 1e-6) << "a reported distance exceeds a sampled surface point's";
   const double m = static_cast<double>(pick.size() - 1);

@@ -57,8 +57,10 @@ TEST(FitHard, FlatDiscNeedleAndBounds) {
       {"sharp e2 high", PolySuperellipsoid({1.2, 1.0, 0.8, 0.9, 0.6, 0.5}, 0.6, 1.85), 0.05},
       {"both extremes", PolySuperellipsoid({1.2, 1.0, 0.8, 0.9, 0.6, 0.5}, 1.85, 0.15), 0.05},
   };
+  FitOptions radial;
+  radial.objective = Objective::Radial;  // exact points: the radial optimum is the shape
   for (const auto& c : cases) {
-    const FitResult f = fit_points(sample(c.s, 2000));
+    const FitResult f = fit_points(sample(c.s, 2000), radial);
     const auto cmp = fit_test::compare(c.s, kCentre, kPose, f);
     EXPECT_LT(cmp.max_radius_rel, 0.02) << c.name << ": " << cmp.describe();
     EXPECT_LT(cmp.e1_err, c.e_tol) << c.name << ": " << cmp.describe();
@@ -113,6 +115,7 @@ TEST(FitHard, FivePercentOutliersWithRobustLoss) {
   const auto pts = sample_surface(s, kCentre, kPose, o);
   FitOptions fo;
   fo.loss = Loss::Cauchy;
+  fo.objective = Objective::Radial;
   const FitResult f = fit_points(pts, fo);
   const auto cmp = fit_test::compare(s, kCentre, kPose, f);
   EXPECT_LT(cmp.max_radius_rel, 0.03) << cmp.describe();
@@ -122,6 +125,7 @@ TEST(FitHard, FivePercentOutliersWithRobustLoss) {
   // (Its hull is the outliers' box: without a robust loss the gate calls the fit implausible.)
   FitOptions plain_opt;
   plain_opt.reject_implausible = false;
+  plain_opt.objective = Objective::Radial;
   const FitResult plain = fit_points(pts, plain_opt);
   EXPECT_FALSE(plain.report.implausible.empty());
   EXPECT_EQ(f.report.scan_volume_source, "convex hull of inliers");
@@ -142,7 +146,8 @@ TEST(FitHard, InsideOutsideObjectiveRecoversExactShape) {
 TEST(FitSolvers, CeresAndIpoptReachTheSameOptimum) {
   const auto s = PolySuperellipsoid({1.6, 1.1, 0.9, 0.7, 0.5, 0.4}, 0.7, 1.2);
   const auto pts = sample(s, 1500, 0.01);
-  for (Objective obj : {Objective::Radial, Objective::InsideOutside}) {
+  for (Objective obj : {Objective::Distance, Objective::Radial, Objective::InsideOutside}) {
+    SCOPED_TRACE(to_string(obj));
     FitOptions a, b;
     a.objective = b.objective = obj;
     b.solver = Solver::Ipopt;
@@ -167,6 +172,7 @@ TEST(FitSolvers, BoundsAreRespected) {
     FitOptions fo;
     fo.solver = sv;
     fo.e_max = 1.8;
+    fo.objective = Objective::Radial;
     const FitResult f = fit_points(pts, fo);
     EXPECT_LE(f.shape.e2(), 1.8 + 1e-9);
     EXPECT_GT(f.shape.e2(), 1.79);
@@ -247,7 +253,9 @@ TEST(FitReport, FieldsAreFilled) {
   const FitResult f = fit_points(sample(s, 500, 0.01));
   const auto& r = f.report;
   EXPECT_EQ(r.solver, "ceres");
-  EXPECT_EQ(r.objective, "radial");
+  EXPECT_EQ(r.objective, "distance");
+  ASSERT_TRUE(r.radial_rms_distance.has_value());
+  EXPECT_LE(r.rms_distance, *r.radial_rms_distance);
   EXPECT_EQ(r.n_points, 500u);
   EXPECT_GT(r.iterations, 0);
   EXPECT_GT(r.time_s, 0);

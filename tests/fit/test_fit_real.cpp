@@ -21,8 +21,9 @@ std::string scan_path(const std::string& rel) { return kScans + "/" + rel; }
 #define NEED_SCANS()                                                                   \
   if (!fs::exists(kScans)) GTEST_SKIP() << kScans << " missing (real scans not available)"
 
-FitOptions quick() {
+FitOptions quick(Objective obj = Objective::Distance) {
   FitOptions o;
+  o.objective = obj;
   o.max_points = 3000;  // the solve sees 3000 points; the report uses all of them
   return o;
 }
@@ -51,6 +52,15 @@ TEST(FitReal, EveryScanReadsAndFits) {
       // Real stones are no poly-superellipsoids: a fit within ~15 % (RMS) of the size.
       EXPECT_LT(r.report.rms_relative, 0.15);
       EXPECT_GT(r.report.rms_relative, 0.0);
+      // The default distance stage is never farther in true distance than its radial start,
+      // and on the flat slab A0 and on AAA it is clearly closer.
+      ASSERT_TRUE(r.report.radial_rms_distance.has_value());
+      EXPECT_LE(r.report.rms_distance, *r.report.radial_rms_distance);
+      const std::string name = f.path().filename().string();
+      if (name.find("_A0_") != std::string::npos || name.find("_AAA_") != std::string::npos) {
+        EXPECT_TRUE(r.report.distance_stage_kept);
+        EXPECT_LT(r.report.rms_distance, 0.95 * *r.report.radial_rms_distance);
+      }
       // The fit's centre lies in the file's frame, inside the grain's extent.
       Vec3 lo = scan.points[0], hi = lo;
       for (const Vec3& p : scan.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -75,8 +85,11 @@ TEST(FitReal, EveryScanReadsAndFits) {
 
 TEST(FitReal, SameStoneAtTwoResolutions) {
   NEED_SCANS();
-  const auto aaa = fit_scan(io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_AAA_lowres_mesh.ply")));
-  const auto e22 = fit_scan(io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_E22_lowres_mesh.ply")));
+  // The radial engine's resolution independence (the distance stage moves e by ~0.1 here).
+  const auto aaa = fit_scan(io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_AAA_lowres_mesh.ply")),
+                            quick(Objective::Radial));
+  const auto e22 = fit_scan(io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_E22_lowres_mesh.ply")),
+                            quick(Objective::Radial));
   const auto cmp = compare_shapes(aaa, e22);
   // Radii compared to the grain's size (largest radius): this stone's thinnest radius is a
   // tenth of its longest, and there the two fits differ by ~20 % of that small radius.
@@ -88,8 +101,10 @@ TEST(FitReal, SameStoneAtTwoResolutions) {
 
 TEST(FitReal, StoneFifteenCloudAgreesWithMesh) {
   NEED_SCANS();
-  const auto mesh = fit_scan(io::read_scan(scan_path("eesd_stones_GPL3/eesd_stone15_scan_closed_mesh.stl")), quick());
-  const auto cloud = fit_scan(io::read_scan(scan_path("eesd_stones_GPL3/eesd_stone15_scan_pointcloud_normals.ply")), quick());
+  const auto mesh = fit_scan(io::read_scan(scan_path("eesd_stones_GPL3/eesd_stone15_scan_closed_mesh.stl")),
+                             quick(Objective::Radial));
+  const auto cloud = fit_scan(io::read_scan(scan_path("eesd_stones_GPL3/eesd_stone15_scan_pointcloud_normals.ply")),
+                              quick(Objective::Radial));
   const auto cmp = compare_shapes(mesh, cloud);
   EXPECT_LT(cmp.max_radius_size, 0.05) << cmp.describe();
   EXPECT_LT(cmp.e1_err, 0.1) << cmp.describe();
@@ -104,8 +119,8 @@ TEST(FitReal, StoredAndRecentredGiveTheSameFit) {
   ASSERT_GT(scan.offset.norm(), 100.0);  // the file sits hundreds of metres out
   std::vector<Vec3> stored;
   for (const Vec3& p : scan.points) stored.push_back(p + scan.offset);
-  const auto far = fit_points(stored, quick());
-  const auto near = fit_points(scan.points, quick());
+  const auto far = fit_points(stored, quick(Objective::Radial));
+  const auto near = fit_points(scan.points, quick(Objective::Radial));
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(far.shape.radii()[i] / near.shape.radii()[i], 1.0, 1e-6) << i;
   EXPECT_NEAR(far.shape.e1(), near.shape.e1(), 1e-6);
   EXPECT_NEAR(far.shape.e2(), near.shape.e2(), 1e-6);
@@ -117,7 +132,7 @@ TEST(FitReal, StoredAndRecentredGiveTheSameFit) {
 TEST(FitReal, CeresAndIpoptAgreeOnARealStone) {
   NEED_SCANS();
   const io::Scan scan = io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_AAA_lowres_mesh.ply"));
-  FitOptions a = quick(), b = quick();
+  FitOptions a = quick(Objective::Radial), b = quick(Objective::Radial);
   b.solver = Solver::Ipopt;
   const auto fa = fit_scan(scan, a), fb = fit_scan(scan, b);
   EXPECT_NEAR(fa.report.final_cost, fb.report.final_cost, 1e-5 * fa.report.final_cost);

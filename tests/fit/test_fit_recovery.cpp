@@ -65,7 +65,10 @@ TEST(FitRecovery, NoisyPointsRecoverWithinNoise) {
       so.noise = noise;
       so.seed = 11;
       const auto pts = sample_surface(c.shape, Vec3(0.3, 0.2, -0.1), q, so);
-      const FitResult f = fit_points(pts);
+      // The radial engine (the distance stage starting from it is tested in test_fit_real).
+      FitOptions fo;
+      fo.objective = Objective::Radial;
+      const FitResult f = fit_points(pts, fo);
       // e1 = e2: the shape is symmetric under any axis relabelling, z included.
       const bool any_axis = std::abs(c.shape.e1() - c.shape.e2()) < 0.05;
       const auto cmp = fit_test::compare(c.shape, Vec3(0.3, 0.2, -0.1), q, f, any_axis);

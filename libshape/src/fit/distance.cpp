@@ -55,7 +55,8 @@ void minimise_on_chart(const Chart& X, const Vec3& p, double size, Vec3& u, Vec3
       const double f_new = (x_new - p).squaredNorm();
       if (f_new < f) {
         improved = true;
-        done = std::hypot(d1, d2) < 1e-14;
+        // |x - p| is stationary: a step of 1e-9 (rad) changes it by ~1e-18 of the size.
+        done = std::hypot(d1, d2) < 1e-9;
         u = u_new, x = x_new, f = f_new;
         lambda = std::max(lambda * 0.2, 1e-15);
       } else {
@@ -82,11 +83,15 @@ double refine(const PolySuperellipsoid& shape, const double* s, const Vec3& p, c
   Vec3 u = u0, x;
   double f;
   minimise_on_chart(radial, p, size, u, x, f);
-  Vec3 n = shape.normal(x), x2;
-  double f2;
-  minimise_on_chart(support, p, size, n, x2, f2);
-  if (f2 < f) x = x2, f = f2, u = x2.normalized();
-  n = shape.normal(x);
+  Vec3 n = shape.normal(x);
+  // Stationary already (p - x along the normal): the support chart has nothing to add.
+  if (std::abs(std::sqrt(f) - std::abs(n.dot(p - x))) > 1e-9 * size) {
+    Vec3 x2;
+    double f2;
+    minimise_on_chart(support, p, size, n, x2, f2);
+    if (f2 < f) x = x2, f = f2, u = x2.normalized();
+    n = shape.normal(x);
+  }
   // Where both charts are badly conditioned (rims of e near 2 meeting faces of e near 0),
   // LM can stall short of the minimum; the gap between the two bounds says so. Then a
   // compass search in the radial chart, which needs only that the function be continuous.
@@ -257,9 +262,11 @@ double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
   const Impl& m = *impl_;
   // Bracket globally: the closest surface point x* has a sample within h/2, so that sample
   // lies within d* + h/2 of p, and d* <= the distance of any refined surface point. Refine
-  // from the nearest sample, then from every sample in the ball of radius (best + h) that is
-  // not within 2h of a surface point already reached (another basin: the far face of a thin
-  // slab, the other side of a box's edge), at most kMaxStarts in all.
+  // from the nearest sample. Outside the (convex) shape |x - p| has one local minimum on the
+  // surface, so that is the answer. Inside there is one per nearby face (the far face of a
+  // thin slab, the wall beside a flat top): refine also from every sample in the ball of
+  // radius (best + h) that is not within h/2 of a start or a surface point already reached,
+  // at most kMaxStarts in all.
   constexpr int kMaxStarts = 8;
   int j0 = 0;
   double d2 = std::numeric_limits<double>::infinity();
@@ -267,25 +274,28 @@ double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
   double acc = 0;
   Vec3 x;
   double best = refine(m.shape, m.s, p, m.dirs[j0], acc, x);
-  std::vector<Vec3> reached{x, m.pts[j0]};
-  std::vector<std::pair<double, int>> cand;
-  const double reach = std::abs(best) + m.h;
-  m.tree.ball(0, p, reach * reach, [&](int j, double dd) { cand.emplace_back(dd, j); });
-  std::sort(cand.begin(), cand.end());
-  int starts = 1;
-  for (const auto& [dd, j] : cand) {
-    if (starts >= kMaxStarts) break;
-    if (std::sqrt(dd) > std::abs(best) + m.h) break;
-    bool near = false;
-    for (const Vec3& y : reached) near |= (m.pts[j] - y).squaredNorm() < 4 * m.h * m.h;
-    if (near) continue;
-    double a = 0;
-    Vec3 xj;
-    const double dj = refine(m.shape, m.s, p, m.dirs[j], a, xj);
-    ++starts;
-    reached.push_back(m.pts[j]);
-    reached.push_back(xj);
-    if (std::abs(dj) < std::abs(best)) best = dj, acc = a;
+  if (best < 0) {
+    std::vector<Vec3> reached{x, m.pts[j0]};
+    std::vector<std::pair<double, int>> cand;
+    const double reach = std::abs(best) + m.h;
+    m.tree.ball(0, p, reach * reach, [&](int j, double dd) { cand.emplace_back(dd, j); });
+    std::sort(cand.begin(), cand.end());
+    int starts = 1;
+    const double excl2 = 0.25 * m.h * m.h;
+    for (const auto& [dd, j] : cand) {
+      if (starts >= kMaxStarts) break;
+      if (std::sqrt(dd) > std::abs(best) + m.h) break;
+      bool near = false;
+      for (const Vec3& y : reached) near |= (m.pts[j] - y).squaredNorm() < excl2;
+      if (near) continue;
+      double a = 0;
+      Vec3 xj;
+      const double dj = refine(m.shape, m.s, p, m.dirs[j], a, xj);
+      ++starts;
+      reached.push_back(m.pts[j]);
+      reached.push_back(xj);
+      if (std::abs(dj) < std::abs(best)) best = dj, acc = a;
+    }
   }
   if (accuracy) *accuracy = acc;
   return best;

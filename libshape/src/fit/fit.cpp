@@ -16,7 +16,14 @@
 namespace grains::fit {
 
 const char* to_string(Solver s) { return s == Solver::Ceres ? "ceres" : "ipopt"; }
-const char* to_string(Objective o) { return o == Objective::Radial ? "radial" : "inside-outside"; }
+const char* to_string(Objective o) {
+  switch (o) {
+    case Objective::Distance: return "distance";
+    case Objective::Radial: return "radial";
+    case Objective::InsideOutside: return "inside-outside";
+  }
+  return "distance";
+}
 const char* to_string(Loss l) {
   switch (l) {
     case Loss::None: return "none";
@@ -31,9 +38,10 @@ Solver parse_solver(const std::string& s) {
   throw FitError("unknown solver \"" + s + "\" (expected ceres or ipopt)");
 }
 Objective parse_objective(const std::string& s) {
+  if (s == "distance") return Objective::Distance;
   if (s == "radial") return Objective::Radial;
   if (s == "inside-outside") return Objective::InsideOutside;
-  throw FitError("unknown objective \"" + s + "\" (expected radial or inside-outside)");
+  throw FitError("unknown objective \"" + s + "\" (expected distance, radial or inside-outside)");
 }
 Loss parse_loss(const std::string& s) {
   if (s == "none") return Loss::None;
@@ -167,9 +175,11 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
   for (int i = 0; i < 3; ++i) axes.col(i) = eig.eigenvectors().col(2 - i);
 
   detail::Problem base;
-  base.objective = opt.objective;
+  // The distance objective starts from the radial fit: screening and the first final solve
+  // are radial, then the distance stage (below).
+  base.objective = opt.objective == Objective::Distance ? Objective::Radial : opt.objective;
   base.loss.kind = opt.loss;
-  base.loss.a = opt.objective == Objective::Radial ? opt.loss_scale : 2.0 * opt.loss_scale;
+  base.loss.a = opt.objective == Objective::InsideOutside ? 2.0 * opt.loss_scale : opt.loss_scale;
   for (int i = 0; i < 6; ++i) base.lower[i] = opt.radius_floor, base.upper[i] = kRadiusUpper;
   for (int i = 6; i < 8; ++i) base.lower[i] = opt.e_min, base.upper[i] = opt.e_max;
   base.threads = opt.threads;
@@ -202,6 +212,33 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
   detail::SolveOutcome fin = run_solver(opt.solver, pr, best.params);
   if (!std::isfinite(fin.cost)) throw FitError("the final solve ended at a non-finite cost: " + fin.status);
 
+  // The distance stage: from the radial optimum, minimise the first-order true distance;
+  // keep whichever of the two is closer in TRUE distance over all points (the first-order
+  // residual is a model of it, not it). The winner's statistics are the report's.
+  auto stats_of = [&](const detail::Params& x, std::vector<double>* each) {
+    const auto& xs = x.shape;
+    const PolySuperellipsoid sh({xs[0], xs[1], xs[2], xs[3], xs[4], xs[5]}, xs[6], xs[7]);
+    const Quat q = Quat(R0) * Quat(x.quat[0], x.quat[1], x.quat[2], x.quat[3]);
+    return distance_stats(sh, R0 * Vec3(x.centre[0], x.centre[1], x.centre[2]), q, u, each);
+  };
+  std::optional<DistanceStats> stage_stats;
+  std::vector<double> stage_each;
+  std::optional<double> radial_rms;
+  bool stage_kept = false;
+  if (opt.objective == Objective::Distance) {
+    detail::Problem pd = pr;
+    pd.objective = Objective::Distance;
+    const detail::SolveOutcome fd = run_solver(opt.solver, pd, fin.params);
+    std::vector<double> each_r, each_d;
+    const DistanceStats sr = stats_of(fin.params, &each_r);
+    radial_rms = sr.rms * scale;
+    stage_stats = sr, stage_each = std::move(each_r);
+    if (std::isfinite(fd.cost)) {
+      const DistanceStats sd = stats_of(fd.params, &each_d);
+      if (sd.rms <= sr.rms) fin = fd, stage_stats = sd, stage_each = std::move(each_d), stage_kept = true;
+    }
+  }
+
   const auto t_solved = Clock::now();
   const auto& xs = fin.params.shape;
   FitResult res;
@@ -226,8 +263,11 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
   rep.starts = opt.starts;
   rep.final_cost = fin.cost;
   rep.n_points = points.size();
+  rep.radial_rms_distance = radial_rms;
+  rep.distance_stage_kept = stage_kept;
   std::vector<double> dist_each;
-  const DistanceStats ds = distance_stats(shape_n, c_n, q_n, u, &dist_each);
+  const DistanceStats ds = stage_stats ? *stage_stats : distance_stats(shape_n, c_n, q_n, u, &dist_each);
+  if (stage_stats) dist_each = std::move(stage_each);
   const double volume = mass_properties(res.shape).volume;
   rep.fitted_volume = volume;
   rep.equivalent_radius = std::cbrt(3.0 * volume / (4.0 * M_PI));
@@ -263,6 +303,7 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
   rep.scan_equivalent_radius = std::cbrt(3.0 * rep.scan_volume / (4.0 * M_PI));
   rep.rms_distance = ds.rms * scale;
   rep.max_distance = ds.max * scale;
+  rep.max_distance_index = ds.argmax;
   rep.distance_accuracy = ds.accuracy * scale;
   rep.rms_relative = rep.rms_distance / rep.scan_equivalent_radius;
   rep.max_relative = rep.max_distance / rep.scan_equivalent_radius;

@@ -41,10 +41,44 @@ T ray_surface_distance(const T* s, const T u[3]) {
   return pow(F, -0.5 * e2);
 }
 
+// Cosine of the angle between the unit direction u (shape frame) and the surface normal at
+// the surface point d_s(u) u. The normal is along grad F there, and grad F is homogeneous, so
+// its direction is that of grad F(u): computed on u with the same scaling as above (every
+// power of order one; the common factor 2/e2 dropped). For a convex shape it lies in (0, 1].
+template <class T>
+T ray_normal_cosine(const T* s, const T u[3]) {
+  using std::abs;
+  using std::pow;
+  using std::sqrt;
+  const T& e1 = s[6];
+  const T& e2 = s[7];
+  const T rx = u[0] >= 0.0 ? s[0] : s[1];
+  const T ry = u[1] >= 0.0 ? s[2] : s[3];
+  const T rz = u[2] >= 0.0 ? s[4] : s[5];
+  const T ax = abs(u[0]) / rx, ay = abs(u[1]) / ry, az = abs(u[2]) / rz;
+  // Magnitudes |dF/du_i| (the signs follow u_i, so g . u = sum |g_i| |u_i|).
+  T gx(0.0), gy(0.0), gz(0.0);
+  if (az > 0.0) gz = pow(az, 2.0 / e2 - 1.0) / rz;
+  const bool x_major = ax >= ay;
+  const T m = x_major ? ax : ay;
+  if (m > 0.0) {
+    const T q = (x_major ? ay : ax) / m;
+    const T common = pow(m, 2.0 / e2 - 1.0) * pow(1.0 + pow(q, 2.0 / e1), e1 / e2 - 1.0);
+    const T g_major = common, g_minor = q > 0.0 ? T(common * pow(q, 2.0 / e1 - 1.0)) : T(0.0);
+    gx = (x_major ? g_major : g_minor) / rx;
+    gy = (x_major ? g_minor : g_major) / ry;
+  }
+  const T dot = gx * abs(u[0]) + gy * abs(u[1]) + gz * abs(u[2]);
+  return dot / sqrt(gx * gx + gy * gy + gz * gz);
+}
+
 // Residual of one point p (fit frame) for shape s[8], centre c[3], rotation quaternion
 // q[4] = (w, x, y, z) taking shape axes to the fit frame.
 //   radial:          |l| - d_s(l/|l|)            (the radial Euclidean distance)
 //   inside-outside:  F(l)^e2 - 1 = (|l|/d_s)^2 - 1  (the paper's algebraic residual)
+//   distance:        (|l| - d_s) cos(u, n)   (first-order true distance: the distance to
+//                    the tangent plane at the ray's surface point; = (G - 1) / |grad G|
+//                    for G = F^(e2/2), homogeneous of degree 1)
 // with l = R^T (p - c) the point in the shape frame.
 template <class T>
 T point_residual(const T* s, const T* c, const T* q, const double* p, Objective objective) {
@@ -66,6 +100,7 @@ T point_residual(const T* s, const T* c, const T* q, const double* p, Objective 
   }
   const T ds = ray_surface_distance(s, u);
   if (objective == Objective::Radial) return len - ds;
+  if (objective == Objective::Distance) return (len - ds) * ray_normal_cosine(s, u);
   const T ratio = len / ds;
   return ratio * ratio - 1.0;
 }

@@ -182,6 +182,7 @@ json to_json(const fit::FitReport& r) {
   j["n_points"] = r.n_points;
   j["rms_distance"] = r.rms_distance;
   j["max_distance"] = r.max_distance;
+  j["max_distance_index"] = r.max_distance_index;
   j["rms_relative"] = r.rms_relative;
   j["max_relative"] = r.max_relative;
   j["equivalent_radius"] = r.equivalent_radius;
@@ -194,6 +195,8 @@ json to_json(const fit::FitReport& r) {
   j["hull_volume"] = optional_number(r.hull_volume);
   j["euler_zyx_deg"] = r.euler_zyx_deg;
   j["orientation_ill_posed"] = r.orientation_ill_posed;
+  j["radial_rms_distance"] = optional_number(r.radial_rms_distance);
+  j["distance_stage_kept"] = r.distance_stage_kept;
   j["implausible"] = r.implausible;
   j["notes"] = r.notes;
   return j;
@@ -229,7 +232,11 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   str("implausible", r.implausible);
   boolean("converged", r.converged);
   boolean("orientation_ill_posed", r.orientation_ill_posed);
-  double it = 0, st = 0, np = 0;
+  boolean("distance_stage_kept", r.distance_stage_kept);
+  r.radial_rms_distance = optional_number_from(j, "radial_rms_distance", where);
+  double it = 0, st = 0, np = 0, mi = 0;
+  num("max_distance_index", mi);
+  r.max_distance_index = static_cast<std::size_t>(mi);
   num("iterations", it);
   num("starts", st);
   num("n_points", np);

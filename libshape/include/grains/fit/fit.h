@@ -31,15 +31,18 @@ class FitError : public std::runtime_error {
 };
 
 enum class Solver { Ceres, Ipopt };
-// Radial: the radial Euclidean distance |q| (1 - F(q)^(-e2/2)) (approximates the true
-// distance; default). InsideOutside: the paper's algebraic residual F(q)^e2 - 1 (its eq. 8).
-enum class Objective { Radial, InsideOutside };
+// Distance (default): the radial fit, then a stage minimising the first-order true distance
+// (|q| - d_s) cos(ray, normal), the distance to the tangent plane at the ray's surface
+// point; the result with the smaller true RMS is kept. Radial: the radial Euclidean
+// distance |q| (1 - F(q)^(-e2/2)) alone. InsideOutside: the paper's algebraic residual
+// F(q)^e2 - 1 (its eq. 8).
+enum class Objective { Distance, Radial, InsideOutside };
 enum class Loss { None, Huber, Cauchy };
 
 const char* to_string(Solver s);
 const char* to_string(Objective o);
 const char* to_string(Loss l);
-// Parse the CLI spellings ("ceres"/"ipopt", "radial"/"inside-outside", "none"/"huber"/"cauchy");
+// Parse the CLI spellings ("ceres"/"ipopt", "distance"/"radial"/"inside-outside", "none"/"huber"/"cauchy");
 // throw FitError naming the value and the accepted spellings.
 Solver parse_solver(const std::string& s);
 Objective parse_objective(const std::string& s);
@@ -47,7 +50,7 @@ Loss parse_loss(const std::string& s);
 
 struct FitOptions {
   Solver solver = Solver::Ceres;
-  Objective objective = Objective::Radial;
+  Objective objective = Objective::Distance;
   Loss loss = Loss::None;
   // Robust-loss scale, relative to the grain's size (the RMS distance of the points from
   // their centroid): residuals beyond it count less.
@@ -79,6 +82,10 @@ struct FitOptions {
 struct FitReport {
   std::string solver, objective, loss;
   std::string status;      // solver's own termination message
+  // For the distance objective: the true RMS of the radial start (scan units), and whether
+  // the distance stage improved on it (else the radial fit is the result).
+  std::optional<double> radial_rms_distance;
+  bool distance_stage_kept = false;
   bool converged = false;  // solver reports convergence (not an iteration/time limit)
   int iterations = 0;      // of the final solve
   int starts = 0;          // starts screened
@@ -90,6 +97,7 @@ struct FitReport {
   // point of the posed fitted surface), and relative to the SCAN's equivalent-volume radius
   // (scan_equivalent_radius), never the fit's.
   double rms_distance = 0, max_distance = 0;
+  std::size_t max_distance_index = 0;  // the farthest point (input order)
   double rms_relative = 0, max_relative = 0;
   double equivalent_radius = 0;       // of the fitted shape, (3 V_fit / 4 pi)^(1/3)
   double scan_volume = 0;             // mesh volume (closed mesh) or convex hull volume
