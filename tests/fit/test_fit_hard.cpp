@@ -39,6 +39,10 @@ TEST(FitHard, NearSphereConvergesAndSaysOrientationIllPosed) {
   const auto s = PolySuperellipsoid({1.0, 1.0, 1.0, 1.0, 1.002, 1.002}, 1.0, 1.0);
   const FitResult f = fit_points(sample(s, 1000, 0.005));
   EXPECT_TRUE(f.report.orientation_ill_posed);
+  // ... and the uncertainty says which rotations the data leave free.
+  bool free_rotation = false;
+  for (const auto& u : f.report.undetermined) free_rotation |= u.rfind("w", 0) == 0;
+  EXPECT_TRUE(free_rotation) << ::testing::PrintToString(f.report.undetermined);
   for (double r : f.shape.radii()) EXPECT_NEAR(r, 1.0, 0.02);
   EXPECT_LT(f.report.rms_relative, 0.01);
   EXPECT_FALSE(f.report.notes.empty());
@@ -179,6 +183,9 @@ TEST(FitSolvers, BoundsAreRespected) {
     bool noted = false;
     for (const auto& n : f.report.notes) noted |= n.find("e2 at its upper bound") != std::string::npos;
     EXPECT_TRUE(noted) << to_string(sv);
+    bool flagged = false;
+    for (const auto& u : f.report.undetermined) flagged |= u.rfind("e2: on its bound", 0) == 0;
+    EXPECT_TRUE(flagged) << ::testing::PrintToString(f.report.undetermined);
   }
 }
 
@@ -245,6 +252,30 @@ TEST(FitReport, TrueDistancesAgreeWithDenseSampling) {
     // Relative to the scan's own size: here the hull of the points.
     EXPECT_EQ(f.report.scan_volume_source, "convex hull");
     EXPECT_NEAR(f.report.rms_relative * f.report.scan_equivalent_radius, f.report.rms_distance, 1e-12);
+  }
+}
+
+TEST(FitReport, StandardErrorsMatchMonteCarloRefits) {
+  // Refit 24 noisy scans of one grain (1 % noise, 300 points): the spread of the fitted e1,
+  // e2 and centre (labelling-free parameters) matches the standard errors the fit reports.
+  const auto s = PolySuperellipsoid({1.6, 1.1, 0.9, 0.7, 0.5, 0.4}, 0.7, 1.2);
+  FitOptions fo;
+  fo.objective = Objective::Radial;
+  const int n = 24;
+  const int ids[5] = {6, 7, 8, 9, 10};
+  double sum[5] = {}, sum2[5] = {}, se[5] = {};
+  for (int k = 0; k < n; ++k) {
+    const FitResult f = fit_points(sample(s, 300, 0.01, 100 + k), fo);
+    ASSERT_EQ(f.report.std_errors.size(), 14u);
+    EXPECT_TRUE(f.report.undetermined.empty()) << ::testing::PrintToString(f.report.undetermined);
+    const double v[5] = {f.shape.e1(), f.shape.e2(), f.centre.x(), f.centre.y(), f.centre.z()};
+    for (int i = 0; i < 5; ++i) sum[i] += v[i], sum2[i] += v[i] * v[i], se[i] += f.report.std_errors[ids[i]] / n;
+  }
+  for (int i = 0; i < 5; ++i) {
+    const double mean = sum[i] / n, sd = std::sqrt(std::max(sum2[i] / n - mean * mean, 0.0) * n / (n - 1));
+    // 24 refits estimate a standard deviation to ~15 %: allow 0.6..1.6.
+    EXPECT_GT(sd / se[i], 0.6) << parameter_names()[ids[i]] << ": Monte Carlo " << sd << ", reported " << se[i];
+    EXPECT_LT(sd / se[i], 1.6) << parameter_names()[ids[i]] << ": Monte Carlo " << sd << ", reported " << se[i];
   }
 }
 

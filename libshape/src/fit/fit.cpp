@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
+#include <ceres/jet.h>
 
 #include "grains/fit/fit.h"
 #include "grains/io/scan.h"
@@ -32,6 +33,12 @@ const char* to_string(Loss l) {
   }
   return "none";
 }
+const std::array<const char*, 14>& parameter_names() {
+  static const std::array<const char*, 14> n = {"rx+", "rx-", "ry+", "ry-", "rz+", "rz-", "e1",
+                                                "e2",  "cx",  "cy",  "cz",  "wx",  "wy",  "wz"};
+  return n;
+}
+
 Solver parse_solver(const std::string& s) {
   if (s == "ceres") return Solver::Ceres;
   if (s == "ipopt") return Solver::Ipopt;
@@ -120,6 +127,40 @@ detail::Params initial_params(std::span<const Vec3> v, const detail::Problem& pr
   x.shape[6] = std::clamp(1.0, pr.lower[6], pr.upper[6]);
   x.shape[7] = std::clamp(1.0, pr.lower[7], pr.upper[7]);
   return x;
+}
+
+// Covariance of the 14 parameters (shape, centre, rotation vector w composed as q exp(w),
+// i.e. about the shape's own axes) at x, in normalised units: s^2 (J^T J)^-1 from Jets over
+// the same residual the solvers minimise. Directions the data leave flat get a huge variance
+// (eigenvalues floored), which the caller flags.
+Eigen::Matrix<double, 14, 14> covariance_at(const detail::Problem& pr, const detail::Params& x) {
+  using Jet = ceres::Jet<double, 14>;
+  Jet s[8], c[3], w[3], qw[4], q0[4], q[4];
+  for (int i = 0; i < 8; ++i) s[i] = Jet(x.shape[i], i);
+  for (int i = 0; i < 3; ++i) c[i] = Jet(x.centre[i], 8 + i), w[i] = Jet(0.0, 11 + i);
+  ceres::AngleAxisToQuaternion(w, qw);
+  for (int i = 0; i < 4; ++i) q0[i] = Jet(x.quat[i]);
+  ceres::QuaternionProduct(q0, qw, q);
+  Eigen::Matrix<double, 14, 14> JtJ = Eigen::Matrix<double, 14, 14>::Zero();
+  double ss = 0;
+  for (const Vec3& p : pr.points) {
+    const Jet r = detail::point_residual(s, c, q, p.data(), pr.objective);
+    ss += r.a * r.a;
+    JtJ.selfadjointView<Eigen::Lower>().rankUpdate(r.v);
+  }
+  const double n = static_cast<double>(pr.points.size());
+  const double s2 = ss / std::max(n - 14.0, 1.0);
+  JtJ = JtJ.selfadjointView<Eigen::Lower>();
+  // Jacobi scaling, then an eigen-inverse with the tiny eigenvalues floored.
+  Eigen::Matrix<double, 14, 1> d;
+  for (int i = 0; i < 14; ++i) d[i] = JtJ(i, i) > 0 ? 1.0 / std::sqrt(JtJ(i, i)) : 1.0;
+  const Eigen::Matrix<double, 14, 14> A = d.asDiagonal() * JtJ * d.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 14, 14>> eig(A);
+  Eigen::Matrix<double, 14, 1> inv = eig.eigenvalues();
+  const double lmax = inv.maxCoeff();
+  for (int i = 0; i < 14; ++i) inv[i] = 1.0 / std::max(inv[i], 1e-16 * lmax);
+  const Eigen::Matrix<double, 14, 14> Ainv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  return s2 * d.asDiagonal() * Ainv * d.asDiagonal();
 }
 
 detail::SolveOutcome run_solver(Solver s, const detail::Problem& pr, const detail::Params& x0) {
@@ -341,6 +382,41 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
       rep.orientation_ill_posed = true;
       rep.notes.push_back("orientation ill-posed about shape axis " + ill +
                           " (the grain is nearly symmetric about it; the rotation there is arbitrary)");
+    }
+  }
+  // Uncertainty of each parameter, for the objective of the result.
+  {
+    detail::Problem pc = pr;
+    pc.objective = stage_kept ? Objective::Distance : base.objective;
+    const Eigen::Matrix<double, 14, 14> C = covariance_at(pc, fin.params);
+    rep.std_errors.assign(14, 0.0);
+    for (int i = 0; i < 8; ++i) rep.std_errors[i] = std::sqrt(std::max(C(i, i), 0.0)) * (i < 6 ? scale : 1.0);
+    const Mat3 Cc = R0 * C.block<3, 3>(8, 8) * R0.transpose();  // centre in the input frame
+    for (int i = 0; i < 3; ++i) rep.std_errors[8 + i] = std::sqrt(std::max(Cc(i, i), 0.0)) * scale;
+    for (int i = 0; i < 3; ++i) rep.std_errors[11 + i] = std::sqrt(std::max(C(11 + i, 11 + i), 0.0));
+    const double size = rep.scan_equivalent_radius;
+    const auto& nm = parameter_names();
+    auto fmt = [](double v) {
+      std::ostringstream o;
+      o.precision(3);
+      o << v;
+      return o.str();
+    };
+    for (int i = 0; i < 14; ++i) {
+      const double se = rep.std_errors[i];
+      const bool length = i < 6 || (i >= 8 && i < 11);
+      const double limit = length ? 0.25 * size : i < 8 ? 0.5 : 0.1;
+      if (i == 6 || i == 7) {
+        const double e = xs[i];
+        if (e <= opt.e_min + 1e-6 || e >= opt.e_max - 1e-6) {
+          rep.undetermined.push_back(std::string(nm[i]) + ": on its bound (the data want it beyond)");
+          continue;
+        }
+      }
+      if (!(se <= limit))
+        rep.undetermined.push_back(std::string(nm[i]) + ": standard error " + fmt(se) +
+                                   (length ? " (more than a quarter of the grain's size)"
+                                           : i < 8 ? " (more than 0.5)" : " rad (the grain is nearly symmetric about it)"));
     }
   }
   const char* enames[2] = {"e1", "e2"};

@@ -197,6 +197,12 @@ json to_json(const fit::FitReport& r) {
   j["orientation_ill_posed"] = r.orientation_ill_posed;
   j["radial_rms_distance"] = optional_number(r.radial_rms_distance);
   j["distance_stage_kept"] = r.distance_stage_kept;
+  if (!r.std_errors.empty()) {
+    json se = json::object();
+    for (std::size_t i = 0; i < r.std_errors.size() && i < 14; ++i) se[fit::parameter_names()[i]] = r.std_errors[i];
+    j["std_errors"] = se;
+  }
+  j["undetermined"] = r.undetermined;
   j["implausible"] = r.implausible;
   j["notes"] = r.notes;
   return j;
@@ -256,6 +262,19 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   r.mesh_volume = optional_number_from(j, "mesh_volume", where);
   r.hull_volume = optional_number_from(j, "hull_volume", where);
   if (auto e = j.find("euler_zyx_deg"); e != j.end()) r.euler_zyx_deg = numbers<3>(*e, where + ".euler_zyx_deg");
+  if (auto se = j.find("std_errors"); se != j.end() && !se->is_null()) {
+    if (!se->is_object()) fail(where + ".std_errors", "expected an object of parameter -> number");
+    r.std_errors.assign(14, 0.0);
+    for (int i = 0; i < 14; ++i) {
+      const char* k = fit::parameter_names()[i];
+      r.std_errors[i] = number(need(*se, k, where + ".std_errors"), where + ".std_errors." + k);
+    }
+  }
+  if (auto u = j.find("undetermined"); u != j.end()) {
+    if (!u->is_array()) fail(where + ".undetermined", "expected an array of strings");
+    for (std::size_t i = 0; i < u->size(); ++i)
+      r.undetermined.push_back(string_of((*u)[i], where + ".undetermined[" + std::to_string(i) + "]"));
+  }
   if (auto n = j.find("notes"); n != j.end()) {
     if (!n->is_array()) fail(where + ".notes", "expected an array of strings");
     for (std::size_t i = 0; i < n->size(); ++i)

@@ -42,6 +42,8 @@ enum class Loss { None, Huber, Cauchy };
 const char* to_string(Solver s);
 const char* to_string(Objective o);
 const char* to_string(Loss l);
+// Names of the 14 parameters in FitReport::std_errors order.
+const std::array<const char*, 14>& parameter_names();
 // Parse the CLI spellings ("ceres"/"ipopt", "distance"/"radial"/"inside-outside", "none"/"huber"/"cauchy");
 // throw FitError naming the value and the accepted spellings.
 Solver parse_solver(const std::string& s);
@@ -112,6 +114,15 @@ struct FitReport {
   // Rotation as intrinsic Z-Y'-X'' Euler angles (yaw, pitch, roll) in degrees.
   std::array<double, 3> euler_zyx_deg{0, 0, 0};
   bool orientation_ill_posed = false;
+  // Standard errors of the 14 parameters at the optimum, from the Jacobian of the final
+  // objective's residuals: cov = s^2 (J^T J)^-1, s^2 = sum r^2 / (N - 14) (docs/fit.md).
+  // Order: rx+, rx-, ry+, ry-, rz+, rz- (scan units), e1, e2, centre x, y, z (scan frame,
+  // scan units), rotation about the shape's x, y, z axes (radians). Empty if not computed.
+  std::vector<double> std_errors;
+  // Parameters the data do not determine (standard error beyond a quarter of the grain's
+  // size for lengths, 0.5 for exponents, 0.1 rad for rotations, or an exponent on its bound),
+  // each with the reason.
+  std::vector<std::string> undetermined;
   // Empty for a plausible fit; else why the fit is implausible against the scan (the
   // plausibility gate's reasons, "; "-separated).
   std::string implausible;
