@@ -24,7 +24,7 @@ if(GRAINS_WITH_HEAVY)
                 PRIVATE_LIBS ${PCL_LIBRARIES} CGAL::CGAL
                 PRIVATE_INCLUDES ${PCL_INCLUDE_DIRS})
   grains_module(morphology DIR libshape DEPENDS shape io PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS CGAL::CGAL)
-  grains_module(fit        DIR libshape DEPENDS shape io PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
+  grains_module(fit        DIR libshape DEPENDS shape io morphology PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
   grains_module(from_scan  DIR libshape DEPENDS shape io morphology fit library)
   grains_module(volume     DIR libshape DEPENDS shape io morphology fit library from_scan
                 PRIVATE_LIBS ${VTK_LIBRARIES} TIFF::TIFF ZLIB::ZLIB OpenMP::OpenMP_CXX)

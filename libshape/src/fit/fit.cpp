@@ -6,16 +6,25 @@
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
+#include <ceres/jet.h>
 
 #include "grains/fit/fit.h"
 #include "grains/io/scan.h"
+#include "grains/morphology/descriptors.h"
 #include "grains/shape/mass_properties.h"
 #include "residual.h"
 
 namespace grains::fit {
 
 const char* to_string(Solver s) { return s == Solver::Ceres ? "ceres" : "ipopt"; }
-const char* to_string(Objective o) { return o == Objective::Radial ? "radial" : "inside-outside"; }
+const char* to_string(Objective o) {
+  switch (o) {
+    case Objective::Distance: return "distance";
+    case Objective::Radial: return "radial";
+    case Objective::InsideOutside: return "inside-outside";
+  }
+  return "distance";
+}
 const char* to_string(Loss l) {
   switch (l) {
     case Loss::None: return "none";
@@ -24,15 +33,22 @@ const char* to_string(Loss l) {
   }
   return "none";
 }
+const std::array<const char*, 14>& parameter_names() {
+  static const std::array<const char*, 14> n = {"rx+", "rx-", "ry+", "ry-", "rz+", "rz-", "e1",
+                                                "e2",  "cx",  "cy",  "cz",  "wx",  "wy",  "wz"};
+  return n;
+}
+
 Solver parse_solver(const std::string& s) {
   if (s == "ceres") return Solver::Ceres;
   if (s == "ipopt") return Solver::Ipopt;
   throw FitError("unknown solver \"" + s + "\" (expected ceres or ipopt)");
 }
 Objective parse_objective(const std::string& s) {
+  if (s == "distance") return Objective::Distance;
   if (s == "radial") return Objective::Radial;
   if (s == "inside-outside") return Objective::InsideOutside;
-  throw FitError("unknown objective \"" + s + "\" (expected radial or inside-outside)");
+  throw FitError("unknown objective \"" + s + "\" (expected distance, radial or inside-outside)");
 }
 Loss parse_loss(const std::string& s) {
   if (s == "none") return Loss::None;
@@ -52,6 +68,7 @@ void FitOptions::validate() const {
   if (!(tolerance > 0 && tolerance < 1)) bad("tolerance must lie in (0, 1)");
   if (starts < 1 || starts > 3) bad("starts = " + std::to_string(starts) + " must be 1, 2 or 3");
   if (threads < 1) bad("threads must be >= 1");
+  if (!(plausible_factor > 1)) bad("plausible_factor = " + std::to_string(plausible_factor) + " must be > 1");
 }
 
 namespace {
@@ -112,6 +129,40 @@ detail::Params initial_params(std::span<const Vec3> v, const detail::Problem& pr
   return x;
 }
 
+// Covariance of the 14 parameters (shape, centre, rotation vector w composed as q exp(w),
+// i.e. about the shape's own axes) at x, in normalised units: s^2 (J^T J)^-1 from Jets over
+// the same residual the solvers minimise. Directions the data leave flat get a huge variance
+// (eigenvalues floored), which the caller flags.
+Eigen::Matrix<double, 14, 14> covariance_at(const detail::Problem& pr, const detail::Params& x) {
+  using Jet = ceres::Jet<double, 14>;
+  Jet s[8], c[3], w[3], qw[4], q0[4], q[4];
+  for (int i = 0; i < 8; ++i) s[i] = Jet(x.shape[i], i);
+  for (int i = 0; i < 3; ++i) c[i] = Jet(x.centre[i], 8 + i), w[i] = Jet(0.0, 11 + i);
+  ceres::AngleAxisToQuaternion(w, qw);
+  for (int i = 0; i < 4; ++i) q0[i] = Jet(x.quat[i]);
+  ceres::QuaternionProduct(q0, qw, q);
+  Eigen::Matrix<double, 14, 14> JtJ = Eigen::Matrix<double, 14, 14>::Zero();
+  double ss = 0;
+  for (const Vec3& p : pr.points) {
+    const Jet r = detail::point_residual(s, c, q, p.data(), pr.objective);
+    ss += r.a * r.a;
+    JtJ.selfadjointView<Eigen::Lower>().rankUpdate(r.v);
+  }
+  const double n = static_cast<double>(pr.points.size());
+  const double s2 = ss / std::max(n - 14.0, 1.0);
+  JtJ = JtJ.selfadjointView<Eigen::Lower>();
+  // Jacobi scaling, then an eigen-inverse with the tiny eigenvalues floored.
+  Eigen::Matrix<double, 14, 1> d;
+  for (int i = 0; i < 14; ++i) d[i] = JtJ(i, i) > 0 ? 1.0 / std::sqrt(JtJ(i, i)) : 1.0;
+  const Eigen::Matrix<double, 14, 14> A = d.asDiagonal() * JtJ * d.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 14, 14>> eig(A);
+  Eigen::Matrix<double, 14, 1> inv = eig.eigenvalues();
+  const double lmax = inv.maxCoeff();
+  for (int i = 0; i < 14; ++i) inv[i] = 1.0 / std::max(inv[i], 1e-16 * lmax);
+  const Eigen::Matrix<double, 14, 14> Ainv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  return s2 * d.asDiagonal() * Ainv * d.asDiagonal();
+}
+
 detail::SolveOutcome run_solver(Solver s, const detail::Problem& pr, const detail::Params& x0) {
   return s == Solver::Ceres ? detail::solve_ceres(pr, x0) : detail::solve_ipopt(pr, x0);
 }
@@ -127,7 +178,9 @@ double detail::mean_cost(const Problem& pr, const Params& x) {
   return sum / static_cast<double>(pr.points.size());
 }
 
-FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
+namespace {
+
+FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::optional<double> mesh_vol) {
   const auto t0 = Clock::now();
   opt.validate();
   if (points.size() < 10)
@@ -163,9 +216,11 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
   for (int i = 0; i < 3; ++i) axes.col(i) = eig.eigenvectors().col(2 - i);
 
   detail::Problem base;
-  base.objective = opt.objective;
+  // The distance objective starts from the radial fit: screening and the first final solve
+  // are radial, then the distance stage (below).
+  base.objective = opt.objective == Objective::Distance ? Objective::Radial : opt.objective;
   base.loss.kind = opt.loss;
-  base.loss.a = opt.objective == Objective::Radial ? opt.loss_scale : 2.0 * opt.loss_scale;
+  base.loss.a = opt.objective == Objective::InsideOutside ? 2.0 * opt.loss_scale : opt.loss_scale;
   for (int i = 0; i < 6; ++i) base.lower[i] = opt.radius_floor, base.upper[i] = kRadiusUpper;
   for (int i = 6; i < 8; ++i) base.lower[i] = opt.e_min, base.upper[i] = opt.e_max;
   base.threads = opt.threads;
@@ -198,6 +253,33 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
   detail::SolveOutcome fin = run_solver(opt.solver, pr, best.params);
   if (!std::isfinite(fin.cost)) throw FitError("the final solve ended at a non-finite cost: " + fin.status);
 
+  // The distance stage: from the radial optimum, minimise the first-order true distance;
+  // keep whichever of the two is closer in TRUE distance over all points (the first-order
+  // residual is a model of it, not it). The winner's statistics are the report's.
+  auto stats_of = [&](const detail::Params& x, std::vector<double>* each) {
+    const auto& xs = x.shape;
+    const PolySuperellipsoid sh({xs[0], xs[1], xs[2], xs[3], xs[4], xs[5]}, xs[6], xs[7]);
+    const Quat q = Quat(R0) * Quat(x.quat[0], x.quat[1], x.quat[2], x.quat[3]);
+    return distance_stats(sh, R0 * Vec3(x.centre[0], x.centre[1], x.centre[2]), q, u, each);
+  };
+  std::optional<DistanceStats> stage_stats;
+  std::vector<double> stage_each;
+  std::optional<double> radial_rms;
+  bool stage_kept = false;
+  if (opt.objective == Objective::Distance) {
+    detail::Problem pd = pr;
+    pd.objective = Objective::Distance;
+    const detail::SolveOutcome fd = run_solver(opt.solver, pd, fin.params);
+    std::vector<double> each_r, each_d;
+    const DistanceStats sr = stats_of(fin.params, &each_r);
+    radial_rms = sr.rms * scale;
+    stage_stats = sr, stage_each = std::move(each_r);
+    if (std::isfinite(fd.cost)) {
+      const DistanceStats sd = stats_of(fd.params, &each_d);
+      if (sd.rms <= sr.rms) fin = fd, stage_stats = sd, stage_each = std::move(each_d), stage_kept = true;
+    }
+  }
+
   const auto t_solved = Clock::now();
   const auto& xs = fin.params.shape;
   FitResult res;
@@ -222,15 +304,50 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
   rep.starts = opt.starts;
   rep.final_cost = fin.cost;
   rep.n_points = points.size();
-  const DistanceStats ds = distance_stats(shape_n, c_n, q_n, u);
+  rep.radial_rms_distance = radial_rms;
+  rep.distance_stage_kept = stage_kept;
+  std::vector<double> dist_each;
+  const DistanceStats ds = stage_stats ? *stage_stats : distance_stats(shape_n, c_n, q_n, u, &dist_each);
+  if (stage_stats) dist_each = std::move(stage_each);
   const double volume = mass_properties(res.shape).volume;
   rep.fitted_volume = volume;
   rep.equivalent_radius = std::cbrt(3.0 * volume / (4.0 * M_PI));
+  // The scan's own size: its mesh volume for a closed mesh, else its points' convex hull.
+  // With a robust loss the points include outliers by assumption, and a hull would be
+  // theirs: the cloud's size is then the hull of the inliers (within 5 loss scales).
+  const double s3 = scale * scale * scale;
+  auto hull_of = [&](const std::vector<Vec3>& pts) {
+    try {
+      return morphology::convex_hull_volume(pts) * s3;
+    } catch (const std::exception& e) {
+      throw FitError(std::string("the points' convex hull is degenerate: ") + e.what());
+    }
+  };
+  rep.hull_volume = hull_of(u);
+  std::vector<Vec3> inliers;
+  if (opt.loss != Loss::None) {
+    for (std::size_t i = 0; i < u.size(); ++i)
+      if (dist_each[i] <= 5.0 * opt.loss_scale) inliers.push_back(u[i]);
+  }
+  if (mesh_vol && *mesh_vol > 0) {
+    rep.mesh_volume = *mesh_vol;
+    rep.scan_volume = *mesh_vol;
+    rep.scan_volume_source = "closed mesh";
+  } else if (opt.loss != Loss::None && inliers.size() >= 10) {
+    rep.scan_volume = hull_of(inliers);
+    rep.scan_volume_source = "convex hull of inliers";
+  } else {
+    rep.scan_volume = *rep.hull_volume;
+    rep.scan_volume_source = "convex hull";
+  }
+  const std::vector<Vec3>& own = rep.scan_volume_source == "convex hull of inliers" ? inliers : u;
+  rep.scan_equivalent_radius = std::cbrt(3.0 * rep.scan_volume / (4.0 * M_PI));
   rep.rms_distance = ds.rms * scale;
   rep.max_distance = ds.max * scale;
+  rep.max_distance_index = ds.argmax;
   rep.distance_accuracy = ds.accuracy * scale;
-  rep.rms_relative = rep.rms_distance / rep.equivalent_radius;
-  rep.max_relative = rep.max_distance / rep.equivalent_radius;
+  rep.rms_relative = rep.rms_distance / rep.scan_equivalent_radius;
+  rep.max_relative = rep.max_distance / rep.scan_equivalent_radius;
   rep.euler_zyx_deg = euler_zyx_deg(res.orientation);
 
   // Orientation sensitivity: rotate the fitted shape by +-delta about each of its own axes
@@ -267,6 +384,41 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
                           " (the grain is nearly symmetric about it; the rotation there is arbitrary)");
     }
   }
+  // Uncertainty of each parameter, for the objective of the result.
+  {
+    detail::Problem pc = pr;
+    pc.objective = stage_kept ? Objective::Distance : base.objective;
+    const Eigen::Matrix<double, 14, 14> C = covariance_at(pc, fin.params);
+    rep.std_errors.assign(14, 0.0);
+    for (int i = 0; i < 8; ++i) rep.std_errors[i] = std::sqrt(std::max(C(i, i), 0.0)) * (i < 6 ? scale : 1.0);
+    const Mat3 Cc = R0 * C.block<3, 3>(8, 8) * R0.transpose();  // centre in the input frame
+    for (int i = 0; i < 3; ++i) rep.std_errors[8 + i] = std::sqrt(std::max(Cc(i, i), 0.0)) * scale;
+    for (int i = 0; i < 3; ++i) rep.std_errors[11 + i] = std::sqrt(std::max(C(11 + i, 11 + i), 0.0));
+    const double size = rep.scan_equivalent_radius;
+    const auto& nm = parameter_names();
+    auto fmt = [](double v) {
+      std::ostringstream o;
+      o.precision(3);
+      o << v;
+      return o.str();
+    };
+    for (int i = 0; i < 14; ++i) {
+      const double se = rep.std_errors[i];
+      const bool length = i < 6 || (i >= 8 && i < 11);
+      const double limit = length ? 0.25 * size : i < 8 ? 0.5 : 0.1;
+      if (i == 6 || i == 7) {
+        const double e = xs[i];
+        if (e <= opt.e_min + 1e-6 || e >= opt.e_max - 1e-6) {
+          rep.undetermined.push_back(std::string(nm[i]) + ": on its bound (the data want it beyond)");
+          continue;
+        }
+      }
+      if (!(se <= limit))
+        rep.undetermined.push_back(std::string(nm[i]) + ": standard error " + fmt(se) +
+                                   (length ? " (more than a quarter of the grain's size)"
+                                           : i < 8 ? " (more than 0.5)" : " rad (the grain is nearly symmetric about it)"));
+    }
+  }
   const char* enames[2] = {"e1", "e2"};
   for (int i = 0; i < 2; ++i) {
     const double e = xs[6 + i];
@@ -278,16 +430,73 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& opt) {
   for (int i = 0; i < 6; ++i)
     if (xs[i] <= opt.radius_floor * 1.0001) rep.notes.push_back("a radius sits at the floor (points may miss a side)");
   if (!fin.converged) rep.notes.push_back("solver did not report convergence: " + fin.status);
+
+  // Plausibility gate: the fit against the scan's own volume and extents along the fitted
+  // axes (normalised units). A radius may exceed the points' reach on its side (a partial
+  // scan's missing side), so radii are bounded by the whole span, spans and volume both ways.
+  {
+    const double k = opt.plausible_factor;
+    std::vector<std::string> why;
+    auto num = [](double v) {
+      std::ostringstream o;
+      o.precision(4);
+      o << v;
+      return o.str();
+    };
+    const double vr = volume / rep.scan_volume;
+    if (vr > k || vr < 1.0 / k)
+      why.push_back("fitted volume " + num(volume) + " is " + num(vr) + " x the scan's " + rep.scan_volume_source +
+                    " volume " + num(rep.scan_volume));
+    const Mat3 Rn = q_n.toRotationMatrix();
+    const char* axis[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      double lo = 1e300, hi = -1e300;
+      for (const Vec3& p : own) {
+        const double t = Rn.col(a).dot(p - c_n);
+        lo = std::min(lo, t), hi = std::max(hi, t);
+      }
+      const double span = (hi - lo) * scale;
+      const double rp = res.shape.radius(static_cast<Radius>(2 * a)), rm = res.shape.radius(static_cast<Radius>(2 * a + 1));
+      const double fspan = rp + rm;
+      if (fspan > k * span || fspan < span / k)
+        why.push_back("fitted extent along " + std::string(axis[a]) + " " + num(fspan) + " against the scan's " +
+                      num(span));
+      for (int sgn = 0; sgn < 2; ++sgn) {
+        const double r = sgn ? rm : rp;
+        if (r > k * span)
+          why.push_back("r" + std::string(axis[a]) + (sgn ? "-" : "+") + " = " + num(r) + " exceeds " + num(k) +
+                        " x the scan's extent " + num(span) + " along that axis");
+      }
+    }
+    for (std::size_t i = 0; i < why.size(); ++i) {
+      if (i) rep.implausible += "; ";
+      rep.implausible += why[i];
+    }
+  }
   rep.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   rep.solve_time_s = std::chrono::duration<double>(t_solved - t0).count();
+  if (!rep.implausible.empty() && opt.reject_implausible)
+    throw ImplausibleFit("implausible fit (" + rep.objective + " objective): " + rep.implausible, res);
   return res;
 }
 
+}  // namespace
+
+FitResult fit_points(std::span<const Vec3> points, const FitOptions& options) {
+  return fit_impl(points, options, std::nullopt);
+}
+
 FitResult fit_scan(const io::Scan& scan, const FitOptions& options) {
-  FitResult r = fit_points(scan.points, options);
-  r.centre += scan.offset;
-  if (scan.closed && !scan.triangles.empty()) r.report.mesh_volume = std::abs(mesh_volume(scan.points, scan.triangles));
-  return r;
+  std::optional<double> mv;
+  if (scan.closed && !scan.triangles.empty()) mv = std::abs(mesh_volume(scan.points, scan.triangles));
+  try {
+    FitResult r = fit_impl(scan.points, options, mv);
+    r.centre += scan.offset;
+    return r;
+  } catch (ImplausibleFit& e) {
+    e.result.centre += scan.offset;
+    throw;
+  }
 }
 
 }  // namespace grains::fit

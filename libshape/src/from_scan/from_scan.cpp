@@ -18,6 +18,8 @@ Particle particle_from_scan(const io::Scan& scan, const std::string& id, const s
   fit::FitResult f;
   try {
     f = fit::fit_scan(scan, options);
+  } catch (const fit::ImplausibleFit& e) {
+    throw fit::ImplausibleFit(path + ": " + e.what(), e.result);
   } catch (const fit::FitError& e) {
     throw fit::FitError(path + ": " + e.what());
   }

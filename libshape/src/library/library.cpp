@@ -168,15 +168,28 @@ json to_json(const fit::FitReport& r) {
   j["n_points"] = r.n_points;
   j["rms_distance"] = r.rms_distance;
   j["max_distance"] = r.max_distance;
+  j["max_distance_index"] = r.max_distance_index;
   j["rms_relative"] = r.rms_relative;
   j["max_relative"] = r.max_relative;
   j["equivalent_radius"] = r.equivalent_radius;
+  j["scan_volume"] = r.scan_volume;
+  j["scan_volume_source"] = r.scan_volume_source;
+  j["scan_equivalent_radius"] = r.scan_equivalent_radius;
   j["distance_accuracy"] = r.distance_accuracy;
   j["fitted_volume"] = r.fitted_volume;
   j["mesh_volume"] = optional_number(r.mesh_volume);
   j["hull_volume"] = optional_number(r.hull_volume);
   j["euler_zyx_deg"] = r.euler_zyx_deg;
   j["orientation_ill_posed"] = r.orientation_ill_posed;
+  j["radial_rms_distance"] = optional_number(r.radial_rms_distance);
+  j["distance_stage_kept"] = r.distance_stage_kept;
+  if (!r.std_errors.empty()) {
+    json se = json::object();
+    for (std::size_t i = 0; i < r.std_errors.size() && i < 14; ++i) se[fit::parameter_names()[i]] = r.std_errors[i];
+    j["std_errors"] = se;
+  }
+  j["undetermined"] = r.undetermined;
+  j["implausible"] = r.implausible;
   j["notes"] = r.notes;
   return j;
 }
@@ -207,6 +220,8 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   str("objective", r.objective);
   str("loss", r.loss);
   str("status", r.status);
+  str("scan_volume_source", r.scan_volume_source);
+  str("implausible", r.implausible);
   boolean("converged", r.converged);
   boolean("orientation_ill_posed", r.orientation_ill_posed);
   // Counts: whole numbers in range before the cast (1e300 cast to int is undefined).
@@ -222,17 +237,35 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   r.iterations = static_cast<int>(whole("iterations", 2147483647.0));
   r.starts = static_cast<int>(whole("starts", 2147483647.0));
   r.n_points = static_cast<std::size_t>(whole("n_points", 9007199254740992.0));
+  boolean("distance_stage_kept", r.distance_stage_kept);
+  r.radial_rms_distance = optional_number_from(j, "radial_rms_distance", where);
+  r.max_distance_index = static_cast<std::size_t>(whole("max_distance_index", 9007199254740992.0));
   num("time_s", r.time_s);
   num("solve_time_s", r.solve_time_s);
   num("final_cost", r.final_cost);
   num("rms_relative", r.rms_relative);
   num("max_relative", r.max_relative);
   num("equivalent_radius", r.equivalent_radius);
+  num("scan_volume", r.scan_volume);
+  num("scan_equivalent_radius", r.scan_equivalent_radius);
   num("distance_accuracy", r.distance_accuracy);
   num("fitted_volume", r.fitted_volume);
   r.mesh_volume = optional_number_from(j, "mesh_volume", where);
   r.hull_volume = optional_number_from(j, "hull_volume", where);
   if (auto e = j.find("euler_zyx_deg"); e != j.end()) r.euler_zyx_deg = numbers<3>(*e, where + ".euler_zyx_deg");
+  if (auto se = j.find("std_errors"); se != j.end() && !se->is_null()) {
+    if (!se->is_object()) fail(where + ".std_errors", "expected an object of parameter -> number");
+    r.std_errors.assign(14, 0.0);
+    for (int i = 0; i < 14; ++i) {
+      const char* k = fit::parameter_names()[i];
+      r.std_errors[i] = number(need(*se, k, where + ".std_errors"), where + ".std_errors." + k);
+    }
+  }
+  if (auto u = j.find("undetermined"); u != j.end()) {
+    if (!u->is_array()) fail(where + ".undetermined", "expected an array of strings");
+    for (std::size_t i = 0; i < u->size(); ++i)
+      r.undetermined.push_back(string_of((*u)[i], where + ".undetermined[" + std::to_string(i) + "]"));
+  }
   if (auto n = j.find("notes"); n != j.end()) {
     if (!n->is_array()) fail(where + ".notes", "expected an array of strings");
     for (std::size_t i = 0; i < n->size(); ++i)
