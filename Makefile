@@ -10,11 +10,12 @@ CMAKE_ARGS ?=
 PACKAGES := build-essential cmake pkg-config libeigen3-dev libceres-dev coinor-libipopt-dev \
             libpcl-dev libcgal-dev libcli11-dev libgtest-dev nlohmann-json3-dev \
             libtomlplusplus-dev libomp-dev gnuplot-nox \
-            pybind11-dev python3-dev python3-numpy python3-pytest
+            pybind11-dev python3-dev python3-numpy python3-pytest \
+            libx11-dev xvfb libgl1-mesa-dri
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps configure build test test-asan demo bench clean
+.PHONY: all deps configure build test test-asan demo bench clean paraview-test
 
 all: build
 
@@ -47,6 +48,22 @@ test-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINS_SANITIZE=ON -DGRAINS_WITH_HEAVY=OFF
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS) -LE slow --timeout 900
+
+# docs/output.md's ParaView route (docs/paraview_shapes.py in a Programmable Filter) checked
+# in Debian's ParaView 5.11; not part of `make test` (ParaView is large). python3-paraview
+# conflicts with python3-vtk9, which libvtk9-dev (the build's VTK) depends on: installing it
+# removes the build's VTK. So only `paraview` is installed; python3-paraview is downloaded
+# (apt-get download) and unpacked into $(BUILD)/paraview, whose modules the check puts first
+# on sys.path (tests/render/paraview_check.py).
+PARAVIEW_PACKAGES := paraview xvfb xauth
+paraview-test: configure
+	@$(MAKE) --no-print-directory deps PACKAGES="$(PARAVIEW_PACKAGES)"
+	cmake --build $(BUILD) -j $(JOBS) --target grains test_render
+	@if [ ! -x $(BUILD)/paraview/usr/bin/pvpython ]; then \
+	  rm -rf $(BUILD)/paraview-deb && mkdir -p $(BUILD)/paraview-deb && \
+	  cd $(BUILD)/paraview-deb && apt-get download -qq python3-paraview && \
+	  dpkg-deb -x python3-paraview_*.deb ../paraview && cd .. && rm -rf paraview-deb; fi
+	$(BUILD)/bin/test_render --gtest_filter='ParaViewRoute.*'
 
 demo: build
 	@bash data/demo/run.sh $(BUILD)/bin/grains $(BUILD)/demo

@@ -12,5 +12,11 @@ if(GRAINS_WITH_HEAVY)
   pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
   find_package(CGAL REQUIRED COMPONENTS Core)
   find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+  # grains render (libdem/src/render) links these by target name; found first so that
+  # VTK_LIBRARIES (demio's) stays the I/O set of the call below. Debian's VTK draws through
+  # X11/GLX only, so the offscreen pictures need Xlib too (to find a display or start Xvfb).
+  find_package(VTK REQUIRED COMPONENTS RenderingCore RenderingOpenGL2 RenderingFreeType
+               RenderingAnnotation IOImage)
+  find_package(X11 REQUIRED)
   find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
 endif()

@@ -8,6 +8,8 @@
 #   checkpoint  dem                     -                 binary checkpoints of a run's state
 #   demio       dem scene checkpoint    VTK (heavy)       a run's outputs: CSV series, VTK
 #                                                         frames, progress, resume
+#   render      demio shape             VTK rendering, X11 offscreen pictures of a run's frames
+#                                       (heavy)           (grains render)
 # So the engine, the scene reader and checkpoints build without PCL/CGAL/Ceres/Ipopt/VTK
 # (GRAINS_WITH_HEAVY=OFF, the sanitizer build), and their tests run there.
 include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
@@ -17,4 +19,7 @@ grains_module(checkpoint DIR libdem DEPENDS dem)
 if(GRAINS_WITH_HEAVY)
   grains_module(demio DIR libdem DEPENDS dem scene checkpoint
                 PRIVATE_LIBS ${VTK_LIBRARIES} nlohmann_json::nlohmann_json)
+  grains_module(render DIR libdem DEPENDS demio shape
+                PRIVATE_LIBS VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingFreeType
+                             VTK::RenderingAnnotation VTK::IOImage X11::X11)
 endif()
