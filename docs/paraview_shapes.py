@@ -5,6 +5,8 @@
 # "Output Data Set Type" to vtkPolyData and paste this whole file as the Script (or put
 #   exec(open('/path/to/grains/docs/paraview_shapes.py').read())
 # there). It follows the time series like any filter. RESOLUTION sets the facets per grain.
+# Both ways are checked in Debian's ParaView 5.11 by `make paraview-test`
+# (tests/render/paraview_check.py).
 #
 # Outside ParaView (VTK's Python, Debian python3-vtk9):
 #   /usr/bin/python3 docs/paraview_shapes.py particles_000010.vtu shapes_000010.vtp [RESOLUTION]

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Demo stage 40: a short DEM packing (grains run) of the grains the demo fitted. Uses the
 # library of stage 30 (or 20) when there is one, else generated poly-superellipsoids; the
-# grains are rescaled to 2-4 cm and dropped into a box, then plotted (grains plot).
+# grains are rescaled to 2-4 cm and dropped into a box, then plotted (grains plot) and the
+# settled packing drawn with the grains' true shapes (grains render).
 set -euo pipefail
 : "${GRAINS:?}" "${OUT:?}" "${DEMO_ROOT:?}"
 lib=""
@@ -63,4 +64,6 @@ progress = true
 TOML
 "$GRAINS" run "$OUT/packing.toml" -o "$OUT/run" --threads 2
 "$GRAINS" plot "$OUT/run" -o "$OUT/plots" >/dev/null && echo "plots in $OUT/plots"
+"$GRAINS" render "$OUT/run" -o "$OUT/packing.png" --color-by coordination
 echo "packing outputs: $OUT/run (series.csv, coordination.csv, vtk/particles.pvd for ParaView)"
+echo "packing picture: $OUT/packing.png (the last frame, coloured by coordination number)"

@@ -531,7 +531,7 @@ RenderResult render_run(const fs::path& run_dir, const fs::path& png_in, const R
   cam->SetViewUp(0, 0, 1);
   cam->SetViewAngle(30);
   ren->ResetCamera(b);
-  cam->Zoom(1.15);
+  cam->Zoom(1.05);
   ren->ResetCameraClippingRange(full);
 
   win->Render();
