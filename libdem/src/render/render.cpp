@@ -495,7 +495,11 @@ RenderResult render_run(const fs::path& run_dir, const fs::path& png_in, const R
 
   if (o.annotate) {
     std::ostringstream cap;
-    cap << fs::absolute(run_dir).lexically_normal().filename().string() << "   frame " << fi << " of " << nf
+    // The run folder with its parent: run folders are often all called "run".
+    fs::path where = fs::absolute(run_dir).lexically_normal();
+    if (where.filename().empty()) where = where.parent_path();
+    const std::string name = (where.parent_path().filename() / where.filename()).string();
+    cap << name << "   frame " << fi << " of " << nf
         << "   t = " << format_time(entry.time) << "   " << n << " grains   colour: "
         << (col.by_id ? std::string("id") : col.title);
     vtkNew<vtkTextActor> text;
