@@ -1,5 +1,5 @@
 // `grains render` end to end: a tiny run folder made by a short `grains run` (60 grains, 400
-// steps), rendered offscreen with no display (a private Xvfb) and with a dead $DISPLAY, the
+// steps), rendered offscreen with no display or a dead one (a private Xvfb) and on xvfb-run's, the
 // PNG read back and checked by coarse statistics; bad input exits 2 naming the problem and
 // leaves an existing picture untouched. ParaViewRoute runs tests/render/paraview_check.py in
 // Debian's pvpython when one is there (`make paraview-test`), and is skipped otherwise.
@@ -123,11 +123,17 @@ TEST(Render, NoDisplayDrawsTheGrainsAtTheAskedSize) {
 TEST(Render, RepeatsItselfAndTheColourFollowsTheArray) {
   const fs::path a = kOut / "vel_a.png", b = kOut / "vel_b.png", c = kOut / "coord.png";
   ASSERT_EQ(render("'" + run_dir().string() + "' -o '" + a.string() + "' --size 200x150 --color-by velocity").rc, 0);
-  // A dead $DISPLAY falls back to a private Xvfb too.
+  // A working $DISPLAY is used as it is: xvfb-run's server, which resets when its last client
+  // leaves (render must keep its probe connection open while VTK connects).
   const Result rb = render("'" + run_dir().string() + "' -o '" + b.string() + "' --size 200x150 --color-by velocity",
-                           "env DISPLAY=:987");
+                           "xvfb-run -a -s '-screen 0 640x480x24'");
   ASSERT_EQ(rb.rc, 0) << rb.out;
-  ASSERT_EQ(render("'" + run_dir().string() + "' -o '" + c.string() + "' --size 200x150 --color-by velocity:z --frame 0").rc, 0);
+  EXPECT_EQ(rb.out.find("(Xvfb)"), std::string::npos) << rb.out;
+  // A dead $DISPLAY falls back to a private Xvfb.
+  const Result rc = render("'" + run_dir().string() + "' -o '" + c.string() + "' --size 200x150 --color-by velocity:z --frame 0",
+                           "env DISPLAY=:987");
+  ASSERT_EQ(rc.rc, 0) << rc.out;
+  EXPECT_NE(rc.out.find("(Xvfb)"), std::string::npos) << rc.out;
   const Stats sa = stats(grains::render::read_png(a)), sb = stats(grains::render::read_png(b)),
               sc = stats(grains::render::read_png(c));
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(sa.mean[k], sb.mean[k], 1.0) << "channel " << k;
@@ -182,8 +188,10 @@ TEST(ParaViewRoute, ProgrammableFilterDrawsTheShapes) {
   }
   if (pv.empty()) GTEST_SKIP() << "no pvpython (Debian's ParaView): `make paraview-test` installs it and runs this check";
   if (sh("command -v xvfb-run").rc != 0) GTEST_SKIP() << "no xvfb-run (apt-get install xvfb)";
-  // -ac: pvpython 5.11 does not get through xvfb-run's cookie ("bad X server connection").
-  const Result r = sh("GRAINS_PARAVIEW_SITE='" + site + "' xvfb-run -a -s '-ac -screen 0 1280x1024x24' '" + pv + "' '" +
+  // -noreset: pvpython probes the display, disconnects and connects again; xvfb-run's server
+  // resets when its last client leaves, and the second connection fails ("bad X server
+  // connection ... Aborting").
+  const Result r = sh("GRAINS_PARAVIEW_SITE='" + site + "' xvfb-run -a -s '-noreset -screen 0 1280x1024x24' '" + pv + "' '" +
                       GRAINS_SOURCE_DIR "/tests/render/paraview_check.py' '" + run_dir().string() + "' '" +
                       GRAINS_SOURCE_DIR "/docs/paraview_shapes.py' '" + (kOut / "paraview").string() + "'");
   EXPECT_EQ(r.rc, 0) << r.out;

@@ -23,16 +23,19 @@ namespace grains::render {
 
 namespace {
 
-// True when `name` can be opened and has the GLX extension (an ssh-forwarded display may
-// lack it, and VTK would then fail deep inside its window creation).
-bool usable(const char* name) {
-  if (!name || !*name) return false;
+// The display `name` opened, when it has the GLX extension (an ssh-forwarded display may
+// lack it, and VTK would then fail deep inside its window creation); else null. The caller
+// keeps it open while VTK draws: an X server started without -noreset (xvfb-run's, a bare
+// `Xvfb :N`) resets when its last client leaves, and a connection VTK opens during that
+// reset fails ("bad X server connection ... Aborting").
+Display* probe(const char* name) {
+  if (!name || !*name) return nullptr;
   Display* d = XOpenDisplay(name);
-  if (!d) return false;
+  if (!d) return nullptr;
   int op = 0, ev = 0, err = 0;
-  const bool glx = XQueryExtension(d, "GLX", &op, &ev, &err) != 0;
+  if (XQueryExtension(d, "GLX", &op, &ev, &err) != 0) return d;
   XCloseDisplay(d);
-  return glx;
+  return nullptr;
 }
 
 std::string find_xvfb() {
@@ -61,10 +64,12 @@ std::string slurp(const std::string& path) {
 
 XDisplay::XDisplay() {
   if (const char* d = std::getenv("DISPLAY")) old_display_ = d;
-  if (old_display_ && usable(old_display_->c_str())) {
-    name_ = *old_display_;
-    return;
-  }
+  if (old_display_)
+    if (Display* d = probe(old_display_->c_str())) {
+      held_ = d;
+      name_ = *old_display_;
+      return;
+    }
   const std::string xvfb = find_xvfb();
   if (xvfb.empty())
     throw std::runtime_error(std::string(old_display_ ? "the X display '" + *old_display_ + "' cannot be opened or has no GLX"
@@ -133,6 +138,7 @@ XDisplay::XDisplay() {
 }
 
 XDisplay::~XDisplay() {
+  if (held_) XCloseDisplay(static_cast<Display*>(held_));
   if (pid_ <= 0) return;
   ::kill(pid_, SIGTERM);
   int st = 0;

@@ -68,7 +68,8 @@ struct Image {
 Image read_png(const std::filesystem::path& path);
 
 // An X display for VTK for the lifetime of the object. Uses $DISPLAY when it can be opened
-// and offers GLX; otherwise starts `Xvfb -displayfd` (PATH, or $GRAINS_XVFB) on a free
+// and offers GLX (holding a connection open meanwhile, so that a server which resets when
+// its last client leaves does not reset under VTK); otherwise starts `Xvfb -displayfd` (PATH, or $GRAINS_XVFB) on a free
 // display number, points $DISPLAY at it, and on destruction stops it (SIGTERM) and restores
 // $DISPLAY. The server is started with PR_SET_PDEATHSIG, so it also goes when the caller is
 // killed. Throws std::runtime_error (what to install) when neither works.
@@ -84,6 +85,7 @@ class XDisplay {
  private:
   std::string name_;
   std::optional<std::string> old_display_;
+  void* held_ = nullptr;  // Display*: the probe's connection to $DISPLAY, open while in use
   int pid_ = -1;
 };
 
