@@ -11,7 +11,7 @@ PACKAGES := build-essential cmake pkg-config libeigen3-dev libceres-dev coinor-l
             libpcl-dev libcgal-dev libcli11-dev libgtest-dev nlohmann-json3-dev \
             libtomlplusplus-dev libomp-dev gnuplot-nox \
             pybind11-dev python3-dev python3-numpy python3-pytest \
-            libx11-dev xvfb libgl1-mesa-dri
+            libx11-dev xvfb xauth libgl1-mesa-dri
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
@@ -55,7 +55,7 @@ test-asan: deps
 # removes the build's VTK. So only `paraview` is installed; python3-paraview is downloaded
 # (apt-get download) and unpacked into $(BUILD)/paraview, whose modules the check puts first
 # on sys.path (tests/render/paraview_check.py).
-PARAVIEW_PACKAGES := paraview xvfb xauth
+PARAVIEW_PACKAGES := paraview
 paraview-test: configure
 	@$(MAKE) --no-print-directory deps PACKAGES="$(PARAVIEW_PACKAGES)"
 	cmake --build $(BUILD) -j $(JOBS) --target grains test_render
