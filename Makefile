@@ -9,24 +9,37 @@ CMAKE_ARGS ?=
 # Debian 12 packages the project builds, tests, plots and benchmarks with.
 PACKAGES := build-essential cmake pkg-config libeigen3-dev libceres-dev coinor-libipopt-dev \
             libpcl-dev libcgal-dev libcli11-dev libgtest-dev nlohmann-json3-dev \
-            libtomlplusplus-dev libomp-dev gnuplot-nox \
+            libtomlplusplus-dev libomp-dev gnuplot-nox libtiff-dev zlib1g-dev \
             pybind11-dev python3-dev python3-numpy python3-pytest \
             libx11-dev xvfb xauth libgl1-mesa-dri
 
+# Only `make fuzz` needs these (clang's libFuzzer); `make test` and `make demo` do not.
+FUZZ_PACKAGES := clang-14 libclang-rt-14-dev
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 300
+
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps configure build test test-asan demo bench clean paraview-test
+.PHONY: all deps fuzz-deps configure build test test-asan demo bench fuzz clean paraview-test
 
 all: build
 
-deps:
-	@missing=""; for p in $(PACKAGES); do \
+# $(call install_missing,PACKAGE LIST): apt-get install those not installed yet.
+define install_missing
+	@missing=""; for p in $(1); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing:$$missing"; \
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
-	else echo "deps: all $(words $(PACKAGES)) packages present"; fi
+	else echo "deps: all $(words $(1)) packages present"; fi
+endef
+
+deps:
+	$(call install_missing,$(PACKAGES))
+
+fuzz-deps:
+	$(call install_missing,$(FUZZ_PACKAGES))
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS)
@@ -39,6 +52,7 @@ build: configure
 # The benches are compiled too (not run: that is `make bench`): they are outside the default
 # build, and an API change once broke bench_dem unnoticed.
 test: build
+	bash bench/check_size.sh
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
 	cmake --build $(BUILD) -j $(JOBS) --target benchmarks
 	$(MAKE) --no-print-directory test-asan
@@ -57,7 +71,7 @@ test-asan: deps
 # on sys.path (tests/render/paraview_check.py).
 PARAVIEW_PACKAGES := paraview
 paraview-test: configure
-	@$(MAKE) --no-print-directory deps PACKAGES="$(PARAVIEW_PACKAGES)"
+	$(call install_missing,$(PARAVIEW_PACKAGES))
 	cmake --build $(BUILD) -j $(JOBS) --target grains test_render
 	@if [ ! -x $(BUILD)/paraview/usr/bin/pvpython ]; then \
 	  rm -rf $(BUILD)/paraview-deb && mkdir -p $(BUILD)/paraview-deb && \
@@ -72,5 +86,23 @@ bench: build
 	cmake --build $(BUILD) -j $(JOBS) --target benchmarks
 	@bash bench/run.sh $(BUILD)
 
+# libFuzzer over every reader of user files (scan formats, library JSON, pairs JSONL), with
+# the properties of tests/support/reader_fuzz.h, FUZZ_SECONDS per reader (default 300).
+# Crashes and the inputs that cause them land in $(FUZZ_BUILD)/findings; the corpora grow in
+# $(FUZZ_BUILD)/corpus and are reused by the next run.
+fuzz: deps fuzz-deps
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINS_FUZZ=ON -DGRAINS_BUILD_TESTS=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_scan fuzz_library fuzz_pairs
+	@mkdir -p $(FUZZ_BUILD)/findings
+	@for t in scan library pairs; do \
+	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
+	  GRAINS_FUZZ_SEEDS=$(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/bin/fuzz_$$t $(FUZZ_BUILD)/corpus/$$t \
+	    -max_total_time=$(FUZZ_SECONDS) -timeout=30 -rss_limit_mb=4096 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/findings/$$t- > $(FUZZ_BUILD)/findings/$$t.log 2>&1; rc=$$?; \
+	  grep -v '^\[pcl' $(FUZZ_BUILD)/findings/$$t.log | tail -n 15; \
+	  [ $$rc = 0 ] || { echo "fuzz_$$t failed: $(FUZZ_BUILD)/findings/$$t.log"; exit 1; }; \
+	done
+
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)

@@ -18,5 +18,8 @@ if(GRAINS_WITH_HEAVY)
   find_package(VTK REQUIRED COMPONENTS RenderingCore RenderingOpenGL2 RenderingFreeType
                RenderingAnnotation IOImage)
   find_package(X11 REQUIRED)
-  find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
+  # FiltersCore/FiltersGeneral: the labelled-volume module's surface extraction (flying edges).
+  find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy FiltersCore FiltersGeneral)
+  find_package(TIFF REQUIRED)
+  find_package(ZLIB REQUIRED)
 endif()

@@ -11,6 +11,7 @@
 #   library      shape                         nlohmann_json      (the file format and the
 #                                                                  shape generators; light)
 #   from_scan    shape io morphology fit library                  (heavy: scan -> particle)
+#   volume       shape io morphology fit library from_scan  VTK, libtiff, zlib, OpenMP (heavy)
 include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
 
 grains_module(shape    DIR libshape PUBLIC_LIBS Eigen3::Eigen)
@@ -25,4 +26,6 @@ if(GRAINS_WITH_HEAVY)
   grains_module(morphology DIR libshape DEPENDS shape io PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS CGAL::CGAL)
   grains_module(fit        DIR libshape DEPENDS shape io PRIVATE_LIBS Ceres::ceres PkgConfig::IPOPT)
   grains_module(from_scan  DIR libshape DEPENDS shape io morphology fit library)
+  grains_module(volume     DIR libshape DEPENDS shape io morphology fit library from_scan
+                PRIVATE_LIBS ${VTK_LIBRARIES} TIFF::TIFF ZLIB::ZLIB OpenMP::OpenMP_CXX)
 endif()
