@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 
 #include <filesystem>
 #include <fstream>
@@ -93,6 +94,39 @@ TEST(DemScene, ImpossibleValuesAreRefused) {
     EXPECT_NE(r.find(key), std::string::npos) << r;
     EXPECT_NE(r.find(line), std::string::npos) << "names line " << line << ": " << r;
   }
+}
+
+// Issue 23's classes in the scene reader: absurd counts are refused before anything is
+// allocated, naming the key the scene set; generated shapes outside the supported range and
+// regions outside the domain are refused instead of running into garbage.
+TEST(DemScene, CountsShapesAndRegionsAreCheckedBeforeBuilding) {
+  const auto replaced = [](const std::string& from, const std::string& to) {
+    std::string t = kBase;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string e = error_of(replaced("count = 10", "count = 100000000"));
+  EXPECT_NE(e.find("particles[0].count"), std::string::npos) << e;
+  EXPECT_NE(e.find("1e+08"), std::string::npos) << e;
+  // A volume fraction of a huge region: estimated from the first shapes, named as set.
+  const std::string huge = "region = { min = [0, 0, 0], max = [1, 1, 1] }\nshape = { kind = \"sphere\", radius = 0.0005 }";
+  e = error_of(replaced("count = 10\nshape = { kind = \"sphere\", radius = 0.05 }", "volume_fraction = 0.5\n" + huge));
+  EXPECT_NE(e.find("particles[0].volume_fraction"), std::string::npos) << e;
+  e = error_of(replaced("count = 10\nshape = { kind = \"sphere\", radius = 0.05 }", "void_ratio = 1.0\n" + huge));
+  EXPECT_NE(e.find("particles[0].void_ratio"), std::string::npos) << e;
+  EXPECT_EQ(e.find("volume_fraction"), std::string::npos) << e;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
+  // Shapes outside the supported range (docs/shape.md).
+  for (const char* r : {"radius = 1e300", "radius = 1e-300"}) {
+    e = error_of(replaced("radius = 0.05", r));
+    EXPECT_NE(e.find("particles[0].shape"), std::string::npos) << r << ": " << e;
+    EXPECT_NE(e.find("supported range"), std::string::npos) << r << ": " << e;
+  }
+  // A region outside the domain.
+  e = error_of(replaced("count = 10", "count = 10\nregion = { min = [0.5, 0.5, 0.5], max = [1.5, 1.5, 1.5] }"));
+  EXPECT_NE(e.find("particles[0].region"), std::string::npos) << e;
+  EXPECT_NE(e.find("not inside the domain"), std::string::npos) << e;
 }
 
 TEST(DemScene, MissingFilesAndSectionsAreNamed) {

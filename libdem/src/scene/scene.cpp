@@ -18,6 +18,7 @@
 #include "grains/dem/mesh_wall.h"
 #include "grains/library/generate.h"
 #include "grains/library/library.h"
+#include "grains/shape/validate.h"
 
 namespace grains::dem {
 
@@ -31,6 +32,22 @@ std::uint64_t fnv1a(const std::string& text) {
 }
 
 namespace {
+
+// One scene's particle budget: the engine's indices are 32-bit, and a count this large is a
+// typo far more often than a plan. Memory per particle (its columns, shape, neighbour pairs
+// with their cached contact state, output buffers): the peak resident size of a 5000-grain
+// poly-superellipsoid consolidation over its grain count, doubled for the pairs of a dense
+// packing, so that a scene the machine cannot hold is refused before it is built rather
+// than after minutes of allocation.
+constexpr double kMaxParticles = 1e7;
+constexpr std::uint64_t kBytesPerParticle = 16384;
+
+std::string box_text(const Vec3& lo, const Vec3& hi) {
+  std::ostringstream o;
+  o << "min = [" << lo.x() << ", " << lo.y() << ", " << lo.z() << "], max = [" << hi.x() << ", " << hi.y() << ", " << hi.z()
+    << "]";
+  return o.str();
+}
 
 struct Ctx {
   std::string file;
@@ -587,14 +604,44 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
   }
   t.finish();
 
-  // Generate shapes first (by count or until the target volume, at full scale).
+  // Generate shapes first (by count or until the target volume, at full scale). The number
+  // of particles is known (count) or estimated from the first shapes' mean volume (a
+  // volume fraction) and refused before anything large is allocated, naming the key that
+  // set it.
+  const std::string count_key = count >= 0 || target_volume < 0 ? (t.has("count") ? "count" : "lattice")
+                                : (t.has("volume_fraction") ? "volume_fraction" : "void_ratio");
+  const std::string count_value = count_key == "count" || count_key == "lattice"
+                                      ? std::to_string(count)
+                                      : Tab::fmt(t.num(count_key));
+  auto refuse_count = [&](double n) {
+    const std::string what = "needs about " + Tab::fmt(n) + " particles";
+    if (n > kMaxParticles)
+      fail(t.ctx(), t.region(), t.key(count_key), "= " + count_value + " " + what + ", more than the " +
+                                                     Tab::fmt(kMaxParticles) + " one scene may hold");
+    try {
+      validate::memory(validate::times(kBytesPerParticle, static_cast<std::uint64_t>(n)), t.key(count_key), count_value);
+    } catch (const InputError& e) {
+      fail(t.ctx(), t.region(), t.key(count_key), std::string(e.what()) + " (" + what + ")");
+    }
+  };
+  if (count >= 0) refuse_count(static_cast<double>(count));
   std::vector<PolySuperellipsoid> shapes;
   double vol = 0;
   for (std::size_t k = 0;; ++k) {
     if (count >= 0 && static_cast<std::int64_t>(shapes.size()) >= count) break;
     if (count < 0 && vol >= target_volume) break;
-    if (shapes.size() > 10'000'000) fail(t.ctx(), t.region(), t.key("volume_fraction"), "more than 1e7 particles needed");
+    if (count < 0 && (k == 64 || k == 4096)) refuse_count(target_volume / (vol / static_cast<double>(k)));
     PolySuperellipsoid s = make_shape(g, rng, k);
+    if (k < 64) {  // the generator's bounds are the scene's: its first draws show a range error
+      const std::string where = t.key("shape");
+      try {
+        validate::shape_params(s.radii(), s.e1(), s.e2(), where);
+      } catch (const InputError& e) {
+        std::string m = e.what();
+        if (m.rfind(where + ": ", 0) == 0) m.erase(0, where.size() + 2);
+        fail(t.ctx(), t.region(), where, m + " (a generated shape)");
+      }
+    }
     vol += mass_properties(s).volume;
     shapes.push_back(s);
   }
@@ -616,6 +663,11 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
   const Ctx& ctx = *pb.ctx;
   const auto& shapes = pb.shapes;
   const Vec3 lo = pb.region ? pb.region->first : default_lo, hi = pb.region ? pb.region->second : default_hi;
+  // Grains placed outside the domain leave the broad phase's grid and the walls' reach: the
+  // run then explodes instead of failing here.
+  if (pb.region && ((lo - w.domain_lo).minCoeff() < 0 || (w.domain_hi - hi).minCoeff() < 0))
+    fail(*pb.ctx, pb.region_src, pb.key + "region",
+         "region " + box_text(lo, hi) + " is not inside the domain " + box_text(w.domain_lo, w.domain_hi));
   const std::string& placement = pb.placement;
   const std::string& orient = pb.orient;
   const auto& dims = pb.dims;
@@ -663,12 +715,7 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
     }
     return -1;
   };
-  auto region_text = [&] {
-    std::ostringstream o;
-    o << "region min = [" << lo.x() << ", " << lo.y() << ", " << lo.z() << "], max = [" << hi.x() << ", " << hi.y() << ", "
-      << hi.z() << "]";
-    return o.str();
-  };
+  auto region_text = [&] { return "region " + box_text(lo, hi); };
   std::int64_t outside = 0, on_facets = 0;  // rejections, for the error messages
   int facet_wall = -1;                     // the mesh wall of the last facet rejection
   auto why = [&] {

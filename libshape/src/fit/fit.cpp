@@ -33,11 +33,6 @@ const char* to_string(Loss l) {
   }
   return "none";
 }
-const std::array<const char*, 14>& parameter_names() {
-  static const std::array<const char*, 14> n = {"rx+", "rx-", "ry+", "ry-", "rz+", "rz-", "e1",
-                                                "e2",  "cx",  "cy",  "cz",  "wx",  "wy",  "wz"};
-  return n;
-}
 
 Solver parse_solver(const std::string& s) {
   if (s == "ceres") return Solver::Ceres;

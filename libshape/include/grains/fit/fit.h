@@ -42,8 +42,13 @@ enum class Loss { None, Huber, Cauchy };
 const char* to_string(Solver s);
 const char* to_string(Objective o);
 const char* to_string(Loss l);
-// Names of the 14 parameters in FitReport::std_errors order.
-const std::array<const char*, 14>& parameter_names();
+// Names of the 14 parameters in FitReport::std_errors order (inline: the library format,
+// which links no solver, writes them).
+inline const std::array<const char*, 14>& parameter_names() {
+  static const std::array<const char*, 14> n = {"rx+", "rx-", "ry+", "ry-", "rz+", "rz-", "e1",
+                                                "e2",  "cx",  "cy",  "cz",  "wx",  "wy",  "wz"};
+  return n;
+}
 // Parse the CLI spellings ("ceres"/"ipopt", "distance"/"radial"/"inside-outside", "none"/"huber"/"cauchy");
 // throw FitError naming the value and the accepted spellings.
 Solver parse_solver(const std::string& s);
