@@ -19,7 +19,7 @@ namespace {
 // The CLI's fit options (`grains fit --help`), validated as there (FitError).
 fit::FitOptions fit_options(const std::string& solver, const std::string& objective, const std::string& loss,
                             double loss_scale, double e_min, double e_max, double tolerance, int max_iterations,
-                            std::size_t max_points, int starts, int threads) {
+                            std::size_t max_points, int starts, int threads, double plausible_factor) {
   fit::FitOptions o;
   o.solver = fit::parse_solver(solver);
   o.objective = fit::parse_objective(objective);
@@ -32,6 +32,7 @@ fit::FitOptions fit_options(const std::string& solver, const std::string& object
   o.max_points = max_points;
   o.starts = starts;
   o.threads = threads;
+  o.plausible_factor = plausible_factor;
   o.validate();
   return o;
 }
@@ -140,9 +141,9 @@ unknown format, fewer than 10 points, non-finite values, collinear or coplanar p
 
   m.def("fit", [](const py::object& data, const std::string& solver, const std::string& objective,
                   const std::string& loss, double loss_scale, double e_min, double e_max, double tolerance,
-                  int max_iterations, std::size_t max_points, int starts, int threads) {
+                  int max_iterations, std::size_t max_points, int starts, int threads, double plausible_factor) {
         const fit::FitOptions o = fit_options(solver, objective, loss, loss_scale, e_min, e_max, tolerance,
-                                              max_iterations, max_points, starts, threads);
+                                              max_iterations, max_points, starts, threads, plausible_factor);
         if (py::isinstance<py::str>(data) || py::hasattr(data, "__fspath__")) {
           const std::string path = data.cast<Path>().string();
           py::gil_scoped_release release;
@@ -159,16 +160,18 @@ unknown format, fewer than 10 points, non-finite values, collinear or coplanar p
         py::gil_scoped_release release;
         return fit::fit_points(rows, o);
       },
-      py::arg("data"), py::kw_only(), py::arg("solver") = "ceres", py::arg("objective") = "radial",
+      py::arg("data"), py::kw_only(), py::arg("solver") = "ceres", py::arg("objective") = "distance",
       py::arg("loss") = "none", py::arg("loss_scale") = 0.02, py::arg("e_min") = 0.1, py::arg("e_max") = 1.9,
       py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 200, py::arg("max_points") = 0, py::arg("starts") = 3,
-      py::arg("threads") = 1, R"doc(
+      py::arg("threads") = 1, py::arg("plausible_factor") = 3.0, R"doc(
 Fits a poly-superellipsoid (14 unknowns) to a grains.Scan, a scan file's path, or points
 (N, 3) in any frame;
 returns a grains.FitResult (shape, centre, orientation, report). The options are the CLI's
-(`grains fit --help`): solver "ceres"|"ipopt", objective "radial"|"inside-outside", loss
-"none"|"huber"|"cauchy", loss_scale, e_min, e_max, tolerance, max_iterations, max_points,
-starts (1..3); threads: threads inside this one solve. A Scan gives the CLI's fit exactly
+(`grains fit --help`): solver "ceres"|"ipopt", objective "distance" (the default: true
+distance)|"radial"|"inside-outside", loss "none"|"huber"|"cauchy", loss_scale, e_min, e_max,
+tolerance, max_iterations, max_points, starts (1..3), plausible_factor (a fit whose volume,
+extents or radii differ from the scan's by more than this factor raises grains.FitError);
+threads: threads inside this one solve. A Scan gives the CLI's fit exactly
 (its centre is in the file's frame). Raises grains.FitError for bad options or unfittable
 points. Runs without the GIL.
 )doc");
@@ -176,9 +179,9 @@ points. Runs without the GIL.
   m.def("fit_files", [](const std::vector<Path>& input_paths, const std::string& solver, const std::string& objective,
                         const std::string& loss, double loss_scale, double e_min, double e_max, double tolerance,
                         int max_iterations, std::size_t max_points, int starts, int threads,
-                        const py::object& progress) {
+                        double plausible_factor, const py::object& progress) {
         const fit::FitOptions o = fit_options(solver, objective, loss, loss_scale, e_min, e_max, tolerance,
-                                              max_iterations, max_points, starts, 1);
+                                              max_iterations, max_points, starts, 1, plausible_factor);
         if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
           throw py::type_error("progress must be callable: progress(done, total)");
         std::vector<std::string> inputs;
@@ -231,10 +234,10 @@ points. Runs without the GIL.
           else failures[py::str(files[i])] = errors[i];
         return py::make_tuple(std::move(lib), failures);
       },
-      py::arg("inputs"), py::kw_only(), py::arg("solver") = "ceres", py::arg("objective") = "radial",
+      py::arg("inputs"), py::kw_only(), py::arg("solver") = "ceres", py::arg("objective") = "distance",
       py::arg("loss") = "none", py::arg("loss_scale") = 0.02, py::arg("e_min") = 0.1, py::arg("e_max") = 1.9,
       py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 200, py::arg("max_points") = 0, py::arg("starts") = 3,
-      py::arg("threads") = 0, py::arg("progress") = py::none(), R"doc(
+      py::arg("threads") = 0, py::arg("plausible_factor") = 3.0, py::arg("progress") = py::none(), R"doc(
 `grains fit INPUT...` without the file: fits every scan of `inputs` (files, directories,
 globs), `threads` grains at a time (0: all cores), and returns (library, failures): a
 grains.Library of the successes (ids from the file names, made unique as the CLI does; each

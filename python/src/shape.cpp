@@ -10,16 +10,29 @@
 #include "grains/shape/mass_properties.h"
 #include "grains/shape/mesh.h"
 #include "grains/shape/surface.h"
+#include "grains/shape/validate.h"
 
 namespace grains::py_bind {
 namespace {
+
+// The CLI's two checks: the constructor's (positive, exponents in (0, 2)), then the supported
+// range of docs/shape.md (validate.h), so that a shape Python accepts is one grains can
+// compute every property of.
+PolySuperellipsoid checked(const PolySuperellipsoid& s) {
+  try {
+    validate::shape_params(s.radii(), s.e1(), s.e2(), "");
+  } catch (const InputError& e) {
+    throw ShapeError(e.what());
+  }
+  return s;
+}
 
 PolySuperellipsoid make_shape(const DArray& radii, double e1, double e2) {
   if (radii.ndim() != 1 || radii.size() != 6)
     throw py::value_error("radii must hold 6 numbers (rx+, rx-, ry+, ry-, rz+, rz-), got shape " + shape_text(radii));
   std::array<double, 6> r;
   std::copy(radii.data(), radii.data() + 6, r.begin());
-  return PolySuperellipsoid(r, e1, e2);  // ShapeError names the bad parameter
+  return checked(PolySuperellipsoid(r, e1, e2));  // ShapeError names the bad parameter
 }
 
 void check_density(double density) {
@@ -83,7 +96,7 @@ a point's octant is chosen by the signs of its components (>= 0 takes the + radi
 Immutable value type; equal shapes compare equal; picklable.
 )doc");
   c.def(py::init(&make_shape), py::arg("radii"), py::arg("e1"), py::arg("e2"))
-      .def_static("parse", &PolySuperellipsoid::parse, py::arg("text"),
+      .def_static("parse", [](const std::string& text) { return checked(PolySuperellipsoid::parse(text)); }, py::arg("text"),
                   "From the CLI's text \"rx+,rx-,ry+,ry-,rz+,rz-,e1,e2\" (commas or spaces).")
       .def_static(
           "from_params",
@@ -91,7 +104,7 @@ Immutable value type; equal shapes compare equal; picklable.
             if (p.size() != 8) throw py::value_error("params must hold 8 numbers, got shape " + shape_text(p));
             std::array<double, 8> a;
             std::copy(p.data(), p.data() + 8, a.begin());
-            return PolySuperellipsoid::from_params(a);
+            return checked(PolySuperellipsoid::from_params(a));
           },
           py::arg("params"), "From the 8 parameters [rx+, rx-, ry+, ry-, rz+, rz-, e1, e2].")
       .def_static("sphere", &PolySuperellipsoid::sphere, py::arg("radius"))

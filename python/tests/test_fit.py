@@ -48,8 +48,12 @@ def test_fit_equals_cli(cli, source, tmp_path, name, opts, cli_opts):
     np.testing.assert_array_equal(r.centre, want["pose"]["centre"])
     # The library stores the quaternion normalised once more (to the last bit).
     np.testing.assert_allclose(r.orientation, want["pose"]["quaternion"], rtol=0, atol=4e-16)
-    for k in ("rms_distance", "max_distance", "iterations", "converged", "final_cost"):
+    for k in ("rms_distance", "max_distance", "iterations", "converged", "final_cost", "std_errors", "undetermined"):
         assert r.report[k] == want["fit"][k], k
+    # The uncertainties: a standard error per parameter, by name (docs/fit.md).
+    assert set(r.report["std_errors"]) == {"rx+", "rx-", "ry+", "ry-", "rz+", "rz-", "e1", "e2",
+                                           "cx", "cy", "cz", "wx", "wy", "wz"}
+    assert all(v >= 0 for v in r.report["std_errors"].values())
 
     assert grains.fit(path, **opts).shape == r.shape
     lib, failures = grains.fit_files([path], threads=1, **opts)

@@ -1,4 +1,5 @@
 """grains.PolySuperellipsoid against `grains props` / `grains mesh`, and its input checks."""
+import re
 import json
 import pickle
 
@@ -45,8 +46,11 @@ def test_props_equal_cli(cli, r, e1, e2):
 def test_bad_shape_message_is_the_cli_s(cli):
     for text, args in [("1,1,1,1,1,-1,1,1", ([1, 1, 1, 1, 1, -1], 1, 1)),
                        ("1,1,1,1,1,1,2.5,1", ([1, 1, 1, 1, 1, 1], 2.5, 1)),
-                       ("1,1,1,1,1,1,1,nan", ([1, 1, 1, 1, 1, 1], 1, float("nan")))]:
-        msg = cli_error(cli("props", "--shape", text), "props")
+                       ("1,1,1,1,1,1,1,nan", ([1, 1, 1, 1, 1, 1], 1, float("nan"))),
+                       ("1e300,1,1,1,1,1,1,1", ([1e300, 1, 1, 1, 1, 1], 1, 1)),
+                       ("1,1,1,1,1,1,1.99,1", ([1, 1, 1, 1, 1, 1], 1.99, 1))]:
+        # The CLI names its option; the message after it is the same.
+        msg = re.sub(r'^--shape( "[^"]*")?: ', "", cli_error(cli("props", "--shape", text), "props"))
         with pytest.raises(grains.ShapeError) as e:
             grains.PolySuperellipsoid(*args)
         assert str(e.value) == msg

@@ -30,8 +30,9 @@ SyntheticGrain one_grain(const PolySuperellipsoid& s, const Vec3& c, const Eigen
 std::pair<double, double> surface_error(const GrainSurface& s, const SyntheticGrain& g, double h) {
   const Mat3 R = g.orientation.toRotationMatrix();
   double sum = 0, mx = 0;
+  const fit::SurfaceDistance distance(g.shape);  // one sampling of the surface for every vertex
   for (const auto& x : s.vertices) {
-    const double d = std::abs(fit::surface_distance(g.shape, R.transpose() * (x - g.centre))) / h;
+    const double d = std::abs(distance(R.transpose() * (x - g.centre))) / h;
     sum += d * d;
     mx = std::max(mx, d);
   }
