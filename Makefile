@@ -86,16 +86,16 @@ bench: build
 	cmake --build $(BUILD) -j $(JOBS) --target benchmarks
 	@bash bench/run.sh $(BUILD)
 
-# libFuzzer over every reader of user files (scan formats, library JSON, pairs JSONL), with
-# the properties of tests/support/reader_fuzz.h, FUZZ_SECONDS per reader (default 300).
+# libFuzzer over every reader of user files (scan formats, library JSON, pairs JSONL, scene TOML), with
+# the properties of tests/support/reader_fuzz.h and scene_fuzz.h, FUZZ_SECONDS per reader (default 300).
 # Crashes and the inputs that cause them land in $(FUZZ_BUILD)/findings; the corpora grow in
 # $(FUZZ_BUILD)/corpus and are reused by the next run.
 fuzz: deps fuzz-deps
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
 	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINS_FUZZ=ON -DGRAINS_BUILD_TESTS=OFF
-	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_scan fuzz_library fuzz_pairs
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_scan fuzz_library fuzz_pairs fuzz_scene
 	@mkdir -p $(FUZZ_BUILD)/findings
-	@for t in scan library pairs; do \
+	@for t in scan library pairs scene; do \
 	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
 	  GRAINS_FUZZ_SEEDS=$(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/bin/fuzz_$$t $(FUZZ_BUILD)/corpus/$$t \
 	    -max_total_time=$(FUZZ_SECONDS) -timeout=30 -rss_limit_mb=4096 -print_final_stats=1 \

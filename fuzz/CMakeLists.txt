@@ -13,3 +13,9 @@ foreach(t scan library pairs)
   target_link_libraries(fuzz_${t} PRIVATE grains_io grains_shape nlohmann_json::nlohmann_json grains_warnings)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# The scene reader: the engine and its setup modules are light (no PCL/CGAL/Ceres/VTK).
+add_executable(fuzz_scene fuzz_scene.cpp)
+target_include_directories(fuzz_scene PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(fuzz_scene PRIVATE grains_scene grains_dem grains_dem_registered grains_library grains_contact grains_shape
+                      nlohmann_json::nlohmann_json grains_warnings)
+target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer)

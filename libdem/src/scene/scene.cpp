@@ -593,7 +593,8 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
   if (placement == "lattice") {
     const auto v = t.numbers("lattice", 3, 3);
     for (int a = 0; a < 3; ++a) {
-      if (v[a] < 1 || v[a] != std::floor(v[a])) t.bad("lattice", "expected three positive integers");
+      if (v[a] < 1 || v[a] != std::floor(v[a]) || v[a] > kMaxParticles)
+        t.bad("lattice", "expected three positive integers, at most " + Tab::fmt(kMaxParticles) + " each");
       dims[a] = static_cast<long>(v[a]);
     }
     const std::int64_t cells = dims[0] * dims[1] * dims[2];
