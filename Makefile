@@ -10,7 +10,7 @@ CMAKE_ARGS ?=
 PACKAGES := build-essential cmake pkg-config libeigen3-dev libceres-dev coinor-libipopt-dev \
             libpcl-dev libcgal-dev libcli11-dev libgtest-dev nlohmann-json3-dev \
             libtomlplusplus-dev libomp-dev gnuplot-nox libtiff-dev zlib1g-dev \
-            pybind11-dev python3-dev python3-numpy python3-pytest \
+            pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib \
             libx11-dev xvfb xauth libgl1-mesa-dri
 
 # Only `make fuzz` needs these (clang's libFuzzer); `make test` and `make demo` do not.
