@@ -123,6 +123,10 @@ TEST(DemScene, CountsShapesAndRegionsAreCheckedBeforeBuilding) {
     EXPECT_NE(e.find("particles[0].shape"), std::string::npos) << r << ": " << e;
     EXPECT_NE(e.find("supported range"), std::string::npos) << r << ": " << e;
   }
+  // A density whose masses would overflow.
+  e = error_of(replaced("kn = 1e5", "kn = 1e5\ndensity = 1e300"));
+  EXPECT_NE(e.find("materials[0].density"), std::string::npos) << e;
+  EXPECT_NE(e.find("supported range"), std::string::npos) << e;
   // A region outside the domain.
   e = error_of(replaced("count = 10", "count = 10\nregion = { min = [0.5, 0.5, 0.5], max = [1.5, 1.5, 1.5] }"));
   EXPECT_NE(e.find("particles[0].region"), std::string::npos) << e;

@@ -286,6 +286,11 @@ Material read_material(Tab& t, const Material& base) {
   Material m = base;
   m.name = t.str("name", base.name == "default" ? std::optional<std::string>() : std::optional<std::string>(base.name));
   m.density = t.positive("density", base.density);
+  // The supported range of docs/shape.md: with the shapes' own range, every grain's mass and
+  // inertia stay representable.
+  if (!(m.density >= validate::kDensity.lo && m.density <= validate::kDensity.hi))
+    t.bad("density", "= " + Tab::fmt(m.density) + " is outside the supported range [" + Tab::fmt(validate::kDensity.lo) +
+                         ", " + Tab::fmt(validate::kDensity.hi) + "]");
   m.kn = t.positive("kn", base.kn);
   m.kt = t.nonneg("kt", base.kt);
   m.friction = t.nonneg("friction", base.friction);
