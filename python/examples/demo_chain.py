@@ -4,7 +4,8 @@ a short triaxial test -> a Matplotlib figure (skipped when Matplotlib is not ins
 
     PYTHONPATH=build/python /usr/bin/python3 python/examples/demo_chain.py [-o OUT] [--triaxial]
 
-Inputs are the project's synthetic scans (data/scans) and, for the triaxial test, the demo's
+Inputs are the project's synthetic scans (data/scans), the demo's packing scene template
+(data/scenes/packing_demo.toml.in) and, for the triaxial test, the demo's
 scene template (data/scenes/triaxial_demo.toml.in). Everything is written under OUT
 (default build/demo_chain). The packing takes some tens of seconds on two cores; the
 triaxial test (--triaxial) several minutes.
@@ -21,47 +22,6 @@ import grains
 
 ROOT = Path(__file__).resolve().parents[2]
 
-PACKING = """# Written by python/examples/demo_chain.py (as data/demo/40-packing.sh). Keys: docs/scene.md.
-[domain]
-min = [0, 0, 0]
-max = [0.25, 0.25, 0.6]
-[time]
-dt = "auto"
-[[materials]]
-name = "grain"
-density = 2650
-kn = 2e4
-kt = 1.4e4
-friction = 0.3
-[[materials]]
-name = "wall"
-kn = 2e5
-kt = 1.4e5
-friction = 0.0
-[[walls]]
-type = "box"
-min = [0, 0, 0]
-max = [0.25, 0.25, 0.6]
-material = "wall"
-[[particles]]
-material = "grain"
-placement = "random"
-count = 150
-seed = 4
-library = "LIBRARY"
-diameter = [0.02, 0.04]
-[[effects]]
-type = "gravity"
-[[effects]]
-type = "local_damping"
-alpha = 0.3
-[[stages]]
-name = "settle"
-stop = { time = 0.6, kinetic_energy_below = 1e-6, check_every = 200 }
-[output]
-csv_every = 100
-progress = false
-"""
 
 
 def main():
@@ -103,8 +63,12 @@ def main():
 
     # 4. A short packing of the resampled grains, watched every 500 steps.
     scene_file = out / "packing.toml"
-    scene_file.write_text(PACKING.replace("LIBRARY", str((out / "resampled.json").resolve())))
-    scene = grains.Scene(scene_file, set={"particles[0].count": args.count}, out=out / "packing")
+    # The demo's packing scene (data/scenes/packing_demo.toml.in), with this library's grains.
+    text = (ROOT / "data" / "scenes" / "packing_demo.toml.in").read_text()
+    shape = f'library = "{(out / "resampled.json").resolve()}"\ndiameter = [0.02, 0.04]'
+    scene_file.write_text(text.replace("\n@SHAPE@\n", "\n" + shape + "\n"))
+    scene = grains.Scene(scene_file, set={"particles[0].count": args.count, "output.vtk_every": 0,
+                                          "output.progress": False}, out=out / "packing")
     heights = []
 
     def watch(s):
