@@ -16,8 +16,10 @@
 
 #include "grains/contact/validation.h"
 #include "grains/dem/mesh_wall.h"
+#include "grains/dem/relax.h"
 #include "grains/library/generate.h"
 #include "grains/library/library.h"
+#include "grains/scene/twin.h"
 #include "grains/shape/validate.h"
 
 namespace grains::dem {
@@ -443,6 +445,8 @@ struct Pending {
   std::int64_t attempts = 2000;
   std::array<long, 3> dims{0, 0, 0};
   double s0 = 1;
+  std::vector<TwinGrain> twin;  // placement = "poses": the library's grains at their poses
+  std::string twin_library;
 };
 
 // The grains' sizes: `diameter` (number or [min, max], uniform) or `sieve`, a sieve curve
@@ -468,6 +472,40 @@ void read_sizes(Tab& t, ShapeGen& g) {
   }
 }
 
+// placement = "poses" (the digital twin of a CT specimen, docs/ct.md): every grain of a
+// library from grains ct at its recorded pose and size (twin.h); `scale` multiplies shapes and
+// positions alike (units), `initial_scale` shrinks the grains about their mass centres.
+Pending read_twin_block(Tab& t, Pending& pb, int mat, std::optional<double>& initial_scale) {
+  (void)t.str("placement");
+  for (const char* k : {"count", "diameter", "sieve", "by_mass", "pick", "shape", "region", "lattice", "orientation",
+                        "volume_fraction", "void_ratio", "overlap", "inside", "max_attempts", "seed", "velocity"})
+    if (t.has(k))
+      t.bad(k, "not with placement = \"poses\" (every grain of the library at its recorded pose and size, at rest)");
+  if (!t.has("library")) fail(t.ctx(), t.region(), t.key("library"), "missing (placement = \"poses\" places a library's grains)");
+  const auto path = t.file("library");
+  double scale = 1;
+  if (t.has("scale")) {
+    if (t.peek("scale")->is_array()) t.bad("scale", "with placement = \"poses\" a single number (one unit for the whole specimen)");
+    scale = t.positive("scale");
+  }
+  try {
+    pb.twin = twin_grains(library::read_library(path.string()), path.string(), scale);
+  } catch (const std::exception& e) {
+    t.bad("library", e.what());
+  }
+  const double s0 = t.positive("initial_scale", 1.0);
+  if (initial_scale && *initial_scale != s0)
+    t.bad("initial_scale", "every [[particles]] block must use the same initial_scale (shapes scale together)");
+  initial_scale = s0;
+  t.finish();
+  pb.mat = mat;
+  pb.placement = "poses";
+  pb.twin_library = path.string();
+  pb.s0 = s0;
+  for (const TwinGrain& g : pb.twin) pb.volume += mass_properties(g.shape).volume;
+  return pb;
+}
+
 Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<double>& initial_scale) {
   Pending pb;
   pb.ctx = &t.ctx();
@@ -480,6 +518,8 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
     if (m < 0) t.bad("material", "no material named '" + name + "'");
     return m;
   }();
+  if (const toml::node* pl = t.peek("placement"); pl && pl->value<std::string>() == std::string("poses"))
+    return read_twin_block(t, pb, mat, initial_scale);
   if (t.has("library")) {
     g.kind = ShapeGen::Kind::Library;
     const auto path = t.file("library");
@@ -561,7 +601,7 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
     r->finish();
     pb.region = std::pair{lo, hi};
   }
-  const std::string placement = t.choice("placement", {"lattice", "random"}, "random");
+  const std::string placement = t.choice("placement", {"lattice", "random", "poses"}, "random");
   const std::string orient = t.choice("orientation", {"random", "identity"}, "random");
   const Vec3 vel = t.vec3("velocity", Vec3::Zero());
   const bool allow_overlap = t.boolean("overlap", false);
@@ -668,6 +708,15 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
                      const Vec3& default_hi) {
   const Ctx& ctx = *pb.ctx;
   const auto& shapes = pb.shapes;
+  if (pb.placement == "poses") {
+    const auto [lo, hi] = twin_extent(pb.twin);
+    if ((lo - w.domain_lo).minCoeff() < 0 || (w.domain_hi - hi).minCoeff() < 0)
+      fail(ctx, pb.region_src, pb.key + "placement",
+           "the grains of '" + pb.twin_library + "' at their poses span " + box_text(lo, hi) +
+               ", not inside the domain " + box_text(w.domain_lo, w.domain_hi) + " (give a [domain] that holds the specimen)");
+    place_twin(w, pb.twin, static_cast<std::uint32_t>(pb.mat), pb.s0);
+    return;
+  }
   const Vec3 lo = pb.region ? pb.region->first : default_lo, hi = pb.region ? pb.region->second : default_hi;
   // Grains placed outside the domain leave the broad phase's grid and the walls' reach: the
   // run then explodes instead of failing here.
@@ -787,7 +836,9 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
   }
 }
 
-void read_walls(Tab& t, World& w, double solid_volume) {
+// `extent`: the placed grains' exact extent when every block is placed at its poses (else
+// none), for a box `around = "particles"`.
+void read_walls(Tab& t, World& w, double solid_volume, const std::optional<std::pair<Vec3, Vec3>>& extent) {
   const std::string type = t.choice("type", {"plane", "box", "mesh"});
   auto material = [&] {
     const std::string name = t.str("material", w.materials.materials.size() == 1 ? std::optional<std::string>(w.materials.materials[0].name) : std::nullopt);
@@ -805,6 +856,20 @@ void read_walls(Tab& t, World& w, double solid_volume) {
       if (!(solid_volume > 0)) t.bad("void_ratio", "needs particles");
       lo = w.domain_lo;
       hi = lo + Vec3::Constant(std::cbrt((1 + e) * solid_volume));
+    } else if (t.has("around")) {
+      // The digital twin's walls: the smallest box holding the grains at their poses, grown
+      // by `margin` on every side.
+      (void)t.choice("around", {"particles"});
+      if (t.has("min") || t.has("max")) t.bad("around", "give min/max or around, not both");
+      if (!extent)
+        t.bad("around", "needs every [[particles]] block placed at its poses (placement = \"poses\"): the other "
+                        "placements fill the box, so it must be known first");
+      const double margin = t.nonneg("margin", 0.0);
+      lo = extent->first - Vec3::Constant(margin);
+      hi = extent->second + Vec3::Constant(margin);
+      if ((lo - w.domain_lo).minCoeff() < 0 || (w.domain_hi - hi).minCoeff() < 0)
+        t.bad("around", "the box " + box_text(lo, hi) + " around the grains is not inside the domain " +
+                            box_text(w.domain_lo, w.domain_hi));
     } else {
       lo = t.vec3("min");
       hi = t.vec3("max");
@@ -1017,7 +1082,18 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
     solid += blocks.back().volume;
   }
   if (blocks.empty()) fail(ctx, root.source(), "particles", "missing (at least one [[particles]] block is required)");
-  for (Tab& wt : top.tables("walls")) read_walls(wt, w, solid);
+  std::optional<std::pair<Vec3, Vec3>> extent;  // of the grains placed at their poses
+  bool all_twin = true;
+  for (const Pending& pb : blocks) {
+    if (pb.placement != "poses") {
+      all_twin = false;
+      continue;
+    }
+    const auto e = twin_extent(pb.twin);
+    extent = extent ? std::pair{Vec3(extent->first.cwiseMin(e.first)), Vec3(extent->second.cwiseMax(e.second))} : e;
+  }
+  if (!all_twin) extent.reset();
+  for (Tab& wt : top.tables("walls")) read_walls(wt, w, solid, extent);
   Vec3 region_lo = w.domain_lo, region_hi = w.domain_hi;
   if (w.box) {
     region_lo = w.box->lo(w.walls);
@@ -1082,6 +1158,36 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
     throw SceneError(name + ": " + e.what());
   }
   scene.critical_dt = w.critical_dt();
+  // The digital twin: how far the fitted grains at their poses overlap (relax_overlaps
+  // removes it, docs/ct.md).
+  {
+    std::size_t first = 0, grains = 0;
+    std::map<std::int64_t, std::int64_t> label;  // particle id -> CT label
+    std::string libs;
+    for (const Pending& pb : blocks) {
+      const std::size_t n = pb.placement == "poses" ? pb.twin.size() : pb.shapes.size();
+      if (pb.placement == "poses") {
+        for (std::size_t k = 0; k < n; ++k) label[static_cast<std::int64_t>(first + k)] = pb.twin[k].label;
+        grains += n;
+        libs += (libs.empty() ? "" : ", ") + pb.twin_library;
+      }
+      first += n;
+    }
+    if (grains > 0) {
+      w.compute_forces(PhaseLists{});  // the contacts of the placed grains (the run computes them again)
+      const OverlapReport r = largest_overlap(w);
+      auto who = [&](std::int64_t id) {
+        auto it = label.find(id);
+        return "particle " + std::to_string(id) + (it != label.end() ? " (label " + std::to_string(it->second) + ")" : "");
+      };
+      std::ostringstream o;
+      o.precision(3);
+      o << name << ": " << grains << " grains placed at their poses from " << libs << "; largest initial overlap "
+        << r.relative << " d_eq";
+      if (r.a >= 0) o << " (depth " << r.depth << ", " << who(r.a) << " and " << (r.b >= 0 ? who(r.b) : "wall " + r.wall) << ")";
+      scene.warnings.push_back(o.str());
+    }
+  }
   if (auto_dt) {
     if (!std::isfinite(scene.critical_dt)) throw SceneError(name + ": time.dt = \"auto\" but no critical step could be estimated");
     w.opt.dt = safety * scene.critical_dt;
