@@ -14,6 +14,7 @@
 
 #include "commands.h"
 #include "grains/checkpoint/checkpoint.h"
+#include "grains/dem/bed.h"
 #include "grains/demio/run_output.h"
 #include "grains/scene/scene.h"
 
@@ -108,8 +109,10 @@ void run(const RunArgs& a) {
             << std::setprecision(2) << secs << " s (" << std::scientific << std::setprecision(3)
             << (secs > 0 ? double(steps) * double(w.p.size()) / secs : 0.0) << " particle-steps/s, "
             << omp_get_max_threads() << " thread(s)), dt " << w.opt.dt << "\n";
+  const dem::BedMeasure bed = dem::bed_measure(w);
   std::cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()
-            << ", void ratio " << w.void_ratio() << "\n";
+            << ", void ratio " << w.void_ratio() << " (the container's), bed void ratio " << bed.void_ratio
+            << " (below its free surface at z = " << bed.surface << ")\n";
   const double narrow = double(w.stats.total_narrow_calls - stats0.total_narrow_calls);
   const double support = double(w.stats.total_support_calls - stats0.total_support_calls);
   const double touching = double(w.stats.total_touching - stats0.total_touching);

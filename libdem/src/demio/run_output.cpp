@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "grains/dem/bed.h"
 #include "dem/atomic_file.h"
 #include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/effects.h"
@@ -126,7 +127,7 @@ RunOutput::~RunOutput() = default;
 std::string RunOutput::csv_header(const World& w) {
   std::ostringstream o;
   o << "time,step,stage,kinetic_translational,kinetic_rotational,kinetic_total,potential,elastic_energy,total_energy,"
-       "coordination,void_ratio,contacts,wall_contacts,contact_pressure,contact_deviatoric";
+       "coordination,void_ratio,bed_void_ratio,contacts,wall_contacts,contact_pressure,contact_deviatoric";
   // A facet wall has no area or normal of its own: its translation along z and the force
   // the grains put on it (along z: a silo's load on its walls, cf. Janssen).
   for (const Wall& W : w.walls)
@@ -160,7 +161,7 @@ std::string RunOutput::csv_row(const World& w, int stage, const std::vector<Effe
   std::ostringstream o;
   o << std::setprecision(10) << w.time << "," << w.step_count << "," << stage << "," << kt << "," << kr << "," << kt + kr
     << "," << pot << "," << el << "," << kt + kr + pot << "," << w.mean_coordination() << "," << w.void_ratio() << ","
-    << w.stats.touching_pairs << "," << w.stats.wall_contacts << "," << pr << "," << q;
+    << bed_measure(w).void_ratio << "," << w.stats.touching_pairs << "," << w.stats.wall_contacts << "," << pr << "," << q;
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const Wall& W = w.walls[k];
     if (W.kind == Wall::Kind::Mesh) {
@@ -218,7 +219,8 @@ void RunOutput::stage_ended(const World& w, const Stage& s, int index, const std
   write_row(w, index);  // flushed there
   if (vtk_) write_vtk(w);
   log_ << "stage " << index << " '" << s.name << "' ends at step " << w.step_count << ", t = " << w.time
-       << " (stop: " << why << "), coordination " << w.mean_coordination() << ", void ratio " << w.void_ratio();
+       << " (stop: " << why << "), coordination " << w.mean_coordination() << ", void ratio " << w.void_ratio()
+       << ", bed void ratio " << bed_measure(w).void_ratio;
   for (const Effect* e : fx_)
     if (auto st = e->status(w); !st.empty()) log_ << ", " << st;
   log_ << "\n";
