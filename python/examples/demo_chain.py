@@ -79,7 +79,8 @@ def main():
     t0 = time.perf_counter()
     scene.run(watch, every=500)
     print(f"packing: {scene.step_count} steps in {time.perf_counter() - t0:.1f} s, void ratio "
-          f"{scene.void_ratio:.3f}; run folder {scene.out}")
+          f"{scene.void_ratio:.3f} (the box's), bed void ratio {scene.bed_void_ratio:.3f} (below its free surface "
+          f"at z = {scene.bed_surface:.3f} m); run folder {scene.out}")
     series = grains.read_series(out / "packing")
 
     triaxial = None

@@ -16,6 +16,7 @@
 
 #include "common.h"
 #include "grains/checkpoint/checkpoint.h"
+#include "grains/dem/bed.h"
 #include "grains/demio/run_output.h"
 #include "grains/scene/scene.h"
 
@@ -287,7 +288,11 @@ scene.snapshot()) what must be kept. Particle order changes with a re-sort:
             return s.world().kinetic_translational() + s.world().kinetic_rotational();
           })
       .def_property_readonly("mean_coordination", [](PyScene& s) { return s.world().mean_coordination(); })
-      .def_property_readonly("void_ratio", [](PyScene& s) { return s.world().void_ratio(); })
+      .def_property_readonly("void_ratio", [](PyScene& s) { return s.world().void_ratio(); }, "The container's (box, else domain).")
+      .def_property_readonly("bed_void_ratio", [](PyScene& s) { return dem::bed_measure(s.world()).void_ratio; },
+                             "The bed's, below its free surface (docs/scene.md, series.csv).")
+      .def_property_readonly("bed_surface", [](PyScene& s) { return dem::bed_measure(s.world()).surface; },
+                             "Height of the bed's free surface (z).")
       .def_property_readonly("coordination", [](PyScene& s) {
             const auto z = s.world().coordination();
             return py::array_t<int>(static_cast<py::ssize_t>(z.size()), z.data());

@@ -170,6 +170,10 @@ def test_series_readers(source, reference):
     want = np.loadtxt(reference / "series.csv", delimiter=",", skiprows=1)
     np.testing.assert_array_equal(series["step"], want[:, 1])
     np.testing.assert_array_equal(series["kinetic_total"], want[:, 5])
+    # The bed's void ratio (below its free surface, docs/scene.md) beside the container's.
+    header = (reference / "series.csv").read_text().splitlines()[0].split(",")
+    assert header[header.index("void_ratio") + 1] == "bed_void_ratio"
+    assert np.all(series["bed_void_ratio"] > 0)
     z = grains.read_coordination(reference)
     assert set(z["stage"]) == {0.0, 1.0}
 
