@@ -168,6 +168,15 @@ TEST(Twin, LibraryWithoutPosesRefused) {
   e = error_of(text.replace(text.find("around = \"particles\"\nmargin = 0"), 31, "min = [0, 0, 0]\nmax = [1, 1, 1]"));
   EXPECT_NE(e.find("particles[0].placement: the grains of"), std::string::npos) << e;
   EXPECT_NE(e.find("not inside the domain"), std::string::npos) << e;
+  // `scale` (units) multiplies the positions with the shapes: the sphere at 5 m comes to 0.5.
+  text = twin_scene(file, 0, 10);
+  text.replace(text.find("placement = \"poses\""), 19, "placement = \"poses\"\nscale = 0.1");
+  const dem::Scene scaled = dem::load_scene_text(text, "twin.toml");
+  EXPECT_LT((scaled.sim.world.p.x[0] - Vec3(0.5, 0, 0)).norm(), 1e-12);
+  EXPECT_NEAR(scaled.sim.world.shape_of(0).equivalent_radius(), 0.001, 1e-12);
+  // The relaxation's options are checked like every effect's.
+  e = error_of(text.replace(text.find("tolerance = 0.002"), 17, "tolerance = 0"));
+  EXPECT_NE(e.find("stages[0].effects[0].tolerance: = 0 must lie in (0, 1)"), std::string::npos) << e;
 }
 
 // The placement itself: a grain at its pose has its mass centre and its shape's axes where the
