@@ -16,7 +16,6 @@
 
 #include "grains/contact/validation.h"
 #include "grains/dem/mesh_wall.h"
-#include "grains/dem/relax.h"
 #include "grains/library/generate.h"
 #include "grains/library/library.h"
 #include "grains/scene/twin.h"
@@ -1160,34 +1159,13 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
   scene.critical_dt = w.critical_dt();
   // The digital twin: how far the fitted grains at their poses overlap (relax_overlaps
   // removes it, docs/ct.md).
-  {
-    std::size_t first = 0, grains = 0;
-    std::map<std::int64_t, std::int64_t> label;  // particle id -> CT label
-    std::string libs;
-    for (const Pending& pb : blocks) {
-      const std::size_t n = pb.placement == "poses" ? pb.twin.size() : pb.shapes.size();
-      if (pb.placement == "poses") {
-        for (std::size_t k = 0; k < n; ++k) label[static_cast<std::int64_t>(first + k)] = pb.twin[k].label;
-        grains += n;
-        libs += (libs.empty() ? "" : ", ") + pb.twin_library;
-      }
-      first += n;
-    }
-    if (grains > 0) {
-      w.compute_forces(PhaseLists{});  // the contacts of the placed grains (the run computes them again)
-      const OverlapReport r = largest_overlap(w);
-      auto who = [&](std::int64_t id) {
-        auto it = label.find(id);
-        return "particle " + std::to_string(id) + (it != label.end() ? " (label " + std::to_string(it->second) + ")" : "");
-      };
-      std::ostringstream o;
-      o.precision(3);
-      o << name << ": " << grains << " grains placed at their poses from " << libs << "; largest initial overlap "
-        << r.relative << " d_eq";
-      if (r.a >= 0) o << " (depth " << r.depth << ", " << who(r.a) << " and " << (r.b >= 0 ? who(r.b) : "wall " + r.wall) << ")";
-      scene.warnings.push_back(o.str());
-    }
+  std::vector<TwinBlock> twins;
+  std::size_t first = 0;  // the block's first particle (blocks are placed in order)
+  for (const Pending& pb : blocks) {
+    if (pb.placement == "poses") twins.push_back({first, &pb.twin, pb.twin_library});
+    first += pb.placement == "poses" ? pb.twin.size() : pb.shapes.size();
   }
+  if (!twins.empty()) scene.warnings.push_back(twin_note(w, name, twins));
   if (auto_dt) {
     if (!std::isfinite(scene.critical_dt)) throw SceneError(name + ": time.dt = \"auto\" but no critical step could be estimated");
     w.opt.dt = safety * scene.critical_dt;

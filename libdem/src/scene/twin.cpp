@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "grains/dem/relax.h"
 #include "grains/dem/world.h"
 
 namespace grains::dem {
@@ -69,6 +70,30 @@ std::size_t place_twin(World& w, const std::vector<TwinGrain>& grains, std::uint
     w.p.add(id, material, x, q.normalized());
   }
   return first;
+}
+
+std::string twin_note(World& w, const std::string& scene, const std::vector<TwinBlock>& blocks) {
+  w.compute_forces(PhaseLists{});
+  const OverlapReport r = largest_overlap(w);
+  std::size_t grains = 0;
+  std::string libs;
+  for (const TwinBlock& b : blocks) {
+    grains += b.grains->size();
+    libs += (libs.empty() ? "" : ", ") + b.library;
+  }
+  auto who = [&](std::int64_t id) {
+    std::string s = "particle " + std::to_string(id);
+    for (const TwinBlock& b : blocks)
+      if (id >= static_cast<std::int64_t>(b.first) && id < static_cast<std::int64_t>(b.first + b.grains->size()))
+        s += " (label " + std::to_string((*b.grains)[static_cast<std::size_t>(id) - b.first].label) + ")";
+    return s;
+  };
+  std::ostringstream o;
+  o.precision(3);
+  o << scene << ": " << grains << " grains placed at their poses from " << libs << "; largest initial overlap " << r.relative
+    << " d_eq";
+  if (r.a >= 0) o << " (depth " << r.depth << ", " << who(r.a) << " and " << (r.b >= 0 ? who(r.b) : "wall " + r.wall) << ")";
+  return o.str();
 }
 
 }  // namespace grains::dem

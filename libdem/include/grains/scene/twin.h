@@ -40,4 +40,16 @@ std::pair<Vec3, Vec3> twin_extent(const std::vector<TwinGrain>& grains);
 // mass centres. Returns the index of the first particle added.
 std::size_t place_twin(World& w, const std::vector<TwinGrain>& grains, std::uint32_t material, double initial_scale = 1);
 
+// A block of grains placed by place_twin: its first particle, its grains, its library file.
+struct TwinBlock {
+  std::size_t first = 0;
+  const std::vector<TwinGrain>* grains = nullptr;
+  std::string library;
+};
+// What `grains run` says of a twin when the scene is read: "SCENE: N grains placed at their
+// poses from LIB; largest initial overlap 0.0102 d_eq (depth 1.5e-05, particle 1 (label 2)
+// and particle 5 (label 6))". Computes the initialised world's contacts for it
+// (World::compute_forces without effects: the run computes them again).
+std::string twin_note(World& w, const std::string& scene, const std::vector<TwinBlock>& blocks);
+
 }  // namespace grains::dem
