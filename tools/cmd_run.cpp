@@ -111,8 +111,11 @@ void run(const RunArgs& a) {
             << omp_get_max_threads() << " thread(s)), dt " << w.opt.dt << "\n";
   const dem::BedMeasure bed = dem::bed_measure(w);
   std::cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()
-            << ", void ratio " << w.void_ratio() << " (the container's), bed void ratio " << bed.void_ratio
-            << " (below its free surface at z = " << bed.surface << ")\n";
+            << ", void ratio " << w.void_ratio() << " (the container's), ";
+  if (bed.void_ratio > 0)
+    std::cout << "bed void ratio " << bed.void_ratio << " (below its free surface at z = " << bed.surface << ")\n";
+  else
+    std::cout << "no bed (most of the floor's columns hold no grain)\n";
   const double narrow = double(w.stats.total_narrow_calls - stats0.total_narrow_calls);
   const double support = double(w.stats.total_support_calls - stats0.total_support_calls);
   const double touching = double(w.stats.total_touching - stats0.total_touching);
