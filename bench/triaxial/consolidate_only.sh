@@ -21,9 +21,12 @@ rm -rf "$run"
 OMP_NUM_THREADS=1 /usr/bin/time -f "%U %S" -o "$run.cpu" nice -n 15 "$GRAINS" run "$scene" -o "$run" --threads 1 --no-progress \
   --set "particles[0].count=$n" --set "stages[1].stop.kinetic_energy_below=$ke" --set "stages[2].stop.time=0.001" "$@" \
   > "$run.stdout" 2>&1
-# The consolidation's last series row: step (2), coordination (10), void ratio (11), x+ - x- (18 - 16).
-row=$(awk -F, '$3 == 1 { l = $0 } END { print l }' "$run/series.csv")
+# The consolidation's last series row: step, coordination, void ratio, x+ - x- (columns by name).
 c0=$(awk -F, '$3 == 1 { print $2; exit }' "$run/series.csv")
 cpu=$(tail -1 "$run.cpu" | awk '{ print $1 + $2 }')
-echo "$row" | awk -F, -v t="$tag" -v n="$n" -v c0="$c0" -v cpu="$cpu" -v s="$*" \
-  '{ printf "%s,%s,%d,%s,%s,%s,%s,%s\n", t, n, $2 - c0, $10, $11, $18 - $16, cpu, s }' | tee -a "$OUT/e0.csv"
+awk -F, -v t="$tag" -v n="$n" -v c0="$c0" -v cpu="$cpu" -v s="$*" \
+  'NR == 1 { for (k = 1; k <= NF; ++k) col[$k] = k; next }
+   $3 == 1 { l = $0 }
+   END { split(l, f, ","); printf "%s,%s,%d,%s,%s,%s,%s,%s\n", t, n, f[2] - c0, f[col["coordination"]],
+         f[col["void_ratio"]], f[col["wall_x+_position"]] - f[col["wall_x-_position"]], cpu, s }' \
+  "$run/series.csv" | tee -a "$OUT/e0.csv"
