@@ -8,9 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/triaxial.h"
 #include "grains/dem/world.h"
 #include "grains/scene/scene.h"
+#include "support/dem_scratch.h"
 
 namespace grains::dem {
 namespace {
@@ -73,7 +75,7 @@ TEST_P(Reaches, TheRequestedVoidRatioAtTheConfiningStress) {
 // 0.95 / 0.72, superellipsoids 0.94 / 0.61, poly 0.96 / 0.63).
 INSTANTIATE_TEST_SUITE_P(
     TargetVoidRatio, Reaches,
-    ::testing::Values(Case{"spheres", 100, 0.90, ""}, Case{"spheres", 100, 0.88, ""},
+    ::testing::Values(Case{"spheres", 100, 0.90, ""},
                       Case{"ellipsoids", 50, 0.80, ""},
                       Case{"ellipsoids", 50, 0.88, "relative_density = 0.333333333333, e_min = 0.72, e_max = 0.96"},
                       Case{"superellipsoids", 50, 0.70, ""}, Case{"superellipsoids", 50, 0.85, ""},
@@ -81,6 +83,46 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<Case>& i) {
       return i.param.group + "_" + std::to_string(static_cast<int>(std::lround(i.param.target * 100)));
     });
+
+// Stops the run (as a signal would) at consolidation step `at`, noting the friction then.
+struct StopAt : End {
+  Simulation* sim = nullptr;
+  std::int64_t at = 0;
+  double friction_then = -1;
+  void stepped(const World& w, const Stage&, int index, std::int64_t stage_step) override {
+    if (index != 1 || stage_step != at) return;
+    friction_then = w.materials.materials[w.materials.find("grain")].friction;
+    sim->stop_requested = true;
+  }
+};
+
+// A run stopped mid-way through the friction steps and resumed from its checkpoint ends
+// where the uninterrupted one does (the lowered friction and the effect's state come back).
+TEST(TargetVoidRatio, ResumedFromACheckpointEndsAsTheUninterruptedRun) {
+  const std::string scene = scene_of("spheres");
+  const auto o = overrides(100, "void_ratio = 0.88");
+  Scene a = load_scene(scene, o);
+  End whole;
+  a.sim.run(&whole);
+  EXPECT_NEAR(whole.void_ratio, 0.88, 0.005);
+
+  Scene b = load_scene(scene, o);
+  StopAt stop;
+  stop.sim = &b.sim;
+  stop.at = 20000;
+  b.sim.run(&stop);
+  ASSERT_TRUE(b.sim.stop_requested);
+  EXPECT_LT(stop.friction_then, 0.5);  // stopped after a friction step
+  const std::string path = (testdem::scratch_dir("target_void_ratio", "triaxial") / "checkpoint.bin").string();
+  save_checkpoint(path, b.sim, b.hash);
+  Scene c = load_scene(scene, o);
+  load_checkpoint(path, c.sim, c.hash);
+  End resumed;
+  c.sim.run(&resumed);
+  EXPECT_EQ(resumed.void_ratio, whole.void_ratio);
+  EXPECT_EQ(resumed.friction, whole.friction);
+  EXPECT_EQ(c.sim.world.step_count, a.sim.world.step_count);
+}
 
 std::string failure(const std::string& keys) {
   Scene s = load_scene(scene_of("spheres"), overrides(100, keys));

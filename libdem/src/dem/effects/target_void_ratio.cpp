@@ -133,14 +133,29 @@ class TargetVoidRatio final : public Effect {
     return o.str();
   }
 
-  void save(std::ostream& os) const override { os.write(reinterpret_cast<const char*>(&s_), sizeof s_); }
+  // Field by field (no padding bytes in the checkpoint).
+  void save(std::ostream& os) const override {
+    for (double x : {s_.mu, s_.mu0, s_.prev_mu, s_.prev_e, s_.mu_low, s_.loose_e, s_.loose_mu, s_.dense_e, s_.dense_mu})
+      os.write(reinterpret_cast<const char*>(&x), sizeof x);
+    const std::int64_t ints[] = {s_.steps, s_.since, s_.levels, s_.done, s_.arrested};
+    os.write(reinterpret_cast<const char*>(ints), sizeof ints);
+  }
   void load(std::istream& is) override {
-    is.read(reinterpret_cast<char*>(&s_), sizeof s_);
+    for (double* x : {&s_.mu, &s_.mu0, &s_.prev_mu, &s_.prev_e, &s_.mu_low, &s_.loose_e, &s_.loose_mu, &s_.dense_e,
+                      &s_.dense_mu})
+      is.read(reinterpret_cast<char*>(x), sizeof *x);
+    std::int64_t ints[5] = {};
+    is.read(reinterpret_cast<char*>(ints), sizeof ints);
+    s_.steps = ints[0];
+    s_.since = ints[1];
+    s_.levels = static_cast<int>(ints[2]);
+    s_.done = ints[3] != 0;
+    s_.arrested = ints[4] != 0;
     applied_ = false;  // the stage start reset the materials to the scene's friction
   }
 
  private:
-  // Everything that evolves (plain data: a checkpoint writes it as it is).
+  // Everything that evolves (what a checkpoint holds).
   struct State {
     double mu = 0, mu0 = 0;                    // friction now, at the start
     double prev_mu = -1, prev_e = 0;           // the previous equilibrium

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Loose and dense specimens of one shape group prepared at chosen void ratios with the
+# consolidation key target_void_ratio (docs/triaxial.md "A chosen density"), then sheared
+# drained at the paper's 0.01/s to STRAIN: do they reach the same critical void ratio?
+# The group's shipped reduced scene (data/scenes/triaxial_<group>_reduced.toml, 500 grains,
+# seed 62) with its consolidation stage replaced by overrides; one thread per run, the runs
+# side by side.
+#   bash bench/triaxial/density.sh GROUP "E1 E2 ..." [OUT]
+# Env: STRAIN (0.40), FRICTION (the starting friction, 0.5).
+# Then: python3 bench/triaxial/thin_csv.py ... and `grains plot OUT/e_*` (bench/density.md).
+set -euo pipefail
+main() {
+HERE=$(cd "$(dirname "$0")" && pwd)
+ROOT=$(cd "$HERE/../.." && pwd)
+GRAINS=${GRAINS:-$ROOT/build/bin/grains}
+g=$1
+targets=$2
+OUT=$(realpath -m "${3:-$ROOT/bench/results/triaxial/density/$g}")
+STRAIN=${STRAIN:-0.40}
+FRICTION=${FRICTION:-0.5}
+mkdir -p "$OUT"
+time=$(awk -v s="$STRAIN" 'BEGIN{print s / 0.01 * 1.02}')
+for e in $targets; do
+  (
+    cmd=("$GRAINS" run "$ROOT/data/scenes/triaxial_${g}_reduced.toml" -o "$OUT/e_$e" --threads 1 --no-progress
+      --set "stages[1].effects=[{type=\"triaxial\",mode=\"isotropic\",confining=1e5},{type=\"target_void_ratio\",void_ratio=$e,friction=$FRICTION}]"
+      --set "stages[1].stop={steps=2000000,converged=true,min_steps=2000,check_every=500}"
+      --set "stages[2].effects[0].target_strain=$STRAIN" --set "stages[2].stop.time=$time"
+      --set "stages[2].effects[1].every=1000" --set "output.csv_every=2000" --set "output.checkpoint_every=0")
+    echo "${cmd[*]}" > "$OUT/e_$e.command"
+    /usr/bin/time -f "%U %S" -o "$OUT/e_$e.cpu" "${cmd[@]}" > "$OUT/e_$e.stdout" 2>&1 || echo "exit $?" >> "$OUT/e_$e.stdout"
+  ) &
+done
+wait
+}
+main "$@"
