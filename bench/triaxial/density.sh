@@ -7,7 +7,8 @@
 # side by side.
 #   bash bench/triaxial/density.sh GROUP "E1 E2 ..." [OUT]
 # Env: STRAIN (0.40), FRICTION (the starting friction, 0.5).
-# Then: python3 bench/triaxial/thin_csv.py ... and `grains plot OUT/e_*` (bench/density.md).
+# Then: python3 bench/triaxial/summary.py OUT --critical 10, gnuplot bench/triaxial/density.gp
+# (bench/triaxial.md "Loose and dense specimens at a chosen void ratio").
 set -euo pipefail
 main() {
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -19,6 +20,8 @@ OUT=$(realpath -m "${3:-$ROOT/bench/results/triaxial/density/$g}")
 STRAIN=${STRAIN:-0.40}
 FRICTION=${FRICTION:-0.5}
 mkdir -p "$OUT"
+# The table summary.py --critical reads (bench/triaxial/critical_state.sh's columns).
+[ -f "$OUT/times.csv" ] || echo "group,particles,seconds,cpu_seconds,steps,log,status" > "$OUT/times.csv"
 time=$(awk -v s="$STRAIN" 'BEGIN{print s / 0.01 * 1.02}')
 for e in $targets; do
   (
@@ -28,7 +31,9 @@ for e in $targets; do
       --set "stages[2].effects[0].target_strain=$STRAIN" --set "stages[2].stop.time=$time"
       --set "stages[2].effects[1].every=1000" --set "output.csv_every=2000" --set "output.checkpoint_every=0")
     echo "${cmd[*]}" > "$OUT/e_$e.command"
-    /usr/bin/time -f "%U %S" -o "$OUT/e_$e.cpu" "${cmd[@]}" > "$OUT/e_$e.stdout" 2>&1 || echo "exit $?" >> "$OUT/e_$e.stdout"
+    local t0=$SECONDS status=complete
+    /usr/bin/time -f "%U %S" -o "$OUT/e_$e.cpu" "${cmd[@]}" > "$OUT/e_$e.stdout" 2>&1 || status="exit $?"
+    echo "e_$e,$(grep -o '[0-9]* particles' "$OUT/e_$e.stdout" | head -1 | cut -d' ' -f1),$((SECONDS - t0)),$(awk '{print $1 + $2}' "$OUT/e_$e.cpu"),$(grep -o '^grains run: [0-9]*' "$OUT/e_$e.stdout" | cut -d' ' -f3),e_$e/log.txt,$status" >> "$OUT/times.csv"
   ) &
 done
 wait
