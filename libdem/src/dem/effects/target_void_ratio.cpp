@@ -104,12 +104,14 @@ class TargetVoidRatio final : public Effect {
     if (s_.steps > o_.max_steps)
       fail("no equilibrium at the target within max_steps = " + std::to_string(o_.max_steps) + " steps (friction now " +
            num(s_.mu) + ", void ratio " + num(w.void_ratio()) + ")");
+    if (s_.arrested && s_.since == o_.settle_steps) set_friction(w, s_.mu);
     if (s_.since % o_.check_every != 0) return;
     const double e = w.void_ratio();
     // A collapse after a friction step that enters the tolerance band is arrested: the
     // grains stop (velocities zeroed) and take the starting friction, which held the
     // loosest state, so that the specimen comes to rest near where it was stopped instead of
-    // at the lower friction's density. It then goes on from the friction before the step.
+    // at the lower friction's density. After settle_steps it goes on at the friction before
+    // the step.
     if (!s_.arrested && s_.prev_mu > s_.mu && e < o_.target() + o_.tolerance) {
       s_.arrested = true;
       s_.since = 0;
@@ -119,7 +121,6 @@ class TargetVoidRatio final : public Effect {
       VelocityReset({1}).before_step(w);
       return;
     }
-    if (s_.arrested && s_.since == o_.settle_steps) set_friction(w, s_.mu);
     if (s_.since < o_.settle_steps || !equilibrated(w)) return;
     evaluate(w, e);
   }
