@@ -6,7 +6,8 @@
 # seed 62) with its consolidation stage replaced by overrides; one thread per run, the runs
 # side by side.
 #   bash bench/triaxial/density.sh GROUP "E1 E2 ..." [OUT]
-# Env: STRAIN (0.40), FRICTION (the starting friction, 0.5).
+# Env: STRAIN (0.40), FRICTION (the starting friction, 0.5), SEED (another specimen:
+# particles[0].seed; the runs are then e_<E>_seed<SEED>).
 # Then: python3 bench/triaxial/summary.py OUT --critical 10, gnuplot bench/triaxial/density.gp
 # (bench/triaxial.md "Loose and dense specimens at a chosen void ratio").
 set -euo pipefail
@@ -23,10 +24,12 @@ mkdir -p "$OUT"
 # The table summary.py --critical reads (bench/triaxial/critical_state.sh's columns).
 [ -f "$OUT/times.csv" ] || echo "group,particles,seconds,cpu_seconds,steps,log,status" > "$OUT/times.csv"
 time=$(awk -v s="$STRAIN" 'BEGIN{print s / 0.01 * 1.02}')
-for e in $targets; do
+for t in $targets; do
   (
+    local e=$t${SEED:+_seed$SEED}
     cmd=("$GRAINS" run "$ROOT/data/scenes/triaxial_${g}_reduced.toml" -o "$OUT/e_$e" --threads 1 --no-progress
-      --set "stages[1].effects=[{type=\"triaxial\",mode=\"isotropic\",confining=1e5},{type=\"target_void_ratio\",void_ratio=$e,friction=$FRICTION}]"
+      ${SEED:+--set "particles[0].seed=$SEED"}
+      --set "stages[1].effects=[{type=\"triaxial\",mode=\"isotropic\",confining=1e5},{type=\"target_void_ratio\",void_ratio=$t,friction=$FRICTION}]"
       --set "stages[1].stop={steps=2000000,converged=true,min_steps=2000,check_every=500}"
       --set "stages[2].effects[0].target_strain=$STRAIN" --set "stages[2].stop.time=$time"
       --set "stages[2].effects[1].every=1000" --set "output.csv_every=2000" --set "output.checkpoint_every=0")
