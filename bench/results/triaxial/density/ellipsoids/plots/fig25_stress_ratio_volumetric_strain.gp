@@ -17,13 +17,17 @@ set xlabel 'axial strain ε_a (%)'
 set ylabel 'q/p'
 unset logscale y
 set format y '% h'
-plot '../e_0.60/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'e_0.60', \
+plot '../e_0.583/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'e_0.583', \
+     '../e_0.583_seed63/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'e_0.583_seed63', \
+     '../e_0.60/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'e_0.60', \
      '../e_0.80/triaxial.csv' skip 1 using (100*($3)):($20) with lines lw 2 title 'e_0.80'
 set xlabel 'axial strain ε_a (%)'
 set ylabel 'volumetric strain ε_v (%)'
 unset logscale y
 set format y '% h'
-plot '../e_0.60/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'e_0.60', \
+plot '../e_0.583/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'e_0.583', \
+     '../e_0.583_seed63/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'e_0.583_seed63', \
+     '../e_0.60/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'e_0.60', \
      '../e_0.80/triaxial.csv' skip 1 using (100*($3)):(100*($4)) with lines lw 2 title 'e_0.80'
 unset multiplot
 set output

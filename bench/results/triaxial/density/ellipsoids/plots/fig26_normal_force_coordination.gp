@@ -17,13 +17,17 @@ set xlabel 'axial strain ε_a (%)'
 set ylabel 'mean normal contact force (N)'
 unset logscale y
 set format y '% h'
-plot '../e_0.60/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'e_0.60', \
+plot '../e_0.583/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'e_0.583', \
+     '../e_0.583_seed63/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'e_0.583_seed63', \
+     '../e_0.60/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'e_0.60', \
      '../e_0.80/triaxial.csv' skip 1 using (100*($3)):($21) with lines lw 2 title 'e_0.80'
 set xlabel 'axial strain ε_a (%)'
 set ylabel 'coordination number Z'
 unset logscale y
 set format y '% h'
-plot '../e_0.60/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'e_0.60', \
+plot '../e_0.583/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'e_0.583', \
+     '../e_0.583_seed63/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'e_0.583_seed63', \
+     '../e_0.60/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'e_0.60', \
      '../e_0.80/triaxial.csv' skip 1 using (100*($3)):($22) with lines lw 2 title 'e_0.80'
 unset multiplot
 set output
