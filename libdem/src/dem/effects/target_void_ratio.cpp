@@ -38,7 +38,7 @@ class TargetVoidRatio final : public Effect {
     double unbalanced = 0.01;  // equilibrium: mean |net force| / mean contact normal force below this
     std::int64_t settle_steps = 1000;  // at least this many steps at each friction
     std::int64_t check_every = 100;
-    int max_levels = 40;       // friction levels before giving up
+    std::int64_t max_levels = 40;  // friction levels before giving up
     std::int64_t max_steps = 2000000;  // steps of the effect before giving up
     double target() const { return std::isfinite(void_ratio) ? void_ratio : e_max - relative_density * (e_max - e_min); }
   };
@@ -228,6 +228,7 @@ class TargetVoidRatio final : public Effect {
       fail("the last friction step overshot it (e = " + num(e) + " at friction " + num(mu) + " after e = " +
            num(s_.prev_e) + " at " + num(s_.prev_mu) + "): smaller steps: lower relax, raise factor");
     }
+    if (s_.levels >= o_.max_levels) fail("max_levels = " + std::to_string(o_.max_levels) + " friction levels used");
     if (s_.arrested) {
       // Resting looser than the target after an arrest: the next step goes half as far.
       s_.arrested = false;
@@ -239,7 +240,6 @@ class TargetVoidRatio final : public Effect {
       return;
     }
     if (mu <= 0) fail("the target is denser than the frictionless consolidation (e = " + num(e) + ")");
-    if (s_.levels >= o_.max_levels) fail("max_levels = " + std::to_string(o_.max_levels) + " friction levels used");
     // Secant in friction through the last two equilibria, under-relaxed (the void ratio falls
     // ever faster as the friction nears 0); without a falling pair, a fixed factor.
     double next = mu * o_.factor;
@@ -276,7 +276,7 @@ const RegisterEffect kRegister("target_void_ratio", [](OptionReader& r) {
   o.unbalanced = r.number("unbalanced", o.unbalanced);
   o.settle_steps = r.integer("settle_steps", o.settle_steps);
   o.check_every = r.integer("check_every", o.check_every);
-  o.max_levels = static_cast<int>(r.integer("max_levels", o.max_levels));
+  o.max_levels = r.integer("max_levels", o.max_levels);
   o.max_steps = r.integer("max_steps", o.max_steps);
   return make_checked<TargetVoidRatio>(r, o);
 });
