@@ -254,3 +254,22 @@ TEST(LibraryGenerate, BadOptionsAndCurvesAreNamed) {
   EXPECT_NE(err("diameter_mm,percent_passing\n1,10\n2,100\n").find("start at 0"), std::string::npos);
   EXPECT_NE(err("diameter_mm,percent_passing\n1,0\n2,50\n3,40\n").find("must not decrease"), std::string::npos);
 }
+
+// The one eq. 37 generator (the libraries' and the scenes'): its fixed draw order, ratios
+// and r+ = l e, r- = l (1 - e).
+TEST(LibraryGenerate, DrawShapeFollowsItsOrderAndEq37) {
+  ShapeIntervals d;
+  d.ratio[1] = true;
+  const std::vector<double> values{0.7, 1.1, 2.0, 1.5, 0.5, 0.25, 0.5, 0.75};
+  std::size_t next = 0;
+  const PolySuperellipsoid s = draw_shape(d, [&](const Interval&) { return values.at(next++); });
+  EXPECT_EQ(next, values.size());
+  const std::array<double, 6> want{0.5, 1.5, 1.5, 1.5, 0.375, 0.125};
+  for (int k = 0; k < 6; ++k) EXPECT_DOUBLE_EQ(s.radii()[k], want[k]) << k;
+  EXPECT_EQ(s.e1(), 0.7);
+  EXPECT_EQ(s.e2(), 1.1);
+  d.unit_x = true;  // the ratios mode of ShapeDistribution: no draw for the x length
+  int draws = 0;
+  (void)draw_shape(d, [&](const Interval& i) { return ++draws, i.lo; });
+  EXPECT_EQ(draws, 7);
+}

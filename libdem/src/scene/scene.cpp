@@ -7,15 +7,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <random>
 #include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
 
-#include "grains/contact/validation.h"
 #include "grains/dem/mesh_wall.h"
+#include "grains/dem/placement.h"
 #include "grains/library/generate.h"
 #include "grains/library/library.h"
 #include "grains/shape/validate.h"
@@ -347,9 +346,7 @@ std::unique_ptr<Effect> read_effect(Tab& t) {
 struct ShapeGen {
   enum class Kind { Sphere, Poly, Fixed, Library } kind = Kind::Sphere;
   std::pair<double, double> radius{0.05, 0.05};
-  std::pair<double, double> e1{1, 1}, e2{1, 1}, lx{0.1, 0.1}, ly{0.1, 0.1}, lz{0.1, 0.1}, ex{0.5, 0.5}, ey{0.5, 0.5},
-      ez{0.5, 0.5};
-  bool ly_ratio = false, lz_ratio = false;
+  library::ShapeIntervals poly;  // Poly: the library's eq. 37 generator
   std::optional<std::pair<double, double>> diameter;  // equivalent diameter, rescales
   std::optional<library::SieveCurve> sieve;           // or sampled from a sieve curve
   std::array<double, 8> params{};
@@ -375,17 +372,9 @@ PolySuperellipsoid make_shape(const ShapeGen& g, std::mt19937_64& rng, std::size
       s = g.library[idx];
       break;
     }
-    case ShapeGen::Kind::Poly: {
-      const double e1 = uniform(rng, g.e1), e2 = uniform(rng, g.e2);
-      const double lx = uniform(rng, g.lx);
-      double ly = uniform(rng, g.ly), lz = uniform(rng, g.lz);
-      if (g.ly_ratio) ly *= lx;
-      if (g.lz_ratio) lz *= lx;
-      const double ex = uniform(rng, g.ex), ey = uniform(rng, g.ey), ez = uniform(rng, g.ez);
-      // Seed eq. 37: r+ = l e, r- = l (1 - e), l the full length along the axis.
-      s = PolySuperellipsoid({lx * ex, lx * (1 - ex), ly * ey, ly * (1 - ey), lz * ez, lz * (1 - ez)}, e1, e2);
+    case ShapeGen::Kind::Poly:
+      s = library::draw_shape(g.poly, [&](const library::Interval& i) { return uniform(rng, {i.lo, i.hi}); });
       break;
-    }
   }
   double f = uniform(rng, g.scale);
   if (g.diameter || g.sieve) {
@@ -401,48 +390,17 @@ PolySuperellipsoid make_shape(const ShapeGen& g, std::mt19937_64& rng, std::size
   return s;
 }
 
-// Uniform hash grid of placed bounding spheres for rejection sampling.
-struct PlacementGrid {
-  double cell;
-  Vec3 lo;
-  std::map<std::array<long, 3>, std::vector<std::pair<Vec3, double>>> cells;
-  std::array<long, 3> key(const Vec3& x) const {
-    return {static_cast<long>(std::floor((x.x() - lo.x()) / cell)), static_cast<long>(std::floor((x.y() - lo.y()) / cell)),
-            static_cast<long>(std::floor((x.z() - lo.z()) / cell))};
-  }
-  bool free(const Vec3& x, double r) const {
-    const auto k = key(x);
-    for (long a = -1; a <= 1; ++a)
-      for (long b = -1; b <= 1; ++b)
-        for (long c = -1; c <= 1; ++c) {
-          auto it = cells.find({k[0] + a, k[1] + b, k[2] + c});
-          if (it == cells.end()) continue;
-          for (const auto& [y, s] : it->second)
-            if ((x - y).squaredNorm() < (r + s) * (r + s)) return false;
-        }
-    return true;
-  }
-  void add(const Vec3& x, double r) { cells[key(x)].emplace_back(x, r); }
-};
-
 // A [[particles]] block read and its shapes generated; placed once the walls are known.
 struct Pending {
   const Ctx* ctx = nullptr;
   toml::source_region region_src;
   std::string key;
-  int mat = 0;
   std::vector<PolySuperellipsoid> shapes;
   double volume = 0;  // at full scale
   std::optional<std::pair<Vec3, Vec3>> region;
   std::optional<double> volume_fraction;
-  std::string placement, orient;
-  Vec3 vel = Vec3::Zero();
-  bool allow_overlap = false;
-  std::string inside;  // a closed mesh wall holding the grains' centres ("": none)
   toml::source_region inside_src;
-  std::int64_t attempts = 2000;
-  std::array<long, 3> dims{0, 0, 0};
-  double s0 = 1;
+  PlacementOptions place;  // lo, hi: the block's region, or the box's or domain's once known
 };
 
 // The grains' sizes: `diameter` (number or [min, max], uniform) or `sieve`, a sieve curve
@@ -516,31 +474,26 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
       }
     } else {
       g.kind = ShapeGen::Kind::Poly;
+      auto interval = [](std::pair<double, double> r) { return library::Interval{r.first, r.second}; };
+      library::ShapeIntervals& d = g.poly;
       if (kind != "ellipsoid") {
-        g.e1 = st->range("e1", std::pair{1.0, 1.0});
-        g.e2 = st->range("e2", std::pair{1.0, 1.0});
-        for (auto [k, r] : {std::pair{"e1", g.e1}, std::pair{"e2", g.e2}})
-          if (!(r.first > 0 && r.second < 2)) st->bad(k, "must lie in (0, 2)");
+        d.e1 = interval(st->range("e1", std::pair{1.0, 1.0}));
+        d.e2 = interval(st->range("e2", std::pair{1.0, 1.0}));
+        for (auto [k, e] : {std::pair{"e1", d.e1}, std::pair{"e2", d.e2}})
+          if (!(e.lo > 0 && e.hi < 2)) st->bad(k, "must lie in (0, 2)");
       }
-      g.lx = positive_range("lx", {0.1, 0.1});
-      if (st->has("ly_ratio")) {
-        g.ly = positive_range("ly_ratio", {1, 1});
-        g.ly_ratio = true;
-      } else {
-        g.ly = positive_range("ly", g.lx);
-      }
-      if (st->has("lz_ratio")) {
-        g.lz = positive_range("lz_ratio", {1, 1});
-        g.lz_ratio = true;
-      } else {
-        g.lz = positive_range("lz", g.lx);
+      const auto lx = positive_range("lx", {0.1, 0.1});
+      d.length[0] = interval(lx);
+      for (int a = 1; a < 3; ++a) {
+        const std::string axis = a == 1 ? "ly" : "lz";
+        d.ratio[a] = st->has(axis + "_ratio");
+        d.length[a] = interval(d.ratio[a] ? positive_range((axis + "_ratio").c_str(), {1, 1}) : positive_range(axis.c_str(), lx));
       }
       if (kind == "poly_superellipsoid") {
-        g.ex = st->range("ex", std::pair{0.5, 0.5});
-        g.ey = st->range("ey", std::pair{0.5, 0.5});
-        g.ez = st->range("ez", std::pair{0.5, 0.5});
-        for (auto [k, r] : {std::pair{"ex", g.ex}, std::pair{"ey", g.ey}, std::pair{"ez", g.ez}})
-          if (!(r.first > 0 && r.second < 1)) st->bad(k, "eccentricity must lie in (0, 1)");
+        const char* keys[3] = {"ex", "ey", "ez"};
+        for (int a = 0; a < 3; ++a) d.eccentricity[a] = interval(st->range(keys[a], std::pair{0.5, 0.5}));
+        for (int a = 0; a < 3; ++a)
+          if (!(d.eccentricity[a].lo > 0 && d.eccentricity[a].hi < 1)) st->bad(keys[a], "eccentricity must lie in (0, 1)");
       }
     }
     read_sizes(*st, g);
@@ -561,16 +514,18 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
     r->finish();
     pb.region = std::pair{lo, hi};
   }
+  PlacementOptions& po = pb.place;
   const std::string placement = t.choice("placement", {"lattice", "random"}, "random");
-  const std::string orient = t.choice("orientation", {"random", "identity"}, "random");
-  const Vec3 vel = t.vec3("velocity", Vec3::Zero());
-  const bool allow_overlap = t.boolean("overlap", false);
+  po.layout = placement == "lattice" ? PlacementOptions::Layout::Lattice : PlacementOptions::Layout::Random;
+  po.random_orientation = t.choice("orientation", {"random", "identity"}, "random") == "random";
+  po.velocity = t.vec3("velocity", Vec3::Zero());
+  po.overlap = t.boolean("overlap", false);
   if (t.has("inside")) {
     pb.inside_src = t.node("inside")->source();
-    pb.inside = t.str("inside");
-    if (pb.inside.empty()) t.bad("inside", "expected the name of a mesh wall");
+    po.inside = t.str("inside");
+    if (po.inside.empty()) t.bad("inside", "expected the name of a mesh wall");
   }
-  const std::int64_t attempts = t.integer("max_attempts", 2000);
+  po.attempts = t.integer("max_attempts", 2000);
   if (t.has("seed")) rng.seed(static_cast<std::uint64_t>(t.integer("seed")));
 
   std::int64_t count = -1;
@@ -651,139 +606,28 @@ Pending read_particles(Tab& t, World& w, std::mt19937_64& rng, std::optional<dou
     vol += mass_properties(s).volume;
     shapes.push_back(s);
   }
-  pb.mat = mat;
+  po.material = static_cast<std::uint32_t>(mat);
+  po.lattice = dims;
+  po.initial_scale = s0;
   pb.shapes = std::move(shapes);
   pb.volume = vol;
-  pb.placement = placement;
-  pb.orient = orient;
-  pb.vel = vel;
-  pb.allow_overlap = allow_overlap;
-  pb.attempts = attempts;
-  pb.dims = dims;
-  pb.s0 = s0;
   return pb;
 }
 
-void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, PlacementGrid& grid, const Vec3& default_lo,
+void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placer& placer, const Vec3& default_lo,
                      const Vec3& default_hi) {
-  const Ctx& ctx = *pb.ctx;
-  const auto& shapes = pb.shapes;
-  const Vec3 lo = pb.region ? pb.region->first : default_lo, hi = pb.region ? pb.region->second : default_hi;
+  PlacementOptions o = pb.place;
+  o.lo = pb.region ? pb.region->first : default_lo;
+  o.hi = pb.region ? pb.region->second : default_hi;
   // Grains placed outside the domain leave the broad phase's grid and the walls' reach: the
   // run then explodes instead of failing here.
-  if (pb.region && ((lo - w.domain_lo).minCoeff() < 0 || (w.domain_hi - hi).minCoeff() < 0))
+  if (pb.region && ((o.lo - w.domain_lo).minCoeff() < 0 || (w.domain_hi - o.hi).minCoeff() < 0))
     fail(*pb.ctx, pb.region_src, pb.key + "region",
-         "region " + box_text(lo, hi) + " is not inside the domain " + box_text(w.domain_lo, w.domain_hi));
-  const std::string& placement = pb.placement;
-  const std::string& orient = pb.orient;
-  const auto& dims = pb.dims;
-  const double s0 = pb.s0;
-  // Largest first for random placement: the hardest to fit go in while there is room.
-  std::vector<std::size_t> order(shapes.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::vector<double> rad(shapes.size());
-  std::vector<std::uint32_t> ids(shapes.size());
-  for (std::size_t k = 0; k < shapes.size(); ++k) {
-    ids[k] = w.shapes.add(shapes[k]);
-    w.shapes[ids[k]].set_scale(s0);
-    rad[k] = w.shapes[ids[k]].bounding_radius();
-  }
-  if (placement == "random")
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rad[a] > rad[b]; });
-  double rmax = 0;
-  for (double r : rad) rmax = std::max(rmax, r);
-  if (grid.cells.empty()) {
-    grid.cell = std::max(2 * rmax, 1e-9);
-    grid.lo = lo;
-  }
-  // Mesh walls (at their t = 0 pose): a grain's bounding ball (exact radius about the mass
-  // centre, so conservative for any orientation) must not reach any facet, so a container
-  // filled from a region that crosses its facets starts without facet overlaps. With
-  // `inside`, the centre must also lie inside that closed mesh (a region may then be the
-  // container's bounding box: the parts of it outside the container stay empty).
-  const Wall* container = nullptr;
-  if (!pb.inside.empty()) {
-    for (const Wall& W : w.walls)
-      if (W.kind == Wall::Kind::Mesh && W.mesh && W.name == pb.inside) container = &W;
-    if (!container) fail(ctx, pb.inside_src, pb.key + "inside", "no mesh wall named '" + pb.inside + "'");
-    if (const std::size_t open = container->mesh->open_edges())
-      fail(ctx, pb.inside_src, pb.key + "inside",
-           "mesh wall '" + pb.inside + "' is not closed (" + std::to_string(open) +
-               " facet edges are not shared by exactly two facets): inside needs a watertight mesh");
-  }
-  // -1: the position is fine; -2: outside the container; else the mesh wall it touches.
-  auto reject = [&](const Vec3& x, double r) -> int {
-    if (container && !container->mesh->contains(container->to_mesh(x))) return -2;
-    if (pb.allow_overlap) return -1;  // overlap = true: grains may start in the facets too
-    for (std::size_t m = 0; m < w.walls.size(); ++m) {
-      const Wall& W = w.walls[m];
-      if (W.kind == Wall::Kind::Mesh && W.mesh && !W.mesh->ball_clear(W.to_mesh(x), r)) return static_cast<int>(m);
-    }
-    return -1;
-  };
-  auto region_text = [&] { return "region " + box_text(lo, hi); };
-  std::int64_t outside = 0, on_facets = 0;  // rejections, for the error messages
-  int facet_wall = -1;                     // the mesh wall of the last facet rejection
-  auto why = [&] {
-    std::string s;
-    if (on_facets) s += std::to_string(on_facets) + " touched mesh wall '" + w.walls[facet_wall].name + "'";
-    if (outside) s += (s.empty() ? "" : ", ") + std::to_string(outside) + " lay outside mesh wall '" + pb.inside + "'";
-    return s;
-  };
-  const long sites = dims[0] * dims[1] * dims[2];
-  long site = 0;  // lattice: the next site to try (sites rejected for the meshes are skipped)
-  for (std::size_t n = 0; n < order.size(); ++n) {
-    const std::size_t k = order[n];
-    const double r = rad[k];
-    Vec3 pos;
-    if (placement == "lattice") {
-      const Vec3 d = (hi - lo).cwiseQuotient(Vec3(dims[0], dims[1], dims[2]));
-      for (;; ++site) {
-        if (site >= sites)
-          fail(ctx, pb.region_src, pb.key + "lattice",
-               "only " + std::to_string(n) + " of " + std::to_string(order.size()) + " particles fit on the " +
-                   std::to_string(sites) + " lattice sites of the " + region_text() + " (of the sites tried, " + why() +
-                   "; give a region inside the container, more sites or fewer particles)");
-        const long i = site % dims[0], j = (site / dims[0]) % dims[1], l = site / (dims[0] * dims[1]);
-        pos = lo + Vec3((i + 0.5) * d.x(), (j + 0.5) * d.y(), (l + 0.5) * d.z());
-        const int m = reject(pos, r);
-        if (m == -1) break;
-        if (m == -2) ++outside;
-        else ++on_facets, facet_wall = m;
-      }
-      ++site;
-    } else {
-      if (!((hi - lo).minCoeff() > 2 * r))
-        fail(ctx, pb.region_src, pb.key + "region", "a particle of bounding radius " + Tab::fmt(r) + " does not fit in the region");
-      bool placed = false;
-      outside = on_facets = 0;
-      for (std::int64_t a = 0; a < pb.attempts; ++a) {
-        for (int c = 0; c < 3; ++c)
-          pos[c] = std::uniform_real_distribution<double>(lo[c] + r, hi[c] - r)(rng);
-        if (!pb.allow_overlap && !grid.free(pos, r)) continue;
-        if (const int m = reject(pos, r); m != -1) {
-          if (m == -2) ++outside;
-          else ++on_facets, facet_wall = m;
-          continue;
-        }
-        placed = true;
-        break;
-      }
-      if (!placed)
-        fail(ctx, pb.region_src, pb.key + "placement",
-             "could not place particle " + std::to_string(n + 1) + " of " + std::to_string(order.size()) + " in the " +
-                 region_text() + " without overlap in " + std::to_string(pb.attempts) + " attempts" +
-                 (outside || on_facets ? " (of them " + why() + ")" : std::string()) +
-                 " (lower the count, volume fraction or initial_scale, or raise max_attempts)");
-      grid.add(pos, r);
-    }
-    const Quat q = orient == "random" ? contact::validation::random_rotation(rng) : Quat::Identity();
-    // Orientation is world <- principal; "identity" means the shape axes are the world's,
-    // so undo the principal frame.
-    const ShapeEntry& e = w.shapes[ids[k]];
-    const Quat qp = orient == "random" ? q : Quat(e.principal_to_shape);
-    const std::size_t idx = w.p.add(ids[k], static_cast<std::uint32_t>(pb.mat), pos, qp);
-    w.p.v[idx] = pb.vel;
+         "region " + box_text(o.lo, o.hi) + " is not inside the domain " + box_text(w.domain_lo, w.domain_hi));
+  try {
+    placer.place(w, pb.shapes, o, rng);
+  } catch (const PlacementError& e) {
+    fail(*pb.ctx, e.option() == "inside" ? pb.inside_src : pb.region_src, pb.key + e.option(), e.what());
   }
 }
 
@@ -1023,8 +867,8 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
     region_lo = w.box->lo(w.walls);
     region_hi = w.box->hi(w.walls);
   }
-  PlacementGrid shared{1, region_lo, {}};
-  for (const Pending& pb : blocks) place_particles(pb, w, rng, shared, region_lo, region_hi);
+  Placer placer;
+  for (const Pending& pb : blocks) place_particles(pb, w, rng, placer, region_lo, region_hi);
 
   // Effects of every stage.
   for (Tab& et : top.tables("effects")) sim.global_effects.push_back(read_effect(et));

@@ -54,6 +54,39 @@ void ShapeDistribution::validate() const {
   if (eccentricity.hi >= 1.0) throw LibraryError("shape distribution: eccentricity must be < 1");
 }
 
+ShapeIntervals ShapeDistribution::intervals() const {
+  ShapeIntervals d;
+  d.e1 = e1;
+  d.e2 = e2;
+  if (use_ratios) {
+    d.unit_x = true;
+    d.length = {Interval{1, 1}, ratio_y, ratio_z};
+    d.ratio = {false, true, true};
+  } else {
+    d.length = {length, length, length};
+  }
+  d.eccentricity = {eccentricity, eccentricity, eccentricity};
+  return d;
+}
+
+PolySuperellipsoid draw_shape(const ShapeIntervals& d, const std::function<double(const Interval&)>& draw) {
+  const double e1 = draw(d.e1), e2 = draw(d.e2);
+  double l[3];
+  l[0] = d.unit_x ? 1.0 : draw(d.length[0]);
+  for (int a = 1; a < 3; ++a) {
+    l[a] = draw(d.length[a]);
+    if (d.ratio[a]) l[a] *= l[0];
+  }
+  double e[3];
+  for (int a = 0; a < 3; ++a) e[a] = draw(d.eccentricity[a]);
+  std::array<double, 6> r{};
+  for (int a = 0; a < 3; ++a) {
+    r[2 * a] = l[a] * e[a];
+    r[2 * a + 1] = l[a] * (1.0 - e[a]);
+  }
+  return PolySuperellipsoid(r, e1, e2);
+}
+
 ShapeDistribution shape_preset(const std::string& name) {
   ShapeDistribution d;
   const Interval ecc_sym{0.5, 0.5}, one{1.0, 1.0};
@@ -277,6 +310,7 @@ Library generate_library(const GenerateOptions& o) {
   } else {
     info["diameter"] = o.diameter;
   }
+  const ShapeIntervals intervals = o.shapes.intervals();
   const int width = std::max<int>(5, static_cast<int>(std::to_string(o.count).size()));
   for (std::size_t k = 0; k < o.count; ++k) {
     // Draw order is fixed (shape, then size) so that a change of size distribution leaves
@@ -288,23 +322,7 @@ Library generate_library(const GenerateOptions& o) {
       shape = src.shape;
       source = "resampled:" + src.id;
     } else {
-      const auto& d = o.shapes;
-      const double e1 = rng.in(d.e1), e2 = rng.in(d.e2);
-      double l[3];
-      if (d.use_ratios) {
-        l[0] = 1.0;
-        l[1] = rng.in(d.ratio_y);
-        l[2] = rng.in(d.ratio_z);
-      } else {
-        for (double& v : l) v = rng.in(d.length);
-      }
-      std::array<double, 6> r{};
-      for (int a = 0; a < 3; ++a) {
-        const double e = rng.in(d.eccentricity);
-        r[2 * a] = l[a] * e;
-        r[2 * a + 1] = l[a] * (1.0 - e);
-      }
-      shape = PolySuperellipsoid(r, e1, e2);
+      shape = draw_shape(intervals, [&](const Interval& i) { return rng.in(i); });
     }
     const double target = o.sizes ? o.sizes->sample(rng.uniform()) : o.diameter;
     const double now = equivalent_diameter(mass_properties(shape).volume);

@@ -4,7 +4,9 @@
 // Reproducible: the same options and seed give the same library on every platform.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -18,6 +20,24 @@ struct Interval {
   double lo = 0, hi = 0;
 };
 
+// The seed's eq. 37 generator, the one every random poly-superellipsoid comes from (the
+// libraries here, the scene's [[particles]] shapes): per axis a full length l = r+ + r-
+// and an eccentricity e, r+ = l e, r- = l (1 - e); e = 0.5 is symmetric.
+struct ShapeIntervals {
+  Interval e1{1, 1}, e2{1, 1};
+  std::array<Interval, 3> length{{{1, 1}, {1, 1}, {1, 1}}};
+  bool unit_x = false;                        // the x length is 1 and not drawn
+  std::array<bool, 3> ratio{false, false, false};  // length[a] is a ratio to the x length (a = 1, 2)
+  std::array<Interval, 3> eccentricity{{{0.5, 0.5}, {0.5, 0.5}, {0.5, 0.5}}};
+};
+
+// One shape: `draw` returns a value in the interval it is given, from the caller's random
+// stream, and is called in a fixed order: e1, e2, the x, y, z lengths, the x, y, z
+// eccentricities. The stream is the caller's so that each keeps its own sequence:
+// generate_library's platform-exact uniforms (one draw per value), a scene's
+// std::uniform_real_distribution (no draw for an interval of one value).
+PolySuperellipsoid draw_shape(const ShapeIntervals& d, const std::function<double(const Interval&)>& draw);
+
 struct ShapeDistribution {
   Interval e1{0.5, 1.4}, e2{0.5, 1.4};
   // Axis lengths l = r+ + r-. Ratios mode (Table 2): lx = 1, ly = lx*U(ratio_y), lz = lx*U(ratio_z).
@@ -29,6 +49,8 @@ struct ShapeDistribution {
   Interval eccentricity{0.25, 0.75};
   // Throws LibraryError naming the bad interval.
   void validate() const;
+  // As the intervals draw_shape takes (ratios mode: the x length is 1, not drawn).
+  ShapeIntervals intervals() const;
 };
 
 // Named distributions: "table1-poly", "table1-super", "table1-ellipsoid" (paper Table 1),
