@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "grains/fit/sample.h"
 #include "grains/shape/output_file.h"
+#include "grains/shape/random_rotation.h"
 #include "grains/shape/validate.h"
 
 namespace grains::cli {
@@ -54,12 +55,10 @@ void run(const SampleArgs& a) {
   o.seed = a.seed;
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   if (a.random_rotation) {
+    // The project's one random rotation, from its own stream of the seed (the sampler's
+    // noise keeps its draws).
     std::mt19937_64 g(a.seed ^ 0x9e3779b97f4a7c15ULL);
-    auto u = [&] { return static_cast<double>(g() >> 11) * 0x1.0p-53; };
-    // Shoemake's uniform random rotation from three uniforms.
-    const double u1 = u(), u2 = 2 * M_PI * u(), u3 = 2 * M_PI * u();
-    q = Eigen::Quaterniond(std::sqrt(u1) * std::cos(u3), std::sqrt(1 - u1) * std::sin(u2),
-                           std::sqrt(1 - u1) * std::cos(u2), std::sqrt(u1) * std::sin(u3));
+    q = random_rotation(g);
   }
   const Vec3 c = parse_vec3(a.centre, "--centre");
   const auto pts = fit::sample_surface(shape, c, q, o);

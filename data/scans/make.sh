@@ -1,6 +1,12 @@
 #!/usr/bin/env bash
 # Regenerates the project's own synthetic scans: noisy, partial surface samples of known
 # shapes (the truth is in each file's header comment). Usage: data/scans/make.sh [GRAINS]
+# The four --random-rotation scans committed here were written before `grains sample` took
+# the project's one random rotation (grains/shape/random_rotation.h; until 1d762b8 it drew
+# Shoemake's rotation from raw uniforms): this script now poses them differently (the
+# shape, point count and noise as before; which points --missing drops follows the pose).
+# They are kept as they are, because the fit tests and bench/fit.md were measured on them;
+# each file's header still gives the quaternion it was made with.
 set -euo pipefail
 G=${1:-build/bin/grains}
 D=$(cd "$(dirname "$0")" && pwd)

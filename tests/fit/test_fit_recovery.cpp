@@ -6,17 +6,12 @@
 #include "fit/fit_compare.h"
 #include "grains/fit/fit.h"
 #include "grains/fit/sample.h"
+#include "grains/shape/random_rotation.h"
 
 using namespace grains;
 using namespace grains::fit;
 
 namespace {
-
-Eigen::Quaterniond random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> g;
-  Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
-  return q.normalized();
-}
 
 struct Case {
   const char* name;

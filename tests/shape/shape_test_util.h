@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "grains/shape/poly_superellipsoid.h"
+#include "grains/shape/random_rotation.h"
 #include "grains/shape/surface.h"
 
 namespace grains::test {
@@ -22,11 +23,7 @@ inline PolySuperellipsoid random_shape(std::mt19937_64& rng, double rlo = 0.01, 
   return PolySuperellipsoid(r, e1, e2);
 }
 
-inline Mat3 random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> g;
-  Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
-  return q.normalized().toRotationMatrix();
-}
+inline Mat3 random_rotation(std::mt19937_64& rng) { return grains::random_rotation(rng).toRotationMatrix(); }
 
 inline Vec3 random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> g;

@@ -44,13 +44,6 @@ Vec3 random_unit(std::mt19937_64& rng) {
   }
 }
 
-Quat random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> N(0.0, 1.0);
-  Quat q(N(rng), N(rng), N(rng), N(rng));
-  q.normalize();
-  return q;
-}
-
 Case make_case(const PolySuperellipsoid& sa, const PolySuperellipsoid& sb, const Vec3& c_in, double depth,
                const Quat& q_b, const Vec3& offset, const Quat& q_a) {
   const Vec3 c = c_in.normalized();

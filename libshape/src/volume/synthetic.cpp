@@ -7,6 +7,7 @@
 
 #include "grains/shape/bounds.h"
 #include "grains/shape/mass_properties.h"
+#include "grains/shape/random_rotation.h"
 #include "image.h"
 
 namespace grains::volume {
@@ -22,12 +23,6 @@ double distance_estimate(const PolySuperellipsoid& s, const Vec3& p) {
   if (!(G > 0)) return -r;
   const Vec3 n = s.normal(p);
   return r * (1 - 1 / G) * std::max(0.05, p.dot(n) / r);
-}
-
-Eigen::Quaterniond random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> N(0, 1);
-  Eigen::Quaterniond q(N(rng), N(rng), N(rng), N(rng));
-  return q.normalized();
 }
 
 }  // namespace

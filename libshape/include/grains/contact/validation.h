@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "grains/shape/posed_shape.h"
+#include "grains/shape/random_rotation.h"
 
 namespace grains::contact::validation {
 
@@ -38,7 +39,7 @@ struct Case {
 };
 
 PolySuperellipsoid random_shape(const ShapeRanges& r, std::mt19937_64& rng);
-Quat random_rotation(std::mt19937_64& rng);
+using grains::random_rotation;  // grains/shape/random_rotation.h
 Vec3 random_unit(std::mt19937_64& rng);
 
 // Builds the case for given shapes, normal and depth; `offset` shifts the whole scene
