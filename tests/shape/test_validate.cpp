@@ -221,6 +221,15 @@ TEST_F(OutputFiles, AFailedWriteLeavesTheExistingFileAndNoTemporary) {
   EXPECT_THROW(write_file_atomically((dir / "no_such_dir" / "x").string(), "x"), OutputError);
 }
 
+// A resumed run removes what a killed writer left (is_temporary_name) and nothing else.
+TEST_F(OutputFiles, TemporariesAreKnownByName) {
+  const AtomicFile f((dir / "particles_000009.vtu").string());
+  EXPECT_TRUE(is_temporary_name(fs::path(f.temp()).filename().string())) << f.temp();
+  for (const char* old : {"series.csv.tmp1234", "checkpoint.bin.tmp"}) EXPECT_TRUE(is_temporary_name(old)) << old;
+  for (const char* kept : {"series.csv", "x.tmp.12", "x.tmp.12.", "x.tmp.a.1", "x.tmpl", "tmp.csv"})
+    EXPECT_FALSE(is_temporary_name(kept)) << kept;
+}
+
 TEST_F(OutputFiles, AnOutputThatIsAnInputIsRefusedByIdentity) {
   const fs::path a = dir / "a.json", b = dir / "b.json";
   write_file_atomically(a.string(), "a");

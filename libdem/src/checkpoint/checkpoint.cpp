@@ -1,4 +1,5 @@
 #include "grains/checkpoint/checkpoint.h"
+#include "grains/shape/output_file.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -465,17 +466,11 @@ void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64
   std::string bytes = std::move(buf).str();
   const std::uint64_t sum = checksum64(bytes.data(), bytes.size());
   bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-    if (!os) throw CheckpointError(tmp + ": cannot write");
-    os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    os.flush();
-    if (!os) throw CheckpointError(tmp + ": write failed");
+  try {
+    write_file_atomically(path, bytes);
+  } catch (const OutputError& e) {
+    throw CheckpointError(e.what());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw CheckpointError(path + ": cannot rename the checkpoint into place: " + ec.message());
 }
 
 void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash,

@@ -13,6 +13,7 @@
 #include "grains/contact/contact.h"
 #include "grains/contact/gjk.h"
 #include "grains/dem/world.h"
+#include "grains/shape/output_file.h"
 
 namespace grains::dem {
 
@@ -101,14 +102,11 @@ void write_stl(const std::string& path, const std::vector<std::array<Vec3, 3>>& 
     o << "    endloop\n  endfacet\n";
   }
   o << "endsolid " << name << "\n";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream os(tmp, std::ios::trunc);
-    os << o.str();
-    os.flush();
-    if (!os) throw StlError(tmp + ": cannot write");
+  try {
+    write_file_atomically(path, o.str());
+  } catch (const OutputError& e) {
+    throw StlError(e.what());
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw StlError(path + ": cannot rename " + tmp + " into place");
 }
 
 FacetMesh FacetMesh::build(const std::vector<std::array<Vec3, 3>>& triangles, std::size_t* dropped) {

@@ -9,7 +9,8 @@
 #include <sstream>
 #include <vector>
 
-#include "dem/atomic_file.h"
+#include "dem/csv_resume.h"
+#include "grains/shape/output_file.h"
 #include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/effects.h"
 #include "grains/dem/mesh_wall.h"
@@ -57,15 +58,14 @@ RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool pro
   const bool append = resumed && fs::exists(csv);
   const OutputsRecord rec = parse_record(resume_record);
   if (resumed) {
-    // A run killed while writing left the temporaries of its atomic writes ("NAME.tmpPID",
-    // "checkpoint.bin.tmp", a walls frame's ".probe"): never listed, never complete.
+    // A run killed while writing left the temporaries of its atomic writes
+    // (grains/shape/output_file.h) and a walls frame's ".probe": never listed, never complete.
     for (const fs::path& folder : {fs::path(dir_), fs::path(dir_) / "vtk"}) {
       std::error_code ec;
       std::vector<fs::path> stale;
       for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
-        const auto t = name.rfind(".tmp");
-        const bool tmp = t != std::string::npos && name.find_first_not_of("0123456789", t + 4) == std::string::npos;
+        const bool tmp = is_temporary_name(name);
         const bool probe = name.size() > 6 && name.compare(name.size() - 6, 6, ".probe") == 0;
         if ((tmp || probe) && it->is_regular_file()) stale.push_back(it->path());
       }

@@ -26,7 +26,7 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include "grains/shape/poly_superellipsoid.h"
-#include "dem/atomic_file.h"
+#include "grains/shape/output_file.h"
 
 namespace grains::dem {
 
@@ -162,11 +162,11 @@ void configure(Writer* w, const VtkWriteOptions& o) {
 
 template <class Writer, class Data>
 void write_atomically(const fs::path& path, Data* data, const VtkWriteOptions& o) {
-  output::AtomicPath tmp(path);
+  AtomicFile tmp(path.string());
   vtkNew<Writer> w;
   configure(w.Get(), o);
   w->SetInputData(data);
-  w->SetFileName(tmp.temp().string().c_str());
+  w->SetFileName(tmp.temp().c_str());
   if (w->Write() != 1) throw std::runtime_error("cannot write VTK file " + path.string());
   tmp.commit();
 }

@@ -10,7 +10,7 @@
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
 
-#include "dem/atomic_file.h"
+#include "grains/shape/output_file.h"
 #include "grains/demio/vtk_output.h"
 
 namespace grains::dem {
@@ -55,7 +55,7 @@ void write_pvd(const fs::path& path, const std::vector<PvdEntry>& entries) {
        << "\"/>\n";
   }
   os << "  </Collection>\n</VTKFile>\n";
-  output::write_text_atomically(path, os.str());
+  write_file_atomically(path.string(), os.str());
 }
 
 std::vector<PvdEntry> read_pvd(const fs::path& path) {

@@ -38,7 +38,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
-#include "dem/atomic_file.h"
+#include "grains/shape/output_file.h"
 #include "grains/demio/vtk_output.h"
 #include "grains/shape/mesh.h"
 
@@ -550,11 +550,11 @@ RenderResult render_run(const fs::path& run_dir, const fs::path& png_in, const R
     fs::create_directories(png.parent_path(), ec);
     if (ec) throw std::runtime_error(png.parent_path().string() + ": cannot create: " + ec.message());
   }
-  dem::output::AtomicPath tmp(png);
+  AtomicFile tmp(png.string());
   vtkNew<vtkPNGWriter> writer;
   trap.watch(writer);
   writer->SetInputConnection(grab->GetOutputPort());
-  writer->SetFileName(tmp.temp().string().c_str());
+  writer->SetFileName(tmp.temp().c_str());
   writer->Write();
   if (!trap.errors.empty() || !fs::is_regular_file(tmp.temp()) || fs::file_size(tmp.temp(), ec) == 0)
     throw std::runtime_error("cannot write " + png.string() + (trap.errors.empty() ? "" : ": " + trap.errors));

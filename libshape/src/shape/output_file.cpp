@@ -52,6 +52,17 @@ void write_file_atomically(const std::string& path, const std::string& bytes) {
   f.commit();
 }
 
+bool is_temporary_name(const std::string& name) {
+  const auto t = name.rfind(".tmp");
+  if (t == std::string::npos) return false;
+  const std::string rest = name.substr(t + 4);
+  // "", "PID" (earlier writers) or ".PID.N" (AtomicFile).
+  if (rest.find_first_not_of("0123456789") == std::string::npos) return true;
+  const auto dot = rest.find('.', 1);
+  return rest[0] == '.' && dot != std::string::npos && dot > 1 && dot + 1 < rest.size() &&
+         rest.find_first_not_of("0123456789", 1) == dot && rest.find_first_not_of("0123456789", dot + 1) == std::string::npos;
+}
+
 bool same_file(const std::string& a, const std::string& b) {
   struct stat sa {}, sb {};
   if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;

@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dem/atomic_file.h"
+#include "dem/csv_resume.h"
 #include "grains/dem/triaxial.h"
 #include "grains/dem/world.h"
 

@@ -1,5 +1,6 @@
-// Every file grains writes goes through here (tools/ and libshape; libdem's run folder has
-// its own AtomicPath for the series it appends to), so that
+// Every file grains writes goes through here (tools/, libshape, libdem's run folder,
+// checkpoints and renders; a CSV a resumed run appends to is rewritten through it when cut),
+// so that
 //   - nothing is ever half-written: the bytes go to a temporary file beside the target,
 //     renamed over it only once complete (rename() within one folder is atomic on POSIX);
 //   - a failed command never touches an existing output: until commit() the target is
@@ -42,6 +43,11 @@ class AtomicFile {
   std::string target_, temp_;
   bool done_ = false;
 };
+
+// True when `name` (a file name, no folder) is an AtomicFile temporary ("TARGET.tmp.PID.N"),
+// or one of the earlier writers' ("TARGET.tmpPID", "TARGET.tmp"): left only by a process
+// killed while writing, never complete, safe to remove.
+bool is_temporary_name(const std::string& name);
 
 // write + commit of one text or binary string.
 void write_file_atomically(const std::string& path, const std::string& bytes);
