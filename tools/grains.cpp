@@ -19,7 +19,7 @@ std::vector<Command>& registry() {
 
 int main(int argc, char** argv) {
   // OpenMP threads that spin while they wait make two threads many times slower than one on
-  // a host busy with other work (bench/dem.md, "Threads on a busy host"); passive waiting
+  // a host busy with other work (measured in bench/dem.md); passive waiting
   // costs little when idle. libgomp reads the policy once, before main, so unless the user
   // chose one (OMP_WAIT_POLICY or GOMP_SPINCOUNT) grains starts itself again with it set.
   if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {

@@ -4,12 +4,12 @@
 // contiguous range keeps most of a thread's particles its own; the integration loops
 // (schedule(static)) write those particles on the same core. An interleaved schedule
 // (dynamic or static with small chunks) made each core fetch the other's particle and pair
-// cache lines every step: on the settled 1000-grain poly packing the two threads' contact
-// loops then took 27 % more CPU in all than one thread, and schedule(dynamic, 64) ran 20 %
-// slower than one plain static split (bench/dem.md, "Two threads").
+// cache lines every step: on a settled poly packing the two threads' contact loops then took
+// more CPU in all than one thread, and schedule(dynamic, 64) ran slower than one plain
+// static split (measured in bench/dem.md).
 // Why balanced: a pair that touches costs tens of times one whose bounding spheres are apart
 // or whose gap is proven, and touching pairs crowd where the packing is dense (the bottom
-// of a settled box), so equal counts left one thread with 45 % more work.
+// of a settled box), so equal counts leave one thread with much more work.
 #pragma once
 
 #include <cstddef>

@@ -313,9 +313,8 @@ Solution solve_pair(Map& map, const PosedShape& a, const PosedShape& b, const Op
       // per face through the corner, and from the centre direction LM fell into a deeper one
       // (some with no small curvature to flag them; tests/contact/test_contact_hard.cpp,
       // ShallowOverlapsOfPointedShapes; bench/contact_pointed.cpp). A DEM contact is warm
-      // from its first touch and tracks the right minimum (none of 18000 approaches, each 40
-      // warm steps from a gap to an overlap of 1e-6 to 1e-2 of the size, went wrong): no
-      // cost there.
+      // from its first touch and tracks the right minimum (bench/contact_pointed.cpp walks
+      // warm approaches from a gap to deep overlaps): no cost there.
       const double rmin = std::min(a.shape->mean_radius(), b.shape->mean_radius());
       const bool sharp = s.curvature < 0.05 * rmin;
       const bool deep = s.h > 0.05 * rmin;

@@ -35,7 +35,7 @@ struct SideJacobian {
 // The plain test: every component of the unit local direction u within a relative `window` of
 // the cached direction u0's; the expansion's error is below coef x rho^2 (rho: the largest
 // relative change of a component). Near a flat face (u0 with components of 1e-3 and less:
-// grains resting face to face or on a wall, 79 % of the failed tests in a settled e = 0.5
+// grains resting face to face or on a wall, most of the failed tests in a settled
 // packing) that test fails at nearly every step although those components carry almost
 // nothing of the depth. The face test (shapes whose exponents are both <= 1 or both >= 1:
 // cap_scale > 0) passes
@@ -43,11 +43,11 @@ struct SideJacobian {
 // weighted by each component's share s_i = u0_i x0_i / (u0 . x0) of the depth,
 // kFaceDepth x coef x sum s_i rho_i^2, within the same budget, and the point's own error
 // bound, kFacePoint x max rho_i |x0_i|, within point_tol (face_point_tol below); for shapes
-// with one exponent below 1 and the other above (`across`) that bound failed by 28-34x, and
+// with one exponent below 1 and the other above (`across`) that bound does not hold, and
 // kFacePointAcross x max(max rho_i |x0_i|, rho x the largest off-axis |x0_i|) is used.
-// Constants from bench/reuse_faces.cpp: over 2e6 face-near directions (1-2 components down
-// to 1e-14) of shapes with e1, e2 in [0.1, 1] the largest ratios were 0.80 and 2.16; with
-// e1, e2 in [1, 1.95], 0.005 and 1.5; across 1 (the wider point bound), 1.11 and 3.4.
+// The constants bound, with margin, the largest error ratios that bench/reuse_faces.cpp
+// measures over face-near directions (components down to 1e-14) of shapes with both
+// exponents below 1, both above, and across 1.
 struct ReuseWindow {
   double coef = 0;       // support_reuse_coefficient of the shape
   double budget = 0;     // the error either test may leave (<= 0: never reuse); window = sqrt(budget / coef)
@@ -104,11 +104,11 @@ inline constexpr double kFaceDepth = 4, kFacePoint = 5, kFacePointAcross = 10;
 
 // Error coefficient of a shape's support reuse, as a length: the first-order Taylor
 // expansion of the support map at a unit direction u0, used at u with every component
-// within a relative rho of u0's, is off by at most coef x rho^2. Measured over random
-// directions and radii 0.5-2 (bench/contact.md, "Support reuse"): max error / (rho^2 x mean
-// radius) = 0.05, 0.24, 0.73, 2.9, 10, 120 for e = 0.1, 0.5, 1, 1.4, 1.7, 1.9, which
-// 0.5 (1 + k)^2 with k = e / (2 - e) (the map's largest power) bounds by 1.7-10x; the
-// largest radius instead of the mean adds margin for elongated shapes.
+// within a relative rho of u0's, is off by at most coef x rho^2. The measured ratio max
+// error / (rho^2 x mean radius) over random directions and radii (bench/contact.md) grows
+// steeply as an exponent nears 2, and 0.5 (1 + k)^2 with k = e / (2 - e) (the map's
+// largest power) bounds it at every e; the largest radius instead of the mean adds margin
+// for elongated shapes.
 inline double support_reuse_coefficient(const PolySuperellipsoid& s) {
   const double k1 = 1.0 + s.max_power();
   return 0.5 * k1 * k1 * s.max_radius();
@@ -117,7 +117,7 @@ inline double support_reuse_coefficient(const PolySuperellipsoid& s) {
 // The reuse limits of a shape for a contact whose last depth allowed `budget` of error
 // (half of reuse_tol x that depth; 0: none), the face test's point error within point_tol.
 // Inline, without a division or square root: it runs for both shapes of every touching pair
-// each step (as a call it was 2.5 % of a shearing poly-superellipsoid step).
+// each step (as a call it showed in the profile of a shearing poly-superellipsoid step).
 inline ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, double point_tol) {
   ReuseWindow w;
   if (!(budget > 0)) return w;
@@ -125,7 +125,7 @@ inline ReuseWindow reuse_window(const PolySuperellipsoid& s, double budget, doub
   w.budget = budget;
   // The face test: relative changes up to 0.1 / (1 + k), well within the expansion's reach
   // for the map's largest power k. With one exponent below 1 and the other above the point's
-  // plain face bound failed by 28-34x (bench/reuse_faces.cpp): those shapes take the wider one.
+  // plain face bound does not hold (bench/reuse_faces.cpp): those shapes take the wider one.
   const double e1 = s.e1(), e2 = s.e2();
   w.cap_scale = 10 * (1 + s.max_power());
   w.across = (e1 < 1 && e2 > 1) || (e1 > 1 && e2 < 1);

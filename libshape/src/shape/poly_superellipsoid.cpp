@@ -225,9 +225,8 @@ Vec3 PolySuperellipsoid::support(const Vec3& n_in) const {
 //
 // Cost: per level one log, two exp and one log1p instead of the four pow() of the direct
 // form: q^p = q * q^(e/(2-e)) reuses the minor factor's power, and
-// (1+s)^((2-e)/2) = (1+s) (1+s)^(-e/2) reuses the major one. An A/B run of both versions in
-// one process (bench/shape.md) measured the general path ~25-30 % faster, results equal to
-// 1e-15.
+// (1+s)^((2-e)/2) = (1+s) (1+s)^(-e/2) reuses the major one. The results equal the direct
+// form's to 1e-15; the A/B timing of both is in bench/shape.md.
 namespace {
 
 struct Split {

@@ -65,8 +65,8 @@ class UnstableRun : public std::runtime_error {
 // run goes exactly as without it.
 struct StabilityGuard {
   bool enabled = true;
-  // Every 100 steps keeps its cost near 0.3 % of a sphere packing's step (bench/dem.md,
-  // "Stability guard"); an unstable step blows up overlaps within tens of steps.
+  // Every 100 steps keeps its cost a small fraction of even a sphere packing's step (measured
+  // in bench/dem.md); an unstable step blows up overlaps within tens of steps.
   std::int64_t every = 100;
   std::int64_t sync = 0;
   // An overlap (particle-particle, plane or facet wall) beyond this fraction of the smaller

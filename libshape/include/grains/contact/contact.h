@@ -63,20 +63,20 @@ struct Options {
   // derivative at a local direction within a small window of the one last evaluated
   // exactly for this pair come from its Taylor expansion there (first order, plus the
   // second-order term along the direction) instead of being evaluated (the transcendental
-  // calls were half a settled step). The window is sized so that the expansion's error
+  // calls dominate a settled step). The window is sized so that the expansion's error
   // bound changes the depth by at most reuse_tol x depth; the bound is checked again at the
   // answer and the pair re-solved exactly if it fails, and separated answers are always
   // exact (proven gaps stay proofs). 0: never reuse. Only callers that keep a cache per
-  // pair (a DEM) are affected. On a settled packing the default changed the depth by a
-  // 99th percentile of 4e-11 of it (the rounding of the exact path; the detector's own
-  // spread reaches 3e-3 there). docs/contact.md ("Support reuse"), bench/contact.md.
+  // pair (a DEM) are affected. On a settled packing the default changes the depth by about
+  // the rounding of the exact path, far inside the detector's own spread: docs/contact.md,
+  // bench/contact.md.
   double reuse_tol = 1e-4;
   // Hybrid: a cold start (no warm normal) on pointed shapes (an exponent above 1.4) that finds a
   // contact starts LM again from the shapes' axes and around the answer and keeps the
-  // shallowest: from the centre direction alone it stopped at a deeper local minimum in
-  // 0.8 % of 1 %-deep overlaps of e in [1.4, 1.95], up to 29 % too deep. Costs 6-16x the
-  // support calls of such cold contacts (a DEM's contacts are warm from their first touch:
-  // no cost there). false: the seed's single start (bench/contact.md compares both).
+  // shallowest: from the centre direction alone it can stop at a deeper local minimum of
+  // such shapes. Costs several times the support calls of such cold contacts (a DEM's
+  // contacts are warm from their first touch: no cost there). false: the seed's single
+  // start (bench/contact.md compares both).
   bool cold_multistart = true;
   int max_iterations = 30;  // LM iterations before the hybrid hands over to GJK
   int max_gjk_iterations = 64;
@@ -100,7 +100,7 @@ struct Result {
 
 // What the bounding prefilter needs of one shape, about its mass centre: computed once per
 // SHAPE (not per pose, not per pair) and cached by the caller (a DEM shape table), because
-// the exact radius costs ~1600 support calls (bench/contact.md). Both parts are exact up to
+// the exact radius costs many support calls (bench/contact.md). Both parts are exact up to
 // rounding (grains/shape/bounds.h), so the prefilter is as tight as these volumes allow and
 // never rejects a real contact.
 struct Bound {
@@ -108,8 +108,8 @@ struct Bound {
   Vec3 box_centre = Vec3::Zero();    // exact AABB of the shape in SHAPE axes, relative to
   Vec3 box_half = Vec3::Zero();      //   the mass centre: centre and half-extents
   // The solvers' length scale for this shape, cheap_bounding_radius (below): their
-  // tolerances were tuned against it. Kept here because a settled step asked for it twice
-  // per touching pair (2 % of the step); 0: computed by the call.
+  // tolerances were tuned against it. Kept here because a settled step asks for it twice
+  // per touching pair; 0: computed by the call.
   double length_scale = 0;
   // For the shape scaled by s about its geometric centre (the mass centre scales with it).
   // length_scale * s may differ from the scaled shape's own in the last bit: a caller that
@@ -126,7 +126,7 @@ inline Bound bound(const PosedShape& p) { return bound(*p.shape, p.mass_centre);
 // for the next step (also written for separated pairs: the separating axis found; left
 // alone when the prefilter rejects the pair).
 // bound_a, bound_b: the shapes' cached bounds (bound() above; what a DEM passes). Without
-// one it is computed here (exact, ~1 ms and allocating: fine for `grains contact`, not for
+// one it is computed here (exact, slow and allocating: fine for `grains contact`, not for
 // a simulation loop). The result does not depend on whether they were passed.
 // Prefilter, both tests conservative: (1) centre distance > radius_a + radius_b; (2) the
 // shapes' exact boxes, posed (oriented boxes), are disjoint: separating-axis test on their
@@ -206,7 +206,7 @@ bool prefilter_rejects(const PosedShape& a, const PosedShape& b, const Bound& bo
                        Result* out = nullptr);
 
 // The former O(1) prefilter radius, kept for comparison (bench, tests): a ball about the
-// mass centre that contains the shape, 8-50 % larger than the exact one (largest radius +
+// mass centre that contains the shape, larger than the exact one (largest radius +
 // |mass centre| for e1, e2 >= 1, else the octant box's farthest corner). No longer the
 // prefilter's: the solvers' length scale (Bound::length_scale).
 double cheap_bounding_radius(const PolySuperellipsoid& shape, const Vec3& mass_centre);

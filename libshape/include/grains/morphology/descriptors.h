@@ -82,8 +82,8 @@ double convex_hull_volume(const std::vector<Vec3>& points);
 
 // From a fitted shape (shape frame): exact volume and inertia (closed form); surface area
 // from watertight surface meshes with resolution/2 and `resolution` cells per cube-face edge
-// and one Richardson step (64: relative error 4e-8 sphere, 6e-5 rounded cube, 2e-4 for an
-// e2 = 1.4 poly-superellipsoid; bench/scanio.md); orientation tensor from the finer mesh;
+// and one Richardson step (the default 64's relative errors per shape kind are measured in
+// bench/scanio.md); orientation tensor from the finer mesh;
 // minimum-volume box with exact extents (support function); convexity 1 (a
 // poly-superellipsoid with 0 < e1, e2 < 2 is convex); asymmetry and angularity from the
 // parameters. Throws std::invalid_argument for resolution < 2.
