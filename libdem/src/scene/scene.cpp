@@ -379,7 +379,7 @@ PolySuperellipsoid make_shape(const ShapeGen& g, std::mt19937_64& rng, std::size
   double f = uniform(rng, g.scale);
   if (g.diameter || g.sieve) {
     const double d = g.sieve ? g.sieve->sample(std::uniform_real_distribution<double>(0, 1)(rng)) : uniform(rng, *g.diameter);
-    const double deq = std::cbrt(6 * mass_properties(s).volume / M_PI);
+    const double deq = library::equivalent_diameter(mass_properties(s).volume);
     f *= d / deq;
   }
   if (f != 1) {
