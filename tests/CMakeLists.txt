@@ -1,3 +1,6 @@
+# The real scans and reference data (CI has them beside the checkout); a worktree elsewhere
+# points here with -DGRAINS_SHARED_DIR=...
+set(GRAINS_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "folder holding data/scans and reference")
 # One GoogleTest executable per folder (tests/shape -> test_shape, ...). tests/support holds
 # shared helpers (random shapes and poses, matchers). Folders whose module needs the heavy
 # dependencies are skipped when GRAINS_WITH_HEAVY is OFF (the sanitizer build): the
@@ -36,7 +39,7 @@ foreach(dir IN LISTS test_dirs)
   endif()
   target_compile_definitions(test_${name} PRIVATE
     GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    GRAINS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    GRAINS_SHARED_DIR="${GRAINS_SHARED_DIR}"
     GRAINS_BINARY_DIR="${CMAKE_BINARY_DIR}")
   # Test discovery at run time keeps the configure step cheap; a per-test timeout catches hangs.
   gtest_discover_tests(test_${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600 LABELS ${name}

@@ -28,7 +28,7 @@ struct CtArgs {
   double sigma = 0.75;
   std::size_t max_vertices = 5000;
   std::string solver = "ceres", objective = "radial";
-  std::size_t max_points = 4000;
+  std::size_t max_points = 0;
   int starts = 3, threads = 0;
   bool quiet = false;
 };
@@ -97,6 +97,12 @@ void run(const CtArgs& a) {
     co.fit.solver = fit::parse_solver(a.solver);
     co.fit.objective = fit::parse_objective(a.objective);
     co.fit.max_points = a.max_points;
+    // A grain's surface is a smooth, noise-free cloud of thousands of vertices: a well-spread
+    // subsample of 1000 grown until the fit settles (docs/fit.md, "Big clouds") fits it as
+    // closely as all of them, and the screening of the starts needs fewer still.
+    co.fit.subsample_above = 1500;
+    co.fit.subsample_start = 1000;
+    co.fit.screening_points = 1000;
     co.fit.starts = a.starts;
     co.fit.validate();
   } catch (const fit::FitError& e) {
@@ -186,7 +192,7 @@ void setup(CLI::App& sub) {
   sub.add_option("--solver", a->solver, "ceres (default) or ipopt")->check(CLI::IsMember({"ceres", "ipopt"}));
   sub.add_option("--objective", a->objective, "radial (default) or inside-outside")
       ->check(CLI::IsMember({"radial", "inside-outside"}));
-  sub.add_option("--max-points", a->max_points, "surface points per fit's final solve (default 4000; 0: all)");
+  sub.add_option("--max-points", a->max_points, "surface points per fit's final solve, a stride subsample (default 0: a voxel-grid subsample of 1000 points, doubled until the fit settles)");
   sub.add_option("--starts", a->starts, "axis assignments tried, 1..3 (default 3)");
   sub.add_option("--threads", a->threads, "grains fitted in parallel (default: all cores)");
   sub.add_flag("-q,--quiet", a->quiet, "no progress bar");

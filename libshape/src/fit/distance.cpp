@@ -67,6 +67,56 @@ void minimise_on_chart(const Chart& X, const Vec3& p, double size, Vec3& u, Vec3
   }
 }
 
+// Outward unit normal at the surface point d_s(u) u of the ray along the unit vector u: the
+// direction of grad F(u) (grad F is homogeneous), with the same scaling as
+// ray_surface_distance (every power of order one).
+Vec3 ray_normal(const double* s, const Vec3& u) {
+  const double e1 = s[6], e2 = s[7];
+  const double rx = u[0] >= 0.0 ? s[0] : s[1];
+  const double ry = u[1] >= 0.0 ? s[2] : s[3];
+  const double rz = u[2] >= 0.0 ? s[4] : s[5];
+  const double ax = std::abs(u[0]) / rx, ay = std::abs(u[1]) / ry, az = std::abs(u[2]) / rz;
+  double gx = 0, gy = 0, gz = 0;
+  if (az > 0) gz = std::pow(az, 2.0 / e2 - 1.0) / rz;
+  const bool x_major = ax >= ay;
+  const double m = x_major ? ax : ay;
+  if (m > 0) {
+    const double q = (x_major ? ay : ax) / m;
+    const double common = std::pow(m, 2.0 / e2 - 1.0) * std::pow(1.0 + std::pow(q, 2.0 / e1), e1 / e2 - 1.0);
+    const double g_major = common, g_minor = q > 0 ? common * std::pow(q, 2.0 / e1 - 1.0) : 0.0;
+    gx = (x_major ? g_major : g_minor) / rx;
+    gy = (x_major ? g_minor : g_major) / ry;
+  }
+  const Vec3 g(std::copysign(gx, u[0]), std::copysign(gy, u[1]), std::copysign(gz, u[2]));
+  const double n = g.norm();
+  return n > 0 && std::isfinite(n) ? Vec3(g / n) : u;
+}
+
+// The cheap projection that serves most points of a big cloud: from the ray point of u, move
+// to the ray point of the foot of p on the tangent plane, until p - x lies along the normal
+// (the bracket's two bounds meet). Converges fast where the point is closer to the surface
+// than the surface's radius of curvature (most scan points); returns false where it does not
+// (sharp rims, deep inside), and the caller falls back to the full local search.
+// `upper` = |p - x| (a real surface point), `plane` = n . (p - x) (signed, the supporting
+// plane at x).
+bool project_fast(const double* s, const Vec3& p, double size, Vec3 u, Vec3& x, double& upper, double& plane) {
+  const double tol = 1e-12 * size;
+  for (int it = 0; it < 20; ++it) {
+    x = detail::ray_surface_distance(s, u.data()) * u;
+    const Vec3 n = ray_normal(s, u);
+    const Vec3 r = p - x;
+    upper = r.norm();
+    plane = n.dot(r);
+    if (!std::isfinite(upper) || !std::isfinite(plane)) return false;
+    if (upper - std::abs(plane) <= tol) return true;
+    const Vec3 foot = p - plane * n;
+    const double fn = foot.norm();
+    if (!(fn > 1e-12 * size)) return false;
+    u = foot / fn;
+  }
+  return false;
+}
+
 // Local search from the surface point in direction u0: the closest surface point of the
 // basin p falls in there. Returns the signed distance, `acc` the bracket's gap, `xs` the
 // surface point.
@@ -260,20 +310,49 @@ double SurfaceDistance::spacing() const { return impl_->h; }
 
 double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
   const Impl& m = *impl_;
+  const double size = m.shape.max_radius();
+  // The ray through p decides inside/outside (F(p) < 1 exactly when |p| < d_s(p/|p|)).
+  const double len = p.norm();
+  const Vec3 u0 = len > 1e-12 * size ? Vec3(p / len) : Vec3(0, 0, 1);
+  const bool inside = len < detail::ray_surface_distance(m.s, u0.data());
+  // A local search from direction u: the cheap projection, or the full one where it fails.
+  auto local = [&](const Vec3& u, double& a, Vec3& x) {
+    double upper, plane;
+    if (project_fast(m.s, p, size, u, x, upper, plane)) {
+      a = std::abs(upper - std::abs(plane));
+      return inside ? -std::min(upper, std::abs(plane)) : upper;
+    }
+    return refine(m.shape, m.s, p, u, a, x);
+  };
+  double acc = 0;
+  Vec3 x;
+  // Outside the (convex) shape |x - p| has one local minimum on the surface, and the
+  // supporting plane at any surface point is a lower bound: a converged projection from the
+  // ray is the answer, bracketed by [n . (p - x), |p - x|].
+  if (!inside) {
+    double upper, plane;
+    if (project_fast(m.s, p, size, u0, x, upper, plane) && plane >= 0) {
+      if (accuracy) *accuracy = upper - plane;
+      return upper;
+    }
+  }
   // Bracket globally: the closest surface point x* has a sample within h/2, so that sample
   // lies within d* + h/2 of p, and d* <= the distance of any refined surface point. Refine
-  // from the nearest sample. Outside the (convex) shape |x - p| has one local minimum on the
-  // surface, so that is the answer. Inside there is one per nearby face (the far face of a
-  // thin slab, the wall beside a flat top): refine also from every sample in the ball of
-  // radius (best + h) that is not within h/2 of a start or a surface point already reached,
-  // at most kMaxStarts in all.
+  // from the nearest sample. Outside the (convex) shape that is the answer. Inside there is
+  // one local minimum per nearby face (the far face of a thin slab, the wall beside a flat
+  // top): refine also from every sample in the ball of radius (best + h) that is not within
+  // h/2 of a start or a surface point already reached, at most kMaxStarts in all.
   constexpr int kMaxStarts = 8;
   int j0 = 0;
   double d2 = std::numeric_limits<double>::infinity();
   m.tree.nearest(0, p, j0, d2);
-  double acc = 0;
-  Vec3 x;
-  double best = refine(m.shape, m.s, p, m.dirs[j0], acc, x);
+  double best = local(m.dirs[j0], acc, x);
+  // A point on the surface to rounding: no other surface point can be closer than 0 by more
+  // than this distance itself, which is its accuracy.
+  if (best < 0 && -best <= 1e-9 * size) {
+    if (accuracy) *accuracy = std::max(acc, -best);
+    return best;
+  }
   if (best < 0) {
     std::vector<Vec3> reached{x, m.pts[j0]};
     std::vector<std::pair<double, int>> cand;
@@ -290,7 +369,7 @@ double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
       if (near) continue;
       double a = 0;
       Vec3 xj;
-      const double dj = refine(m.shape, m.s, p, m.dirs[j], a, xj);
+      const double dj = local(m.dirs[j], a, xj);
       ++starts;
       reached.push_back(m.pts[j]);
       reached.push_back(xj);

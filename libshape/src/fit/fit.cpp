@@ -162,6 +162,52 @@ detail::SolveOutcome run_solver(Solver s, const detail::Problem& pr, const detai
   return s == Solver::Ceres ? detail::solve_ceres(pr, x0) : detail::solve_ipopt(pr, x0);
 }
 
+// Big clouds (docs/fit.md, "Big clouds"): the final solve on a voxel-grid subsample of
+// subsample_start points, doubled (each solve starting from the last) until the fitted
+// surface moves by less than subsample_tolerance between two sizes: the RMS change of the
+// points' signed radial distances (a change of the surface where the data are, blind to
+// the rotations a symmetric grain leaves free). `used` receives the last subsample rotated
+// into the start frame R0, `used_u` the same points unrotated.
+detail::SolveOutcome solve_growing(std::span<const Vec3> u, const Mat3& R0, detail::Problem& pr,
+                                   const detail::Params& x0, const FitOptions& opt, std::vector<Vec3>& used,
+                                   std::vector<Vec3>& used_u) {
+  std::size_t m = std::max<std::size_t>(opt.subsample_start, 100);
+  detail::SolveOutcome last;
+  bool have = false;
+  for (;;) {
+    // Within a factor 2 of every point: solve on all of them.
+    const bool all = 2 * m >= u.size();
+    std::vector<Vec3> sub_u;
+    if (all) {
+      sub_u.assign(u.begin(), u.end());
+    } else {
+      for (std::size_t i : io::voxel_grid_subsample(u, m)) sub_u.push_back(u[i]);
+    }
+    std::vector<Vec3> sub = rotate_all(sub_u, R0);
+    pr.points = sub;
+    const detail::SolveOutcome next = run_solver(opt.solver, pr, have ? last.params : x0);
+    if (!std::isfinite(next.cost)) throw FitError("the final solve ended at a non-finite cost: " + next.status);
+    bool settled = false;
+    if (have) {
+      double ss = 0;
+      for (const Vec3& p : sub) {
+        const auto& a = next.params;
+        const auto& b = last.params;
+        const double ra = detail::point_residual(a.shape.data(), a.centre.data(), a.quat.data(), p.data(), Objective::Radial);
+        const double rb = detail::point_residual(b.shape.data(), b.centre.data(), b.quat.data(), p.data(), Objective::Radial);
+        ss += (ra - rb) * (ra - rb);
+      }
+      settled = std::sqrt(ss / static_cast<double>(sub.size())) <= opt.subsample_tolerance;
+    }
+    last = next, have = true;
+    used = std::move(sub), used_u = std::move(sub_u);
+    if (settled || all) break;
+    m *= 2;
+  }
+  pr.points = used;
+  return last;
+}
+
 }  // namespace
 
 double detail::mean_cost(const Problem& pr, const Params& x) {
@@ -175,7 +221,8 @@ double detail::mean_cost(const Problem& pr, const Params& x) {
 
 namespace {
 
-FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::optional<double> mesh_vol) {
+FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::optional<double> mesh_vol,
+                   std::optional<double> known_hull) {
   const auto t0 = Clock::now();
   opt.validate();
   if (points.size() < 10)
@@ -240,12 +287,21 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
 
   // Final solve from the best start on all points (or the requested subsample).
   const Mat3 R0 = start_frame(axes, best_k);
-  const std::vector<Vec3> used = rotate_all(stride_subsample(u, opt.max_points), R0);
   detail::Problem pr = base;
-  pr.points = used;
   pr.max_iterations = opt.max_iterations;
   pr.tolerance = opt.tolerance;
-  detail::SolveOutcome fin = run_solver(opt.solver, pr, best.params);
+  // A big cloud solves on a grown subsample (`grown`); its true distances are then compared on
+  // that subsample and reported over every point.
+  const bool grown = opt.max_points == 0 && opt.subsample_above > 0 && u.size() > opt.subsample_above;
+  std::vector<Vec3> used, used_u;
+  detail::SolveOutcome fin;
+  if (grown) {
+    fin = solve_growing(u, R0, pr, best.params, opt, used, used_u);
+  } else {
+    used = rotate_all(stride_subsample(u, opt.max_points), R0);
+    pr.points = used;
+    fin = run_solver(opt.solver, pr, best.params);
+  }
   if (!std::isfinite(fin.cost)) throw FitError("the final solve ended at a non-finite cost: " + fin.status);
 
   // The distance stage: from the radial optimum, minimise the first-order true distance;
@@ -255,7 +311,8 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
     const auto& xs = x.shape;
     const PolySuperellipsoid sh({xs[0], xs[1], xs[2], xs[3], xs[4], xs[5]}, xs[6], xs[7]);
     const Quat q = Quat(R0) * Quat(x.quat[0], x.quat[1], x.quat[2], x.quat[3]);
-    return distance_stats(sh, R0 * Vec3(x.centre[0], x.centre[1], x.centre[2]), q, u, each);
+    return distance_stats(sh, R0 * Vec3(x.centre[0], x.centre[1], x.centre[2]), q,
+                          grown ? std::span<const Vec3>(used_u) : std::span<const Vec3>(u), each);
   };
   std::optional<DistanceStats> stage_stats;
   std::vector<double> stage_each;
@@ -299,6 +356,9 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
   rep.starts = opt.starts;
   rep.final_cost = fin.cost;
   rep.n_points = points.size();
+  rep.solve_points = used.size();
+  // A grown subsample's statistics are the subsample's: the report measures every point.
+  if (grown) stage_stats.reset();
   rep.radial_rms_distance = radial_rms;
   rep.distance_stage_kept = stage_kept;
   std::vector<double> dist_each;
@@ -318,7 +378,7 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
       throw FitError(std::string("the points' convex hull is degenerate: ") + e.what());
     }
   };
-  rep.hull_volume = hull_of(u);
+  rep.hull_volume = known_hull && *known_hull > 0 ? *known_hull : hull_of(u);
   std::vector<Vec3> inliers;
   if (opt.loss != Loss::None) {
     for (std::size_t i = 0; i < u.size(); ++i)
@@ -478,14 +538,14 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
 }  // namespace
 
 FitResult fit_points(std::span<const Vec3> points, const FitOptions& options) {
-  return fit_impl(points, options, std::nullopt);
+  return fit_impl(points, options, std::nullopt, std::nullopt);
 }
 
-FitResult fit_scan(const io::Scan& scan, const FitOptions& options) {
+FitResult fit_scan(const io::Scan& scan, const FitOptions& options, std::optional<double> hull_volume) {
   std::optional<double> mv;
   if (scan.closed && !scan.triangles.empty()) mv = std::abs(mesh_volume(scan.points, scan.triangles));
   try {
-    FitResult r = fit_impl(scan.points, options, mv);
+    FitResult r = fit_impl(scan.points, options, mv, hull_volume);
     r.centre += scan.offset;
     return r;
   } catch (ImplausibleFit& e) {

@@ -20,17 +20,7 @@ namespace {
 
 using std::string_view;
 
-std::vector<string_view> tokens(string_view line) {
-  std::vector<string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t s = i;
-    while (i < line.size() && !(line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    if (i > s) out.push_back(line.substr(s, i - s));
-  }
-  return out;
-}
+std::vector<string_view> tokens(string_view line) { return split_words(line); }
 
 bool to_u64(string_view t, std::uint64_t& v) {
   const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);

@@ -2,7 +2,9 @@
 // the PCL and CGAL headers stay inside read_pcl.cpp and read_cgal.cpp.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "grains/io/scan.h"
@@ -20,6 +22,23 @@ struct RawScan {
 // PLY, STL, OBJ, OFF through CGAL's polygon-soup readers (they read double PLY correctly).
 // Throws ScanError naming `path`.
 RawScan read_with_cgal(const std::string& path, ScanFormat format);
+// The words of a header line (separated by spaces, tabs or a trailing '\r').
+inline std::vector<std::string_view> split_words(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    const std::size_t s = i;
+    while (i < line.size() && !(line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    if (i > s) out.push_back(line.substr(s, i - s));
+  }
+  return out;
+}
+
+// PLY in the common layouts (a vertex element with x y z, optionally one face element with
+// one index list; ascii or binary) in one pass; nullopt for anything else or any value it
+// cannot parse, which read_with_cgal then reads (or reports). Call after check_declared_counts.
+std::optional<RawScan> read_ply_fast(const std::string& path);
 // PCD through PCL, converting each coordinate field by its declared type.
 RawScan read_pcd(const std::string& path);
 // Checks the counts a header declares (PLY elements, OFF vertices/faces, binary STL

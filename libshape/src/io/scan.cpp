@@ -429,6 +429,12 @@ Scan read_scan(const std::string& path) {
   detail::RawScan raw;
   switch (format) {
     case ScanFormat::Ply:
+      if (auto fast = detail::read_ply_fast(path)) {
+        raw = std::move(*fast);
+        break;
+      }
+      raw = detail::read_with_cgal(path, format);
+      break;
     case ScanFormat::Stl:
     case ScanFormat::Obj:
     case ScanFormat::Off: raw = detail::read_with_cgal(path, format); break;

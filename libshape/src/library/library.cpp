@@ -166,6 +166,7 @@ json to_json(const fit::FitReport& r) {
   j["solve_time_s"] = r.solve_time_s;
   j["final_cost"] = r.final_cost;
   j["n_points"] = r.n_points;
+  j["solve_points"] = r.solve_points;
   j["rms_distance"] = r.rms_distance;
   j["max_distance"] = r.max_distance;
   j["max_distance_index"] = r.max_distance_index;
@@ -237,6 +238,7 @@ fit::FitReport fit_report_from_json(const json& j, const std::string& where) {
   r.iterations = static_cast<int>(whole("iterations", 2147483647.0));
   r.starts = static_cast<int>(whole("starts", 2147483647.0));
   r.n_points = static_cast<std::size_t>(whole("n_points", 9007199254740992.0));
+  r.solve_points = static_cast<std::size_t>(whole("solve_points", 9007199254740992.0));
   boolean("distance_stage_kept", r.distance_stage_kept);
   r.radial_rms_distance = optional_number_from(j, "radial_rms_distance", where);
   r.max_distance_index = static_cast<std::size_t>(whole("max_distance_index", 9007199254740992.0));

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -168,11 +170,35 @@ AxisDescriptors inertia_axes(double volume, const Vec3& first, const Mat3& secon
   return make_axis_descriptors(len, es.eigenvectors());
 }
 
+// Hull vertices given to CGAL's box optimiser at most: its randomised search costs grow with
+// the points (a sphere-like scan of 1e6 points is nearly all hull), and the box orientation
+// is set by the hull's overall shape, which a spread subset already has.
+constexpr std::size_t kBoxPoints = 100;
+// Points above which a scan's convex hull is that of a voxel-grid subsample (describe_scan).
+constexpr std::size_t kHullPoints = 50000;
+
 AxisDescriptors box_axes(const std::vector<Vec3>& pts) {
   Vec3 len;
   Mat3 dirs;
-  detail::min_volume_box(pts, len, dirs);
-  return make_axis_descriptors(len, dirs);
+  if (pts.size() <= kBoxPoints) {
+    detail::min_volume_box(pts, len, dirs);
+    return make_axis_descriptors(len, dirs);
+  }
+  // The orientation from an evenly strided subset (the hull's vertices come sorted, so the
+  // stride spans the whole hull), the extents exactly from every vertex along it: a true
+  // enclosing box of all points, at most as large as the subset's optimum suggests.
+  std::vector<Vec3> sub;
+  sub.reserve(kBoxPoints);
+  const double step = static_cast<double>(pts.size()) / static_cast<double>(kBoxPoints);
+  for (std::size_t i = 0; i < kBoxPoints; ++i) sub.push_back(pts[static_cast<std::size_t>(static_cast<double>(i) * step)]);
+  detail::min_volume_box(sub, len, dirs);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  const Mat3 R = dirs.transpose();
+  for (const Vec3& p : pts) {
+    const Vec3 q = R * p;
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  }
+  return make_axis_descriptors(hi - lo, dirs);
 }
 
 void set_solid(Descriptors& d, double volume, double area) {
@@ -204,12 +230,29 @@ Descriptors describe_scan(const io::Scan& scan) {
   d.notes = scan.notes;
   std::vector<Vec3> hp;
   std::vector<detail::Tri> ht;
+  // A big scan's hull is taken over a voxel-grid subsample: the hull of a million points
+  // lying on a rounded surface has nearly a million vertices, and CGAL's hull then needs
+  // close to a gigabyte. Every point lies within `spread` of a kept one, so the full hull lies
+  // within `spread` of this one (its volume is short by at most about area x spread).
+  double spread = 0;
+  std::vector<Vec3> sub;
+  if (scan.points.size() > kHullPoints) {
+    for (std::size_t i : io::voxel_grid_subsample(scan.points, kHullPoints, &spread)) sub.push_back(scan.points[i]);
+  }
   try {
-    detail::convex_hull(scan.points, hp, ht);
+    detail::convex_hull(sub.empty() ? scan.points : sub, hp, ht);
   } catch (const std::exception& e) {
     throw io::ScanError(scan.path + ": " + e.what());
   }
   const detail::MeshIntegrals hull = detail::integrate(hp, ht);
+  if (!sub.empty()) {
+    std::ostringstream note;
+    note.precision(3);
+    note << "convex hull of a voxel-grid subsample of " << sub.size() << " of the " << scan.points.size()
+         << " points: every point within " << spread << " of it, so the hull volume is short by at most about "
+         << hull.area * spread << " (" << 100.0 * hull.area * spread / hull.volume << " %)";
+    d.notes.push_back(note.str());
+  }
   d.hull_volume = hull.volume;
   d.hull_area = hull.area;
   // The box from the hull's vertices: the same box, far fewer points for the optimiser.

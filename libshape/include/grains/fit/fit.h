@@ -75,6 +75,14 @@ struct FitOptions {
   // If > 0, the final solve uses at most this many points (deterministic stride subsample);
   // the distance report always uses every point.
   std::size_t max_points = 0;
+  // Big clouds (docs/fit.md, "Big clouds"): with max_points = 0 and more points than
+  // subsample_above, the final solve runs on a voxel-grid subsample of subsample_start points,
+  // doubled until the fitted surface moves by less than subsample_tolerance (of the grain's
+  // RMS size, RMS over the subsample's points) between two sizes; the distances are still
+  // reported over every point. 0 turns it off.
+  std::size_t subsample_above = 20000;
+  std::size_t subsample_start = 4000;
+  double subsample_tolerance = 1e-3;
   int threads = 1;  // threads inside one solve (Ceres residual evaluation)
   // Plausibility gate (docs/fit.md): the fitted volume, the fitted span along each fitted
   // axis and each radius must lie within this factor of the scan's own (its mesh or hull
@@ -100,6 +108,8 @@ struct FitReport {
   double solve_time_s = 0; // of which in the solvers (screening + final solve)
   double final_cost = 0;   // objective value at the optimum (normalised units)
   std::size_t n_points = 0;
+  // Points in the final solve (all, --max-points, or the grown subsample of a big cloud).
+  std::size_t solve_points = 0;
   // True point-to-surface distances over every point (scan units: the globally closest
   // point of the posed fitted surface), and relative to the SCAN's equivalent-volume radius
   // (scan_equivalent_radius), never the fit's.
@@ -157,7 +167,10 @@ FitResult fit_points(std::span<const Vec3> points, const FitOptions& options = {
 // Fit a scan: the points are the scan's (already centred by scan.offset); the returned
 // centre is in the file's frame (offset added back). A closed mesh's own volume is the
 // reference volume (mesh_volume); otherwise the hull's.
-FitResult fit_scan(const io::Scan& scan, const FitOptions& options = {});
+// `hull_volume`, if known (the scan descriptors' hull), saves computing the points' hull
+// again (a second of CGAL per million points).
+FitResult fit_scan(const io::Scan& scan, const FitOptions& options = {},
+                   std::optional<double> hull_volume = std::nullopt);
 
 // Signed true distance (positive outside) from points in the shape frame to one shape's
 // surface: the globally closest surface point. Built once per shape: a dense sampling of

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstddef>
 #include <stdexcept>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,14 @@ struct Scan {
 
   bool is_mesh() const { return !triangles.empty(); }
 };
+
+// Indices (ascending) of a well-spread subsample of about `target` points (within 20 %, or
+// all of them if there are no more): one point per occupied cell of a cubic voxel grid whose
+// edge is chosen for that count, the point nearest the cell's centre (docs/fit.md, "Big
+// clouds"). `spread` (if given) receives the largest distance of any point from the point
+// kept for its cell (0 when all are kept).
+std::vector<std::size_t> voxel_grid_subsample(std::span<const Vec3> points, std::size_t target,
+                                              double* spread = nullptr);
 
 // Reads PLY (ascii/binary, float/double), PCD, STL (ascii/binary), OBJ, OFF, XYZ/CSV/TXT.
 // Drops unused vertices, orients closed meshes outward, centres. Throws ScanError for an
