@@ -1,8 +1,7 @@
-// Voxel-grid subsampling of big clouds (docs/fit.md, "Big clouds"; the hull of big scans in
-// docs/morphology.md): one point per occupied
-// cell of a cubic grid, the one nearest the cell's centre, so that the subsample is spread
-// evenly over the surface whatever the scanner's density (PCL's VoxelGrid keeps the cell's
-// centroid instead, which is not a scanned point and lies inside a curved surface).
+// Voxel-grid subsampling of big clouds (docs/fit.md, "Big clouds"): one point per occupied
+// cell of a cubic grid, so that the subsample is spread evenly over the surface whatever the
+// scanner's density. PCL's VoxelGrid keeps the cell's centroid instead, which is not a
+// scanned point and lies inside a curved surface.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -20,11 +19,6 @@ struct Cells {
     const Vec3 t = (p - lo) / edge;
     const auto c = [&](int k) { return static_cast<std::uint64_t>(std::max(0.0, std::floor(t[k]))) & 0x1FFFFF; };
     return c(0) | (c(1) << 21) | (c(2) << 42);
-  }
-  Vec3 centre(const Vec3& p) const {
-    Vec3 t = (p - lo) / edge;
-    for (int k = 0; k < 3; ++k) t[k] = std::floor(t[k]) + 0.5;
-    return lo + edge * t;
   }
 };
 
@@ -61,13 +55,22 @@ std::vector<std::size_t> voxel_grid_subsample(std::span<const Vec3> pts, std::si
     if (ratio > 0.8 && ratio < 1.25) break;
     g.edge *= std::clamp(std::sqrt(ratio), 0.5, 2.0);
   }
-  // Per cell the point nearest its centre (ties: the first in input order).
-  std::unordered_map<std::uint64_t, std::pair<double, std::size_t>> best;
+  // Per cell one point drawn by a hash of its index, blind to where in the cell it lies: the
+  // point nearest the cell's centre (or the centroid) would favour points whose noise moves
+  // them towards the centre, widening the subsample's scatter about the surface (measured:
+  // twice the noise on a noisy cloud) and pulling the fit.
+  auto draw = [](std::uint64_t x) {
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  };
+  std::unordered_map<std::uint64_t, std::pair<std::uint64_t, std::size_t>> best;
   best.reserve(2 * target);
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const double d2 = (pts[i] - g.centre(pts[i])).squaredNorm();
-    auto [it, fresh] = best.try_emplace(g.key(pts[i]), d2, i);
-    if (!fresh && d2 < it->second.first) it->second = {d2, i};
+    const std::uint64_t r = draw(i);
+    auto [it, fresh] = best.try_emplace(g.key(pts[i]), r, i);
+    if (!fresh && r < it->second.first) it->second = {r, i};
   }
   out.reserve(best.size());
   for (const auto& [k, v] : best) out.push_back(v.second);

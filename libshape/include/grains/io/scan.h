@@ -54,7 +54,7 @@ struct Scan {
 
 // Indices (ascending) of a well-spread subsample of about `target` points (within 20 %, or
 // all of them if there are no more): one point per occupied cell of a cubic voxel grid whose
-// edge is chosen for that count, the point nearest the cell's centre (docs/fit.md, "Big
+// edge is chosen for that count, one point drawn per cell by a hash of its index (docs/fit.md, "Big
 // clouds"). `spread` (if given) receives the largest distance of any point from the point
 // kept for its cell (0 when all are kept).
 std::vector<std::size_t> voxel_grid_subsample(std::span<const Vec3> points, std::size_t target,
