@@ -1,12 +1,14 @@
 // Hard cases of the fit, the two solvers' agreement, the distance report, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "fit/dense_distance.h"
 #include "fit/fit_compare.h"
 #include "grains/fit/fit.h"
 #include "grains/fit/sample.h"
+#include "grains/io/scan.h"
 
 using namespace grains;
 using namespace grains::fit;
@@ -318,4 +320,46 @@ TEST(FitInput, DegenerateInputsGiveClearErrors) {
   EXPECT_THROW(fit_points(sample(PolySuperellipsoid::sphere(1), 100), bad), FitError);
   EXPECT_THROW(parse_solver("newton"), FitError);
   EXPECT_EQ(parse_objective("inside-outside"), Objective::InsideOutside);
+}
+
+TEST(FitBigCloud, VoxelGridSubsampleIsSpreadAndDeterministic) {
+  const auto s = PolySuperellipsoid({1.6, 1.1, 0.9, 0.7, 0.5, 0.4}, 0.7, 1.2);
+  const auto pts = sample(s, 20000, 0.01);
+  double spread = 0;
+  const auto idx = io::voxel_grid_subsample(pts, 1000, &spread);
+  EXPECT_GT(idx.size(), 800u);
+  EXPECT_LT(idx.size(), 1250u);
+  EXPECT_TRUE(std::is_sorted(idx.begin(), idx.end()));
+  EXPECT_EQ(idx, io::voxel_grid_subsample(pts, 1000));
+  // Every point lies within `spread` of a kept one, and spread is of the order of the cell.
+  double far = 0;
+  for (const Vec3& p : pts) {
+    double near = 1e300;
+    for (std::size_t i : idx) near = std::min(near, (pts[i] - p).norm());
+    far = std::max(far, near);
+  }
+  EXPECT_LE(far, spread + 1e-12);
+  EXPECT_LT(spread, 0.3);
+  EXPECT_EQ(io::voxel_grid_subsample(pts, 30000).size(), pts.size());
+}
+
+TEST(FitBigCloud, GrownSubsampleFitsAsCloseAsAllPointsAndReportsAll) {
+  // A cloud above subsample_above: the final solve on a grown subsample, the report over every
+  // point, as close in true distance as the fit on all points, and the report true (dense
+  // sampling).
+  const auto s = PolySuperellipsoid({1.6, 1.1, 0.9, 0.7, 0.5, 0.4}, 0.7, 1.2);
+  const auto pts = sample(s, 12000, 0.01, 5);
+  FitOptions grown;
+  grown.subsample_above = 5000;
+  grown.subsample_start = 1000;
+  const FitResult g = fit_points(pts, grown);
+  EXPECT_EQ(g.report.n_points, pts.size());
+  EXPECT_LT(g.report.solve_points, pts.size());
+  EXPECT_GE(g.report.solve_points, 1500u);
+  FitOptions all;
+  all.subsample_above = 0;
+  const FitResult a = fit_points(pts, all);
+  EXPECT_EQ(a.report.solve_points, pts.size());
+  EXPECT_LT(g.report.rms_distance, 1.02 * a.report.rms_distance);
+  fit_test::expect_true_distances(g, pts);
 }
