@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -27,6 +28,14 @@ class DenseSurface {
           pts_.push_back(radial(u));
           pts_.push_back(s.support(u));
         }
+    // The angle parametrisation too: dense where both charts above are sparse (the rims of
+    // thin octants, the edges of blocky ones, a radius near the floor).
+    for (int i = 0; i <= 2 * n; ++i)
+      for (int j = 0; j < 4 * n; ++j) {
+        const double eta = -M_PI / 2 + M_PI * i / (2.0 * n), om = -M_PI + 2 * M_PI * j / (4.0 * n);
+        apts_.push_back(angle(eta, om));
+        apar_.emplace_back(eta, om);
+      }
   }
 
   // Distance from p (shape frame) to the sampled surface, refined by a grid zoom.
@@ -52,7 +61,27 @@ class DenseSurface {
       u = ub;
       step *= 0.25;
     }
-    return std::sqrt(best);
+    // Zoom in the angle chart from its nearest sample.
+    double abest = std::numeric_limits<double>::infinity();
+    std::size_t ka = 0;
+    for (std::size_t k = 0; k < apts_.size(); ++k) {
+      const double d2 = (apts_[k] - p).squaredNorm();
+      if (d2 < abest) abest = d2, ka = k;
+    }
+    auto [eta, om] = apar_[ka];
+    double astep = M_PI / (2.0 * n_);
+    for (int level = 0; level < 8; ++level) {
+      double be = eta, bo = om;
+      for (int i = -5; i <= 5; ++i)
+        for (int j = -5; j <= 5; ++j) {
+          const double e = std::clamp(eta + 0.3 * i * astep, -M_PI / 2, M_PI / 2), o = om + 0.3 * j * astep;
+          const double d2 = (angle(e, o) - p).squaredNorm();
+          if (d2 < abest) abest = d2, be = e, bo = o;
+        }
+      eta = be, om = bo;
+      astep *= 0.25;
+    }
+    return std::sqrt(std::min(best, abest));
   }
 
  private:
@@ -67,9 +96,22 @@ class DenseSurface {
   // F is homogeneous of degree 2/e2: the surface point on the ray u is F(u)^(-e2/2) u.
   grains::Vec3 radial(const grains::Vec3& u) const { return std::pow(s_.inside_outside(u), -0.5 * s_.e2()) * u; }
 
+  // x = r sgn(c_eta c_om) |c_eta|^e2 |c_om|^e1, y likewise with s_om, z = r sgn(s_eta) |s_eta|^e2,
+  // each with the radius of its octant: F = 1 exactly.
+  grains::Vec3 angle(double eta, double om) const {
+    auto sp = [](double v, double e) { return std::copysign(std::pow(std::abs(v), e), v); };
+    const double ce = sp(std::cos(eta), s_.e2());
+    grains::Vec3 x(ce * sp(std::cos(om), s_.e1()), ce * sp(std::sin(om), s_.e1()), sp(std::sin(eta), s_.e2()));
+    const auto& r = s_.radii();
+    for (int k = 0; k < 3; ++k) x[k] *= x[k] >= 0 ? r[2 * k] : r[2 * k + 1];
+    return x;
+  }
+
   grains::PolySuperellipsoid s_;
   int n_;
   std::vector<grains::Vec3> pts_;
+  std::vector<grains::Vec3> apts_;
+  std::vector<std::pair<double, double>> apar_;
 };
 
 }  // namespace fit_test

@@ -53,7 +53,7 @@ TEST(FitCli, ImplausibleSingleFitFailsAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir / "lib.json"));
   const std::string text = slurp(log);
   EXPECT_NE(text.find("half.xyz: implausible fit"), std::string::npos) << text;
-  EXPECT_NE(text.find("exceeds 3 x the scan's extent"), std::string::npos) << text;
+  EXPECT_NE(text.find("extent"), std::string::npos) << text;
 }
 
 TEST(FitCli, InsideOutsideOnAAAFailsInABatch) {

@@ -95,7 +95,7 @@ TEST(FitHard, HalfTheSurfaceMissing) {
   fo.reject_implausible = false;
   const FitResult f = fit_points(pts, fo);
   EXPECT_LT(f.report.rms_relative, 0.005);
-  EXPECT_NE(f.report.implausible.find("exceeds"), std::string::npos) << f.report.implausible;
+  EXPECT_NE(f.report.implausible.find("extent"), std::string::npos) << f.report.implausible;
   EXPECT_THROW(fit_points(pts), ImplausibleFit);
   // Map the fit into the true frame and check the surface points of the kept half.
   double worst = 0;

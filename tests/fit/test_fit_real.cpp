@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 
 #include "fit/dense_distance.h"
 #include "fit/fit_compare.h"
@@ -39,7 +40,7 @@ fit_test::Comparison compare_shapes(const FitResult& a, const FitResult& b) {
 
 TEST(FitReal, EveryScanReadsAndFits) {
   NEED_SCANS();
-  int n = 0;
+  int n = 0, n_compared = 0;
   for (const auto& dir : fs::directory_iterator(kScans)) {
     for (const auto& f : fs::directory_iterator(dir.path())) {
       if (io::format_of(f.path().string()) == io::ScanFormat::Unknown) continue;
@@ -61,6 +62,21 @@ TEST(FitReal, EveryScanReadsAndFits) {
         EXPECT_TRUE(r.report.distance_stage_kept);
         EXPECT_LT(r.report.rms_distance, 0.95 * *r.report.radial_rms_distance);
       }
+      // At least as close as the best independent fit (bench/fit_independent.py: its own
+      // readers, residual, multistart and dense true distance; the best of its optima in true
+      // distance), RMS as a fraction of the scan's r_eq, rounded up in the last digit. The
+      // radial start alone, or the first-order stage from it, is far above on A0 and E34.
+      const std::map<std::string, double> independent = {
+          {"eesd_stone15_scan_closed_mesh.stl", 0.10018},    {"eesd_stone15_scan_pointcloud_normals.ply", 0.09300},
+          {"eesd_stoneB_iphone_lidar_OPEN_mesh.stl", 0.05794}, {"eesd_test_stone_768f_ascii.stl", 0.07358},
+          {"geotaichi_sand_250f_ascii.stl", 0.05981},        {"ibois_stone_A0_decimated500_mesh.ply", 0.03778},
+          {"ibois_stone_AAA_lowres_mesh.ply", 0.05333},      {"ibois_stone_E22_lowres_mesh.ply", 0.06122},
+          {"ibois_stone_E34_lowres_mesh.ply", 0.08079}};
+      const auto ind = independent.find(name);
+      if (ind != independent.end()) {
+        EXPECT_LE(r.report.rms_relative, ind->second) << name;
+        ++n_compared;
+      }
       // The fit's centre lies in the file's frame, inside the grain's extent.
       Vec3 lo = scan.points[0], hi = lo;
       for (const Vec3& p : scan.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -81,6 +97,7 @@ TEST(FitReal, EveryScanReadsAndFits) {
     }
   }
   EXPECT_GE(n, 9);
+  EXPECT_EQ(n_compared, 9);
 }
 
 TEST(FitReal, SameStoneAtTwoResolutions) {

@@ -11,12 +11,12 @@ namespace {
 
 // One point's residual, scaled by w = 1/sqrt(N) (see solve_ceres).
 struct PointCost {
-  const double* p;
-  Objective objective;
+  const Problem* pr;
+  std::size_t i;
   double w;
   template <class T>
   bool operator()(const T* s, const T* c, const T* q, T* residual) const {
-    residual[0] = w * point_residual(s, c, q, p, objective);
+    residual[0] = w * problem_residual(*pr, i, s, c, q);
     return true;
   }
 };
@@ -55,8 +55,8 @@ SolveOutcome solve_ceres(const Problem& pr, const Params& start) {
   if (loss) {
     scaled = std::make_unique<Rescaled>(loss.get(), w);
   }
-  for (const Vec3& p : pr.points) {
-    auto* f = new ceres::AutoDiffCostFunction<PointCost, 1, 8, 3, 4>(new PointCost{p.data(), pr.objective, w});
+  for (std::size_t i = 0; i < pr.points.size(); ++i) {
+    auto* f = new ceres::AutoDiffCostFunction<PointCost, 1, 8, 3, 4>(new PointCost{&pr, i, w});
     problem.AddResidualBlock(f, scaled.get(), x.shape.data(), x.centre.data(), x.quat.data());
   }
   problem.SetManifold(x.quat.data(), new ceres::QuaternionManifold());

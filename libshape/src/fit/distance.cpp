@@ -258,7 +258,7 @@ SurfaceDistance::SurfaceDistance(const PolySuperellipsoid& shape, double spacing
 std::size_t SurfaceDistance::samples() const { return impl_->pts.size(); }
 double SurfaceDistance::spacing() const { return impl_->h; }
 
-double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
+double SurfaceDistance::operator()(const Vec3& p, double* accuracy, Vec3* closest) const {
   const Impl& m = *impl_;
   // Bracket globally: the closest surface point x* has a sample within h/2, so that sample
   // lies within d* + h/2 of p, and d* <= the distance of any refined surface point. Refine
@@ -294,10 +294,11 @@ double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
       ++starts;
       reached.push_back(m.pts[j]);
       reached.push_back(xj);
-      if (std::abs(dj) < std::abs(best)) best = dj, acc = a;
+      if (std::abs(dj) < std::abs(best)) best = dj, acc = a, x = xj;
     }
   }
   if (accuracy) *accuracy = acc;
+  if (closest) *closest = x;
   return best;
 }
 

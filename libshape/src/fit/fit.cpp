@@ -138,8 +138,8 @@ Eigen::Matrix<double, 14, 14> covariance_at(const detail::Problem& pr, const det
   ceres::QuaternionProduct(q0, qw, q);
   Eigen::Matrix<double, 14, 14> JtJ = Eigen::Matrix<double, 14, 14>::Zero();
   double ss = 0;
-  for (const Vec3& p : pr.points) {
-    const Jet r = detail::point_residual(s, c, q, p.data(), pr.objective);
+  for (std::size_t i = 0; i < pr.points.size(); ++i) {
+    const Jet r = detail::problem_residual(pr, i, s, c, q);
     ss += r.a * r.a;
     JtJ.selfadjointView<Eigen::Lower>().rankUpdate(r.v);
   }
@@ -162,12 +162,151 @@ detail::SolveOutcome run_solver(Solver s, const detail::Problem& pr, const detai
   return s == Solver::Ceres ? detail::solve_ceres(pr, x0) : detail::solve_ipopt(pr, x0);
 }
 
+// Parameters x expressed in the start frame `from` (points R_from^T p) re-expressed in the
+// start frame `to`: the same posed shape.
+detail::Params change_frame(const detail::Params& x, const Mat3& from, const Mat3& to) {
+  const Mat3 T = to.transpose() * from;
+  detail::Params y = x;
+  const Vec3 c = T * Vec3(x.centre[0], x.centre[1], x.centre[2]);
+  const Quat q = (Quat(T) * Quat(x.quat[0], x.quat[1], x.quat[2], x.quat[3])).normalized();
+  y.centre = {c[0], c[1], c[2]};
+  const double sg = q.w() < 0 ? -1.0 : 1.0;
+  y.quat = {sg * q.w(), sg * q.x(), sg * q.y(), sg * q.z()};
+  return y;
+}
+
+// The closest surface points (fit frame) of the points `pts` (fit frame) on the posed shape
+// x and their signed true distances (global: SurfaceDistance); returns mean rho(d^2).
+double closest_points(const detail::Params& x, std::span<const Vec3> pts, const detail::LossFn& loss,
+                      std::vector<Vec3>& feet, std::vector<double>& d) {
+  const auto& xs = x.shape;
+  const SurfaceDistance dist(PolySuperellipsoid({xs[0], xs[1], xs[2], xs[3], xs[4], xs[5]}, xs[6], xs[7]));
+  const Mat3 R = Quat(x.quat[0], x.quat[1], x.quat[2], x.quat[3]).normalized().toRotationMatrix();
+  const Vec3 c(x.centre[0], x.centre[1], x.centre[2]);
+  feet.resize(pts.size());
+  d.resize(pts.size());
+  double sum = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    Vec3 foot;
+    d[i] = dist(R.transpose() * (pts[i] - c), nullptr, &foot);
+    feet[i] = c + R * foot;
+    sum += loss.rho(d[i] * d[i]);
+  }
+  return sum / static_cast<double>(pts.size());
+}
+
+// The exact stage: minimise the TRUE distance. For the closest surface point x*_i of point i
+// (held fixed in the fit frame) and its signed distance d_i, the residual
+// d_i + r_distance(x*_i; params) equals the true distance at the current parameters and has
+// its gradient there (envelope theorem: moving x* along the surface changes the distance
+// only to second order), so solving it is a Gauss-Newton step on the true distance. Then new
+// closest points, until the true cost stops falling; a step that raises it is halved, twice.
+// `feet` and `offs` receive the final closest points and distances (for the covariance).
+detail::SolveOutcome exact_distance_stage(Solver solver, const detail::Problem& pd, const detail::SolveOutcome& start,
+                                          int max_iterations, double tolerance, std::vector<Vec3>& feet,
+                                          std::vector<double>& offs, int& updates) {
+  constexpr int kMaxUpdates = 8;
+  constexpr double kStall = 1e-3;  // relative fall of the true cost that ends the stage
+  detail::SolveOutcome best = start;
+  best.cost = closest_points(best.params, pd.points, pd.loss, feet, offs);
+  updates = 0;
+  bool stalled = false;
+  std::vector<Vec3> f2;
+  std::vector<double> d2;
+  for (int it = 0; it < kMaxUpdates && !stalled; ++it) {
+    detail::Problem pf = pd;
+    pf.points = feet;
+    pf.offsets = offs;
+    // Each solve is one (nonlinear) Gauss-Newton step on the true distance; the stage's own
+    // loop, not the inner solve's tolerance, decides convergence.
+    pf.max_iterations = std::min(max_iterations, 30);
+    pf.tolerance = std::max(tolerance, 1e-8);
+    detail::SolveOutcome o = run_solver(solver, pf, best.params);
+    if (!std::isfinite(o.cost)) break;
+    double c2 = closest_points(o.params, pd.points, pd.loss, f2, d2);
+    for (int half = 0; half < 2 && !(c2 < best.cost); ++half) {
+      detail::Params& x = o.params;
+      for (int i = 0; i < 8; ++i) x.shape[i] = 0.5 * (x.shape[i] + best.params.shape[i]);
+      for (int i = 0; i < 3; ++i) x.centre[i] = 0.5 * (x.centre[i] + best.params.centre[i]);
+      const Quat qa(best.params.quat[0], best.params.quat[1], best.params.quat[2], best.params.quat[3]);
+      const Quat qb(x.quat[0], x.quat[1], x.quat[2], x.quat[3]);
+      const Quat qh = qa.slerp(0.5, qb).normalized();
+      x.quat = {qh.w(), qh.x(), qh.y(), qh.z()};
+      c2 = closest_points(o.params, pd.points, pd.loss, f2, d2);
+    }
+    if (!(c2 < best.cost)) {
+      stalled = true;
+      break;
+    }
+    stalled = c2 > best.cost * (1 - kStall);
+    o.cost = c2;
+    best = o;
+    feet.swap(f2);
+    offs.swap(d2);
+    ++updates;
+  }
+  // Converged: the true cost stopped falling within the update budget.
+  best.converged = stalled;
+  return best;
+}
+
+// Screening for the distance stage: every axis assignment x exponent starts in
+// {0.3, 1, 1.7}^2 (blocky, ellipsoidal, pinched, and the mixtures: flat slabs want a blocky
+// e2 with a rounded e1, which a start at e = 1 does not reach), each solved with the
+// first-order distance on a small subsample with a loose budget. Returns the best few
+// distinct optima, in the frame `to`, best first.
+std::vector<detail::Params> distance_screening(std::span<const Vec3> u, const Mat3& axes, const detail::Problem& base,
+                                               const FitOptions& opt, const Mat3& to) {
+  constexpr std::size_t kPoints = 400;
+  constexpr int kKeep = 2;
+  const double e_starts[3] = {0.3, 1.0, 1.7};
+  const std::vector<Vec3> small = stride_subsample(u, std::min(kPoints, opt.screening_points));
+  struct Cand {
+    double cost;
+    detail::Params x;
+  };
+  std::vector<Cand> cands;
+  for (int k = 0; k < opt.starts; ++k) {
+    const Mat3 Rk = start_frame(axes, k);
+    const std::vector<Vec3> v = rotate_all(small, Rk);
+    detail::Problem pr = base;
+    pr.objective = Objective::Distance;
+    pr.points = v;
+    pr.max_iterations = std::min(opt.max_iterations, 50);
+    pr.tolerance = std::max(opt.tolerance, 1e-6);
+    const detail::Params x_pca = initial_params(v, pr);
+    for (double e1 : e_starts)
+      for (double e2 : e_starts) {
+        detail::Params x0 = x_pca;
+        x0.shape[6] = std::clamp(e1, pr.lower[6], pr.upper[6]);
+        x0.shape[7] = std::clamp(e2, pr.lower[7], pr.upper[7]);
+        const detail::SolveOutcome o = run_solver(opt.solver, pr, x0);
+        if (std::isfinite(o.cost)) cands.push_back({o.cost, change_frame(o.params, Rk, to)});
+      }
+  }
+  std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.cost < b.cost; });
+  std::vector<detail::Params> out;
+  for (const Cand& c : cands) {
+    // Distinct: the same minimum is reached from many starts (and in relabelled forms, which
+    // the cost cannot tell apart); a cost within 1e-6 relative of one kept is the same.
+    bool seen = false;
+    for (const Cand& d : cands) {
+      if (&d == &c) break;
+      if (std::abs(d.cost - c.cost) <= 1e-6 * c.cost) seen = true;
+    }
+    if (seen) continue;
+    out.push_back(c.x);
+    if (static_cast<int>(out.size()) == kKeep) break;
+  }
+  return out;
+}
+
 }  // namespace
 
 double detail::mean_cost(const Problem& pr, const Params& x) {
   double sum = 0;
-  for (const Vec3& p : pr.points) {
-    const double r = point_residual(x.shape.data(), x.centre.data(), x.quat.data(), p.data(), pr.objective);
+  for (std::size_t i = 0; i < pr.points.size(); ++i) {
+    const double r = problem_residual(pr, i, x.shape.data(), x.centre.data(), x.quat.data());
     sum += pr.loss.rho(r * r);
   }
   return sum / static_cast<double>(pr.points.size());
@@ -261,10 +400,26 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
   std::vector<double> stage_each;
   std::optional<double> radial_rms;
   bool stage_kept = false;
+  std::vector<Vec3> feet;      // the exact stage's closest points and true distances
+  std::vector<double> feet_d;  // (for the covariance of its result)
+  int exact_updates = 0;
   if (opt.objective == Objective::Distance) {
     detail::Problem pd = pr;
     pd.objective = Objective::Distance;
-    const detail::SolveOutcome fd = run_solver(opt.solver, pd, fin.params);
+    // The first-order optimum is only the exact stage's start: a loose budget suffices.
+    pd.max_iterations = std::min(opt.max_iterations, 50);
+    pd.tolerance = std::max(opt.tolerance, 1e-6);
+    // The first-order true distance has many local minima on real stones (flat faces or
+    // rounded ones, which octant holds the centre), and the radial optimum usually lies in
+    // the wrong basin: from it the stage stops far above the best minimum. So the stage
+    // starts from the radial optimum AND from the best of a screening of every axis
+    // assignment x a grid of exponent starts on a small subsample; the lowest cost wins.
+    detail::SolveOutcome fd = run_solver(opt.solver, pd, fin.params);
+    for (const detail::Params& x0 : distance_screening(u, axes, base, opt, R0)) {
+      const detail::SolveOutcome o = run_solver(opt.solver, pd, x0);
+      if (std::isfinite(o.cost) && !(o.cost >= fd.cost)) fd = o;
+    }
+    if (std::isfinite(fd.cost)) fd = exact_distance_stage(opt.solver, pd, fd, opt.max_iterations, opt.tolerance, feet, feet_d, exact_updates);
     std::vector<double> each_r, each_d;
     const DistanceStats sr = stats_of(fin.params, &each_r);
     radial_rms = sr.rms * scale;
@@ -293,7 +448,9 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
   rep.solver = to_string(opt.solver);
   rep.objective = to_string(opt.objective);
   rep.loss = to_string(opt.loss);
-  rep.status = fin.status;
+  rep.status = stage_kept ? "true distance after " + std::to_string(exact_updates) +
+                                " closest-point updates; last solve " + fin.status
+                          : fin.status;
   rep.converged = fin.converged;
   rep.iterations = fin.iterations;
   rep.starts = opt.starts;
@@ -383,6 +540,7 @@ FitResult fit_impl(std::span<const Vec3> points, const FitOptions& opt, std::opt
   {
     detail::Problem pc = pr;
     pc.objective = stage_kept ? Objective::Distance : base.objective;
+    if (stage_kept && !feet.empty()) pc.points = feet, pc.offsets = feet_d;
     const Eigen::Matrix<double, 14, 14> C = covariance_at(pc, fin.params);
     rep.std_errors.assign(14, 0.0);
     for (int i = 0; i < 8; ++i) rep.std_errors[i] = std::sqrt(std::max(C(i, i), 0.0)) * (i < 6 ? scale : 1.0);

@@ -57,9 +57,14 @@ class FitNlp : public Ipopt::TNLP {
     return true;
   }
   bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj) override {
-    evaluate(x);
-    obj = f_;
-    return std::isfinite(f_);
+    // The line search asks for values only: plain doubles, no Jets or Hessian.
+    if (have_ && std::memcmp(x, x_, sizeof x_) == 0) {
+      obj = f_;
+    } else {
+      const Params p = params_at(x);
+      obj = 0.5 * mean_cost(pr_, p);
+    }
+    return std::isfinite(obj);
   }
   bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* g) override {
     evaluate(x);
@@ -115,8 +120,8 @@ class FitNlp : public Ipopt::TNLP {
     f_ = 0;
     std::fill(grad_, grad_ + kN, 0.0);
     for (auto& row : hess_) std::fill(row, row + kN, 0.0);
-    for (const Vec3& p : pr_.points) {
-      const Jet r = point_residual(s, c, q, p.data(), pr_.objective);
+    for (std::size_t i = 0; i < pr_.points.size(); ++i) {
+      const Jet r = problem_residual(pr_, i, s, c, q);
       const double r2 = r.a * r.a;
       f_ += 0.5 * inv_n * pr_.loss.rho(r2);
       const double d = pr_.loss.drho(r2) * inv_n;

@@ -133,6 +133,11 @@ struct LossFn {
 // frame, so the start is centre 0, identity rotation.
 struct Problem {
   std::span<const Vec3> points;
+  // If not empty (one per point): residual = offsets[i] + the objective's residual. The
+  // exact-distance stage (fit.cpp) puts each point's closest surface point in `points` and
+  // its signed true distance here: to first order in the parameters that is the true
+  // distance (the envelope theorem), so the solvers minimise the true distance.
+  std::span<const double> offsets;
   Objective objective = Objective::Radial;
   LossFn loss;
   std::array<double, 8> lower{}, upper{};
@@ -157,6 +162,13 @@ struct SolveOutcome {
 
 SolveOutcome solve_ceres(const Problem& problem, const Params& start);
 SolveOutcome solve_ipopt(const Problem& problem, const Params& start);
+
+// Residual i of the problem (offset included).
+template <class T>
+T problem_residual(const Problem& pr, std::size_t i, const T* s, const T* c, const T* q) {
+  const T r = point_residual(s, c, q, pr.points[i].data(), pr.objective);
+  return pr.offsets.empty() ? r : T(r + pr.offsets[i]);
+}
 
 // Mean rho(r^2) at the given parameters (plain doubles).
 double mean_cost(const Problem& problem, const Params& x);

@@ -168,8 +168,8 @@ class SurfaceDistance {
  public:
   explicit SurfaceDistance(const PolySuperellipsoid& shape, double spacing = 0.03);
   // `accuracy` (if given) receives the gap between the two bounds that bracket the refined
-  // distance (docs/fit.md).
-  double operator()(const Vec3& p, double* accuracy = nullptr) const;
+  // distance (docs/fit.md), `closest` (if given) the closest surface point (shape frame).
+  double operator()(const Vec3& p, double* accuracy = nullptr, Vec3* closest = nullptr) const;
   std::size_t samples() const;
   double spacing() const;  // absolute
 
