@@ -205,7 +205,7 @@ double closest_points(const detail::Params& x, std::span<const Vec3> pts, const 
 detail::SolveOutcome exact_distance_stage(Solver solver, const detail::Problem& pd, const detail::SolveOutcome& start,
                                           int max_iterations, double tolerance, std::vector<Vec3>& feet,
                                           std::vector<double>& offs, int& updates) {
-  constexpr int kMaxUpdates = 8;
+  constexpr int kMaxUpdates = 16;
   constexpr double kStall = 1e-3;  // relative fall of the true cost that ends the stage
   detail::SolveOutcome best = start;
   best.cost = closest_points(best.params, pd.points, pd.loss, feet, offs);
