@@ -158,3 +158,24 @@ TEST(FitReal, CeresAndIpoptAgreeOnARealStone) {
   EXPECT_LT(cmp.e1_err, 1e-3) << cmp.describe();
   EXPECT_LT(cmp.e2_err, 1e-3) << cmp.describe();
 }
+
+TEST(FitReal, FlatSlabAtLeastAsCloseAsTheIndependentFit) {
+  NEED_SCANS();
+  // The flat slab A0 (252 points, seconds): the radial start and the first-order stage from
+  // it end in a basin far above the best independent fit (bench/fit_independent.py, 0.03778
+  // of the scan's r_eq); the exponent-start screening and the exact stage reach below it,
+  // with either solver.
+  const io::Scan scan = io::read_scan(scan_path("ibois_stones_MIT/ibois_stone_A0_decimated500_mesh.ply"));
+  for (Solver s : {Solver::Ceres, Solver::Ipopt}) {
+    FitOptions o = quick();
+    o.solver = s;
+    const FitResult r = fit_scan(scan, o);
+    SCOPED_TRACE(to_string(s));
+    EXPECT_TRUE(r.report.converged) << r.report.status;
+    EXPECT_TRUE(r.report.distance_stage_kept);
+    EXPECT_LE(r.report.rms_relative, 0.03778);
+    // The exact stage moved it beyond the first-order optimum's 0.03778 by a clear margin.
+    EXPECT_LT(r.report.rms_relative, 0.0345);
+    EXPECT_NE(r.report.status.find("closest-point updates"), std::string::npos) << r.report.status;
+  }
+}
