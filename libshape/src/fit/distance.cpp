@@ -308,7 +308,7 @@ SurfaceDistance::SurfaceDistance(const PolySuperellipsoid& shape, double spacing
 std::size_t SurfaceDistance::samples() const { return impl_->pts.size(); }
 double SurfaceDistance::spacing() const { return impl_->h; }
 
-double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
+double SurfaceDistance::operator()(const Vec3& p, double* accuracy, Vec3* closest) const {
   const Impl& m = *impl_;
   const double size = m.shape.max_radius();
   // The ray through p decides inside/outside (F(p) < 1 exactly when |p| < d_s(p/|p|)).
@@ -373,10 +373,11 @@ double SurfaceDistance::operator()(const Vec3& p, double* accuracy) const {
       ++starts;
       reached.push_back(m.pts[j]);
       reached.push_back(xj);
-      if (std::abs(dj) < std::abs(best)) best = dj, acc = a;
+      if (std::abs(dj) < std::abs(best)) best = dj, acc = a, x = xj;
     }
   }
   if (accuracy) *accuracy = acc;
+  if (closest) *closest = x;
   return best;
 }
 
