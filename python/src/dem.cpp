@@ -302,7 +302,7 @@ scene.snapshot()) what must be kept. Particle order changes with a re-sort:
           }, "(N, 3) velocities (view, writeable: a change acts from the next step).")
       .def_property_readonly("angular_velocities", [](py::object self) {
             auto& p = self.cast<PyScene&>().world().p;
-            return view(self, p.w.data(), p.size(), {3}, true);
+            return view(self, p.omega.data(), p.size(), {3}, true);
           }, "(N, 3) angular velocities, world frame (view, writeable).")
       .def_property_readonly("forces", [](py::object self) {
             auto& p = self.cast<PyScene&>().world().p;

@@ -23,7 +23,7 @@ Material mat(double kn = 1e5, double friction = 0) {
 
 Vec3 angular_momentum(const World& w, std::size_t k) {
   const Mat3 R = w.p.q[k].toRotationMatrix();
-  return R * w.p.inertia[k].cwiseProduct(R.transpose() * w.p.w[k]);
+  return R * w.p.inertia[k].cwiseProduct(R.transpose() * w.p.omega[k]);
 }
 }  // namespace
 
@@ -61,7 +61,7 @@ TEST(DemIntegrator, TorqueFreeAsymmetricBodyConservesAndFlips) {
   ASSERT_LT(I.y(), I.z());
   // Spin mostly about the intermediate axis (principal axis 2), slightly perturbed.
   const Mat3 R0 = w.p.q[0].toRotationMatrix();
-  w.p.w[0] = R0 * Vec3(1e-3, 10.0, 1e-3);
+  w.p.omega[0] = R0 * Vec3(1e-3, 10.0, 1e-3);
   PhaseLists fx;
   w.compute_forces(fx);
   const Vec3 L0 = angular_momentum(w, 0);
@@ -69,7 +69,7 @@ TEST(DemIntegrator, TorqueFreeAsymmetricBodyConservesAndFlips) {
   double wmin = 1e9, wmax = -1e9;
   for (int s = 0; s < 40000; ++s) {
     w.step(fx);
-    const Vec3 wb = w.p.q[0].conjugate() * w.p.w[0];
+    const Vec3 wb = w.p.q[0].conjugate() * w.p.omega[0];
     wmin = std::min(wmin, wb.y());
     wmax = std::max(wmax, wb.y());
   }

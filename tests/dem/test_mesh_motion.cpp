@@ -39,7 +39,7 @@ double axial_momentum(const World& w) {
   for (std::size_t k = 0; k < w.p.size(); ++k) {
     const Vec3& x = w.p.x[k];
     L += w.p.mass[k] * (x.y() * w.p.v[k].z() - x.z() * w.p.v[k].y());
-    L += (w.p.q[k].toRotationMatrix() * w.p.inertia[k].asDiagonal() * w.p.q[k].toRotationMatrix().transpose() * w.p.w[k]).x();
+    L += (w.p.q[k].toRotationMatrix() * w.p.inertia[k].asDiagonal() * w.p.q[k].toRotationMatrix().transpose() * w.p.omega[k]).x();
   }
   return L;
 }
@@ -175,7 +175,7 @@ TEST(DemMeshMotion, RotatingDrumCarriesGrainsUpItsWall) {
     ASSERT_EQ(w.p.size(), 14u);
     double mean_y = 0;
     for (std::size_t k = 0; k < w.p.size(); ++k) {
-      ASSERT_TRUE(w.p.x[k].allFinite() && w.p.v[k].allFinite() && w.p.w[k].allFinite()) << k;
+      ASSERT_TRUE(w.p.x[k].allFinite() && w.p.v[k].allFinite() && w.p.omega[k].allFinite()) << k;
       EXPECT_LT(std::hypot(w.p.x[k].y(), w.p.x[k].z()), r * std::cos(M_PI / n)) << k;  // inside the n-gon
       EXPECT_LT(std::abs(w.p.x[k].x()), L / 2) << k;
       mean_y += w.p.x[k].y() / w.p.size();
@@ -391,7 +391,7 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   ASSERT_EQ(a.step_count, b.step_count);
   for (std::size_t k = 0; k < a.p.size(); ++k) {
     EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
-    EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
+    EXPECT_EQ(a.p.omega[k], b.p.omega[k]) << k;
   }
   // A newer version than this build knows is refused with its number.
   const std::uint32_t v6 = kCheckpointVersion + 1;
@@ -449,7 +449,7 @@ TEST(DemMeshMotion, RollingResistanceIsRelativeToTheTurningWall) {
     World& w = sc.sim.world;
     w.p.x[0] = Vec3(0, 0, R - depth);
     w.initialise();
-    w.p.w[0] = Vec3(0, 0, spin);
+    w.p.omega[0] = Vec3(0, 0, spin);
     w.compute_forces(PhaseLists{});
     ASSERT_EQ(w.stats.wall_contacts, 1);
     const double full = 0.1 * R * 2e4 * depth;  // mu_r R Fn

@@ -76,7 +76,7 @@ TEST(DemParallel, TwoThreadsMatchOneBitForBit) {
   EXPECT_GT(a.walls.back().contacts, 100);  // the facet floor carries the lowest layer
   for (std::size_t k = 0; k < a.p.size(); ++k) {
     ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
-    ASSERT_EQ(a.p.w[k], b.p.w[k]) << k;
+    ASSERT_EQ(a.p.omega[k], b.p.omega[k]) << k;
   }
   // Every wall's sums (the plane walls' come from the threads' lists of touching entries).
   ASSERT_EQ(a.walls.size(), b.walls.size());
@@ -143,7 +143,7 @@ stop = { steps = 40 }
   EXPECT_EQ(a.carry.carried, b.carry.carried);
   for (std::size_t k = 0; k < a.p.size(); ++k) {
     ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
-    ASSERT_EQ(a.p.w[k], b.p.w[k]) << k;
+    ASSERT_EQ(a.p.omega[k], b.p.omega[k]) << k;
   }
   for (std::size_t w = 0; w < a.walls.size(); ++w) {
     EXPECT_EQ(a.walls[w].force, b.walls[w].force) << w;

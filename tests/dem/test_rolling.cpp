@@ -56,7 +56,7 @@ struct Track : Observer {
     const double vx = w.p.v[0].x();
     // Rolling without slip: the contact point is at rest (v_x = R w_y) until it stops (then
     // the torque's sign chatters and the tangential spring takes it up).
-    if (stop_time < 0) max_slip = std::max(max_slip, std::abs(vx - kR * w.p.w[0].y()));
+    if (stop_time < 0) max_slip = std::max(max_slip, std::abs(vx - kR * w.p.omega[0].y()));
     if (stop_time < 0 && vx <= 0) {
       stop_time = w.time;
       stop_x = w.p.x[0].x();
@@ -71,7 +71,7 @@ Track roll(double mu_r, Scene& sc) {
   const double m = w.p.mass[0];
   w.p.x[0] = Vec3(0, 0, kR - m * kG / 1e6);
   w.p.v[0] = Vec3(kV0, 0, 0);
-  w.p.w[0] = Vec3(0, kV0 / kR, 0);
+  w.p.omega[0] = Vec3(0, kV0 / kR, 0);
   Track t;
   t.x0 = w.p.x[0].x();
   sc.sim.run(&t);

@@ -106,10 +106,10 @@ TEST(DemWorld, UnlistedEffectsCostNothing) {
   // Per-phase lists: gravity only in Force, local damping only in Damping, nothing else.
   PhaseLists fx;
   fx.build(sc.sim.effects_of(0));
-  EXPECT_EQ(fx.list[0].size(), 0u);
-  EXPECT_EQ(fx.list[1].size(), 1u);
-  EXPECT_EQ(fx.list[2].size(), 1u);
-  EXPECT_EQ(fx.list[3].size(), 0u);
+  EXPECT_EQ(fx.of(BeforeStep).size(), 0u);
+  EXPECT_EQ(fx.of(Force).size(), 1u);
+  EXPECT_EQ(fx.of(Damping).size(), 1u);
+  EXPECT_EQ(fx.of(AfterStep).size(), 0u);
   // The profile names only the listed effects.
   w.profile.enabled = true;
   sc.sim.run();

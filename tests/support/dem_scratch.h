@@ -159,7 +159,7 @@ inline void expect_same_state(const dem::World& a, const dem::World& b) {
     EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
     EXPECT_EQ(a.p.v[k], b.p.v[k]) << k;
     EXPECT_EQ(a.p.q[k].coeffs(), b.p.q[k].coeffs()) << k;
-    EXPECT_EQ(a.p.w[k], b.p.w[k]) << k;
+    EXPECT_EQ(a.p.omega[k], b.p.omega[k]) << k;
   }
 }
 

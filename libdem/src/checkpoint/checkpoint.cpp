@@ -1,5 +1,6 @@
 #include "grains/checkpoint/checkpoint.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -7,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <stdexcept>
 #include <type_traits>
 
 namespace grains::dem {
@@ -195,6 +197,46 @@ void apply_numerics(const std::string& path, const std::string& record, WorldOpt
   std::string why;
   if (!o.is_valid(&why)) throw CheckpointError(path + ": the run's numerical options are invalid here: " + why);
 }
+
+// A store's columns are written and read in sections, one per checkpoint version that first
+// saved some of them (ColumnInfo::saved_since), at the place in the file that version put
+// them. The sections walk the store's one column list; `done` records which were written,
+// so that a column of a section the writer does not write is an error, not a silent gap.
+template <class Store>
+void write_section(Out& o, const Store& s, std::uint32_t since, std::vector<std::uint32_t>& done) {
+  s.for_each_column([&](const ColumnInfo& c, const auto& col) {
+    if (c.saved_since == since) o.vec(col);
+  });
+  done.push_back(since);
+}
+template <class Store>
+void check_written(const Store& s, const std::vector<std::uint32_t>& done, const char* store) {
+  s.for_each_column([&](const ColumnInfo& c, const auto&) {
+    if (c.saved_since != 0 && std::find(done.begin(), done.end(), c.saved_since) == done.end())
+      throw std::logic_error(std::string("checkpoint: the ") + store + " column '" + c.name + "' (saved since v" +
+                             std::to_string(c.saved_since) + ") is in no section the writer writes");
+  });
+}
+// Reads a section; a file older than the section leaves its columns as that version's run
+// had them: an optional column empty, any other `rows` rows of its first value.
+template <class Store>
+void read_section(In& in, Store& s, std::uint32_t since, std::uint32_t version, std::size_t rows) {
+  s.for_each_column([&](const ColumnInfo& c, auto& col) {
+    if (c.saved_since != since) return;
+    if (version >= since) in.vec(col);
+    else if (c.only == ColumnInfo::Always) col.assign(rows, column_fill<typename std::decay_t<decltype(col)>::value_type>());
+    else col.clear();
+  });
+}
+// Checks that section `since`'s columns have `rows` rows (an optional one: 0 or `rows`).
+template <class Store>
+void check_rows(const In& in, const Store& s, std::uint32_t since, std::size_t rows, const char* store) {
+  s.for_each_column([&](const ColumnInfo& c, const auto& col) {
+    if (c.saved_since != since || col.size() == rows || (c.only != ColumnInfo::Always && col.empty())) return;
+    in.fail(std::string("corrupt checkpoint (") + store + " column '" + c.name + "' of " + std::to_string(col.size()) +
+            " rows, not " + std::to_string(rows) + ")");
+  });
+}
 }  // namespace
 
 struct CheckpointIO {
@@ -224,30 +266,28 @@ struct CheckpointIO {
       const double v[9] = {m.density, m.kn, m.kt, m.friction, m.rolling_friction, m.restitution, m.youngs, m.poisson, 0};
       for (double x : v) o.pod(x);
     }
-    const Particles& p = w.p;
-    o.vec(p.x); o.vec(p.v); o.vec(p.w); o.vec(p.f); o.vec(p.t); o.vec(p.q); o.vec(p.rot);
-    o.vec(p.mass); o.vec(p.inv_mass); o.vec(p.inertia); o.vec(p.radius);
-    o.vec(p.shape); o.vec(p.material); o.vec(p.id); o.vec(p.fixed);
+    std::vector<std::uint32_t> p_done, pair_done, plane_done;
+    write_section(o, w.p, 1, p_done);
     o.pod(static_cast<std::uint64_t>(w.walls.size()));
     for (const Wall& W : w.walls) {
       o.pod(W.point); o.pod(W.normal); o.pod(W.velocity); o.pod(W.force); o.pod(W.stiffness_sum); o.pod(W.contacts);
       o.pod(W.angular_velocity); o.pod(W.centre); o.pod(W.orientation.coeffs());  // v4: a mesh's pose
     }
-    const PairStore& s = w.pairs;
-    o.vec(s.i); o.vec(s.j); o.vec(s.normal); o.vec(s.spring); o.vec(s.touching); o.vec(s.force);
-    o.vec(s.torque_i); o.vec(s.torque_j); o.vec(s.point); o.vec(s.depth); o.vec(s.fn);
-    const PlaneContacts& c = w.plane_contacts;
-    o.vec(c.force); o.vec(c.point); o.vec(c.fn); o.vec(c.kn); o.vec(c.spring); o.vec(c.touching);
+    write_section(o, w.pairs, 1, pair_done);
+    write_section(o, w.plane_contacts, 1, plane_done);
     const MeshContacts& mc = w.mesh_contacts;
-    o.vec(mc.cur); o.vec(mc.count); o.pod(mc.dropped);
-    o.vec(s.gap);
-    o.vec(s.cache);
+    o.vec(mc.cur); o.vec(mc.count); o.pod(mc.dropped);  // v3
+    write_section(o, w.pairs, 5, pair_done);
+    write_section(o, w.pairs, 6, pair_done);
     o.vec(w.x_at_build_); o.vec(w.wall_at_build_); o.vec(w.radius_at_build_); o.vec(w.off_); o.vec(w.ref_);
     o.pod(w.rebuilds_since_sort_);
     o.pod(w.skin_);
     o.pod(w.stats);
-    o.vec(w.plane_contacts.cache);  // v7
-    o.vec(s.carry);  // v8
+    write_section(o, w.plane_contacts, 7, plane_done);
+    write_section(o, w.pairs, 8, pair_done);
+    check_written(w.p, p_done, "particle");
+    check_written(w.pairs, pair_done, "pair");
+    check_written(w.plane_contacts, plane_done, "plane contact");
     // Effects of the current stage, by position and name.
     const auto fx = sim.effects_of(sim.stage_index);
     o.pod(static_cast<std::uint64_t>(fx.size()));
@@ -325,16 +365,11 @@ struct CheckpointIO {
     }
     w.materials.build();
     Particles& p = w.p;
-    in.vec(p.x); in.vec(p.v); in.vec(p.w); in.vec(p.f); in.vec(p.t); in.vec(p.q); in.vec(p.rot);
-    in.vec(p.mass); in.vec(p.inv_mass); in.vec(p.inertia); in.vec(p.radius);
-    in.vec(p.shape); in.vec(p.material); in.vec(p.id); in.vec(p.fixed);
+    read_section(in, p, 1, version, 0);
     // A file without a checksum (before v10) may be damaged anywhere: every index the step
     // follows is checked here, so damage is an error rather than a read out of bounds.
     const std::size_t n = p.x.size();
-    for (std::size_t size : {p.v.size(), p.w.size(), p.f.size(), p.t.size(), p.q.size(), p.rot.size(), p.mass.size(),
-                             p.inv_mass.size(), p.inertia.size(), p.radius.size(), p.shape.size(), p.material.size(),
-                             p.id.size(), p.fixed.size()})
-      if (size != n) in.fail("corrupt checkpoint (particle columns of " + std::to_string(n) + " and " + std::to_string(size) + " rows)");
+    check_rows(in, p, 1, n, "particle");
     for (std::size_t k = 0; k < n; ++k)
       if (p.shape[k] >= ns || p.material[k] >= nm)
         in.fail("corrupt checkpoint (particle " + std::to_string(k) + ": shape " + std::to_string(p.shape[k]) + " of " +
@@ -354,25 +389,17 @@ struct CheckpointIO {
       }
     }
     PairStore& s = w.pairs;
-    in.vec(s.i); in.vec(s.j); in.vec(s.normal); in.vec(s.spring); in.vec(s.touching); in.vec(s.force);
-    in.vec(s.torque_i); in.vec(s.torque_j); in.vec(s.point); in.vec(s.depth); in.vec(s.fn);
+    read_section(in, s, 1, version, 0);
     {
       const std::size_t np = s.i.size();
-      for (std::size_t size : {s.j.size(), s.normal.size(), s.touching.size(), s.force.size(), s.torque_i.size(),
-                               s.torque_j.size(), s.point.size(), s.depth.size(), s.fn.size()})
-        if (size != np) in.fail("corrupt checkpoint (pair columns of " + std::to_string(np) + " and " + std::to_string(size) + " rows)");
-      if (!s.spring.empty() && s.spring.size() != np) in.fail("corrupt checkpoint (pair springs do not match the pair list)");
+      check_rows(in, s, 1, np, "pair");
       for (std::size_t k = 0; k < np; ++k)
         if (s.i[k] >= n || s.j[k] >= n) in.fail("corrupt checkpoint (pair " + std::to_string(k) + " names a particle beyond " + std::to_string(n) + ")");
     }
-    PlaneContacts& c = w.plane_contacts;
-    in.vec(c.force); in.vec(c.point); in.vec(c.fn); in.vec(c.kn); in.vec(c.spring); in.vec(c.touching);
-    {
-      const std::size_t nplane = w.walls.size() * n;
-      for (std::size_t size : {c.force.size(), c.point.size(), c.fn.size(), c.kn.size(), c.touching.size()})
-        if (size != nplane) in.fail("corrupt checkpoint (plane contacts of " + std::to_string(size) + " rows, not walls x particles)");
-      if (!c.spring.empty() && c.spring.size() != nplane) in.fail("corrupt checkpoint (plane springs do not match the walls)");
-    }
+    PlaneContacts& pc = w.plane_contacts;
+    read_section(in, pc, 1, version, 0);
+    const std::size_t nplane = w.walls.size() * n;
+    check_rows(in, pc, 1, nplane, "plane contact");
     if (version >= 3) {
       MeshContacts& mc = w.mesh_contacts;
       std::vector<MeshContacts::Slot> slots;
@@ -384,12 +411,10 @@ struct CheckpointIO {
       mc.count.swap(count);
     }
     // Before v5 no gap was proven: every pair is checked on the first step.
-    if (version >= 5) in.vec(s.gap);
-    else s.gap.assign(s.i.size(), 0.0);
+    read_section(in, s, 5, version, s.i.size());
     if (s.gap.size() != s.i.size()) throw CheckpointError(in.path + ": pair gaps do not match the pair list");
     // Before v6 no support was reused: the caches start empty (and fill on the first step).
-    if (version >= 6) in.vec(s.cache);
-    else s.cache.clear();
+    read_section(in, s, 6, version, s.i.size());
     w.all_spheres_ = w.shapes.all_spheres();
     w.refresh_shape_columns();  // derived from p.shape and the shape table, not saved
     if (w.uses_support_cache() && s.cache.size() != s.i.size()) s.cache.assign(s.i.size(), contact::SupportCache{});
@@ -421,16 +446,12 @@ struct CheckpointIO {
       w.stats.total_touching = v5.total_touching, w.stats.steps = v5.steps;
     }
     // Before v7 no wall support was reused: the caches start empty (and fill on the first step).
-    PlaneContacts& pc = w.plane_contacts;
-    if (version >= 7) in.vec(pc.cache);
-    else pc.cache.clear();
-    const std::size_t nplane = w.walls.size() * w.p.size();
+    read_section(in, pc, 7, version, nplane);
     if (w.uses_support_cache() && pc.cache.size() != nplane) pc.cache.assign(nplane, contact::PlaneCache{});
     if (!w.uses_support_cache()) pc.cache.clear();
     // Before v8 nothing was carried: every touching pair is solved on the first step. A scene
     // that turned the carry on or off since keeps its pairs' other state.
-    if (version >= 8) in.vec(s.carry);
-    else s.carry.clear();
+    read_section(in, s, 8, version, s.i.size());
     if (w.uses_carry() && s.carry.size() != s.i.size()) s.carry.assign(s.i.size(), CarriedContact{});
     if (!w.uses_carry()) s.carry.clear();
     // The stage's effects attach, then read their own state back.

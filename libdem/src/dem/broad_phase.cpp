@@ -193,38 +193,22 @@ void World::spatial_sort() {
   }
   // Per-(wall, particle) plane contact state.
   const std::size_t nw = walls.size();
-  auto permute_plane = [&](auto& col) {
+  plane_contacts.for_each_column([&](const ColumnInfo&, auto& col) {
     if (col.empty()) return;
     auto out = col;
     for (std::size_t w = 0; w < nw; ++w)
       for (std::size_t k = 0; k < n; ++k) out[w * n + k] = col[w * n + perm[k]];
     col.swap(out);
-  };
-  permute_plane(plane_contacts.force);
-  permute_plane(plane_contacts.point);
-  permute_plane(plane_contacts.fn);
-  permute_plane(plane_contacts.kn);
-  permute_plane(plane_contacts.spring);
-  permute_plane(plane_contacts.touching);
-  permute_plane(plane_contacts.cache);
-  // Pair state: renumber, keep i < j (the normal and spring flip with the pair), re-sort.
+  });
+  // Pair state: renumber, keep i < j (the state follows the grains' roles), re-sort.
   const std::size_t np = pairs.size();
   std::vector<std::uint64_t> keys2(np);
   std::vector<std::uint32_t> order(np);
   for (std::size_t k = 0; k < np; ++k) {
-    std::uint32_t a = inv[pairs.i[k]], b = inv[pairs.j[k]];
-    if (a > b) {
-      std::swap(a, b);
-      pairs.normal[k] = -pairs.normal[k];
-      if (!pairs.spring.empty()) pairs.spring[k] = -pairs.spring[k];
-      pairs.force[k] = -pairs.force[k];
-      std::swap(pairs.torque_i[k], pairs.torque_j[k]);
-      if (!pairs.cache.empty()) std::swap(pairs.cache[k].a, pairs.cache[k].b);
-      if (!pairs.carry.empty()) std::swap(pairs.carry[k].a, pairs.carry[k].b);
-    }
-    pairs.i[k] = a;
-    pairs.j[k] = b;
-    keys2[k] = key(a, b);
+    pairs.i[k] = inv[pairs.i[k]];
+    pairs.j[k] = inv[pairs.j[k]];
+    if (pairs.i[k] > pairs.j[k]) pairs.swap_roles(k);
+    keys2[k] = key(pairs.i[k], pairs.j[k]);
     order[k] = static_cast<std::uint32_t>(k);
   }
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys2[a] < keys2[b]; });

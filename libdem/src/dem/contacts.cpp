@@ -241,13 +241,13 @@ void World::contact_phase() {
     ++touching;
     const PairParams& pp = materials.pair(p.material[i], p.material[j]);
     const Vec3 ri = cp - p.x[i], rj = cp - p.x[j];
-    const Vec3 vrel = (p.v[j] + p.w[j].cross(rj)) - (p.v[i] + p.w[i].cross(ri));
+    const Vec3 vrel = (p.v[j] + p.omega[j].cross(rj)) - (p.v[i] + p.omega[i].cross(ri));
     const double rstar = hertz ? reduced(A.equivalent_radius(), B.equivalent_radius()) : 0.0;
     const double mstar = p.inv_mass[i] == 0 ? p.mass[j] : p.inv_mass[j] == 0 ? p.mass[i] : reduced(p.mass[i], p.mass[j]);
     const LawOut out = apply_law(pp, hertz, tdamp, rstar, mstar, depth, n, vrel, dt, fric ? &pairs.spring[k] : nullptr);
     Vec3 ti = ri.cross(-out.force), tj = rj.cross(out.force);
     if (rolling && pp.rolling > 0) {
-      const Vec3 wr = p.w[i] - p.w[j];
+      const Vec3 wr = p.omega[i] - p.omega[j];
       const double wn = wr.norm();
       if (wn > 0) {
         const double rs = reduced(p.radius[i], p.radius[j]);
@@ -381,15 +381,15 @@ void World::plane_phase() {
       const PairParams& pp = materials.pair(p.material[k], W.material);
       const Vec3 r = cp - p.x[k];
       // Body B is the particle, A the wall: n = wall normal points A -> B.
-      const Vec3 vrel = (p.v[k] + p.w[k].cross(r)) - W.velocity;
+      const Vec3 vrel = (p.v[k] + p.omega[k].cross(r)) - W.velocity;
       const double rstar = hertz ? A.equivalent_radius() : 0.0;
       const LawOut out = apply_law(pp, hertz, tdamp, rstar, p.mass[k], depth, nw_, vrel, dt,
                                    fric ? &plane_contacts.spring[idx] : nullptr);
       p.f[k] += out.force;
       p.t[k] += r.cross(out.force);
       if (pp.rolling > 0) {
-        const double wn = p.w[k].norm();
-        if (wn > 0) p.t[k] -= (pp.rolling * p.radius[k] * out.fn / wn) * p.w[k];
+        const double wn = p.omega[k].norm();
+        if (wn > 0) p.t[k] -= (pp.rolling * p.radius[k] * out.fn / wn) * p.omega[k];
       }
       plane_contacts.touching[idx] = 1;
       plane_contacts.force[idx] = out.force;

@@ -14,7 +14,7 @@ double World::kinetic_translational() const {
 double World::kinetic_rotational() const {
   double e = 0;
   for (std::size_t k = 0; k < p.size(); ++k) {
-    const Vec3 wb = p.q[k].conjugate() * p.w[k];
+    const Vec3 wb = p.q[k].conjugate() * p.omega[k];
     e += 0.5 * wb.dot(p.inertia[k].cwiseProduct(wb));
   }
   return e;

@@ -429,7 +429,7 @@ void World::mesh_phase() {
         }
         const Vec3 r = o.point - p.x[k];
         // The wall's velocity at the contact point (v + w x (x - pivot) on a turning mesh).
-        const Vec3 vrel = (p.v[k] + p.w[k].cross(r)) - (turning ? W.velocity_at(o.point) : W.velocity);
+        const Vec3 vrel = (p.v[k] + p.omega[k].cross(r)) - (turning ? W.velocity_at(o.point) : W.velocity);
         const double rstar = hertz ? A.equivalent_radius() : 0.0;
         const WallLawOut law_out =
             wall_law(pp, hertz, tdamp, rstar, p.mass[k], o.depth, o.normal, vrel, dt, fric ? &o.spring : nullptr);
@@ -442,12 +442,12 @@ void World::mesh_phase() {
           // Against the rolling relative to the wall: a grain turning with a turning mesh
           // (carried along, w = the mesh's) does not roll on it.
           if (turning) {
-            const Vec3 wr = p.w[k] - W.angular_velocity;
+            const Vec3 wr = p.omega[k] - W.angular_velocity;
             const double wn = wr.norm();
             if (wn > 0) T -= (pp.rolling * R * law_out.fn / wn) * wr;
           } else {
-            const double wn = p.w[k].norm();
-            if (wn > 0) T -= (pp.rolling * R * law_out.fn / wn) * p.w[k];
+            const double wn = p.omega[k].norm();
+            if (wn > 0) T -= (pp.rolling * R * law_out.fn / wn) * p.omega[k];
           }
         }
       }

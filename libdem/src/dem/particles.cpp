@@ -53,24 +53,9 @@ bool ShapeTable::all_spheres() const {
 }
 
 void Particles::resize(std::size_t n) {
-  x.resize(n, Vec3::Zero());
-  v.resize(n, Vec3::Zero());
-  w.resize(n, Vec3::Zero());
-  f.resize(n, Vec3::Zero());
-  t.resize(n, Vec3::Zero());
-  q.resize(n, Quat::Identity());
-  rot.resize(n, Mat3::Identity());
-  mass.resize(n, 0);
-  inv_mass.resize(n, 0);
-  inertia.resize(n, Vec3::Zero());
-  radius.resize(n, 0);
-  shape.resize(n, 0);
-  material.resize(n, 0);
-  id.resize(n, 0);
-  fixed.resize(n, 0);
-  sphere.resize(n, 0);
-  axes.resize(n, Mat3::Identity());
-  motion.resize(n, 0);
+  for_each_column([&](const ColumnInfo&, auto& col) {
+    col.resize(n, column_fill<typename std::decay_t<decltype(col)>::value_type>());
+  });
 }
 
 std::size_t Particles::add(std::uint32_t shape_id, std::uint32_t material_id, const Vec3& pos, const Quat& orientation) {
@@ -84,21 +69,13 @@ std::size_t Particles::add(std::uint32_t shape_id, std::uint32_t material_id, co
   return k;
 }
 
-namespace {
-template <class T>
-void apply(std::vector<T>& col, const std::vector<std::uint32_t>& perm) {
-  std::vector<T> out(col.size());
-  for (std::size_t k = 0; k < perm.size(); ++k) out[k] = col[perm[k]];
-  col.swap(out);
-}
-}  // namespace
-
 void Particles::permute(const std::vector<std::uint32_t>& perm) {
-  apply(x, perm); apply(v, perm); apply(w, perm); apply(f, perm); apply(t, perm);
-  apply(q, perm); apply(rot, perm); apply(mass, perm); apply(inv_mass, perm);
-  apply(inertia, perm); apply(radius, perm); apply(shape, perm); apply(material, perm);
-  apply(id, perm); apply(fixed, perm); apply(sphere, perm); apply(axes, perm);
-  if (motion.size() == perm.size()) apply(motion, perm);
+  for_each_column([&](const ColumnInfo&, auto& col) {
+    if (col.size() != perm.size()) return;  // `motion` before the first drift
+    std::decay_t<decltype(col)> out(col.size());
+    for (std::size_t k = 0; k < perm.size(); ++k) out[k] = col[perm[k]];
+    col.swap(out);
+  });
 }
 
 }  // namespace grains::dem

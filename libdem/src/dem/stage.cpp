@@ -17,14 +17,8 @@ std::vector<Effect*> Simulation::effects_of(int k) const {
 void World::materials_changed() {
   materials.build();
   if (materials.any_friction && pairs.spring.size() != pairs.size()) pairs.spring.assign(pairs.size(), Vec3::Zero());
-  bool wall_friction = false;
-  for (const Wall& w : walls)
-    for (std::size_t m = 0; m < materials.materials.size(); ++m) {
-      const PairParams& pp = materials.pair(w.material, m);
-      wall_friction |= pp.friction > 0 && (pp.kt > 0 || pp.g_star > 0);
-    }
   const std::size_t nplane = walls.size() * p.size();
-  if (wall_friction && plane_contacts.spring.size() != nplane) plane_contacts.spring.assign(nplane, Vec3::Zero());
+  if (wall_friction() && plane_contacts.spring.size() != nplane) plane_contacts.spring.assign(nplane, Vec3::Zero());
   refresh_mass();
 }
 
@@ -104,11 +98,11 @@ std::string StabilityGuard::check(const World& w) {
   // Non-finite state: one sum over every coordinate (a NaN or inf anywhere makes it so),
   // then a search only when it fails.
   double acc = 0;
-  for (std::size_t k = 0; k < n; ++k) acc += p.x[k].sum() + p.v[k].sum() + p.w[k].sum() + p.f[k].sum();
+  for (std::size_t k = 0; k < n; ++k) acc += p.x[k].sum() + p.v[k].sum() + p.omega[k].sum() + p.f[k].sum();
   if (!std::isfinite(acc)) {
     std::size_t bad = n;
     for (std::size_t k = 0; k < n && bad == n; ++k)
-      if (!p.x[k].allFinite() || !p.v[k].allFinite() || !p.w[k].allFinite() || !p.f[k].allFinite()) bad = k;
+      if (!p.x[k].allFinite() || !p.v[k].allFinite() || !p.omega[k].allFinite() || !p.f[k].allFinite()) bad = k;
     if (bad < n)
       o << "grain " << p.id[bad] << " has a non-finite state (position " << p.x[bad].transpose() << ", velocity "
         << p.v[bad].transpose() << ", force " << p.f[bad].transpose() << ")";

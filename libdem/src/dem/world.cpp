@@ -24,24 +24,38 @@ const char* Profile::slot_name(int k) {
 void PhaseLists::build(const std::vector<Effect*>& effects) {
   for (auto& l : list) l.clear();
   for (Effect* e : effects)
-    for (unsigned k = 0; k < kPhaseCount; ++k)
-      if (e->phases() & (1u << k)) list[k].push_back(e);
+    for (Phase ph : {BeforeStep, Force, Damping, AfterStep})
+      if (e->phases() & ph) list[phase_index(ph)].push_back(e);
 }
 
+namespace {
+// Whether a column of optional kind `only` is kept, given what the world uses.
+bool wanted(ColumnInfo::Only only, bool spring, bool cache, bool carry) {
+  switch (only) {
+    case ColumnInfo::Friction: return spring;
+    case ColumnInfo::SupportCache: return cache;
+    case ColumnInfo::Carry: return carry;
+    default: return true;
+  }
+}
+}  // namespace
+
 void PairStore::resize(std::size_t n, bool with_spring, bool with_cache, bool with_carry) {
-  i.resize(n); j.resize(n);
-  normal.resize(n, Vec3::Zero());
-  if (with_spring) spring.resize(n, Vec3::Zero()); else spring.clear();
-  touching.resize(n, 0);
-  force.resize(n, Vec3::Zero());
-  torque_i.resize(n, Vec3::Zero());
-  torque_j.resize(n, Vec3::Zero());
-  point.resize(n, Vec3::Zero());
-  depth.resize(n, 0);
-  fn.resize(n, 0);
-  gap.resize(n, 0);
-  if (with_cache) cache.resize(n); else cache.clear();
-  if (with_carry) carry.resize(n); else carry.clear();
+  for_each_column([&](const ColumnInfo& c, auto& col) {
+    if (wanted(c.only, with_spring, with_cache, with_carry))
+      col.resize(n, column_fill<typename std::decay_t<decltype(col)>::value_type>());
+    else
+      col.clear();
+  });
+}
+
+void PlaneContacts::reset(std::size_t n, bool with_spring, bool with_cache) {
+  for_each_column([&](const ColumnInfo& c, auto& col) {
+    if (wanted(c.only, with_spring, with_cache, false))
+      col.assign(n, column_fill<typename std::decay_t<decltype(col)>::value_type>());
+    else
+      col.clear();
+  });
 }
 
 bool WorldOptions::is_valid(std::string* why) const {
@@ -69,6 +83,24 @@ void World::refresh_mass() {
     p.inertia[k] = rho * e.moments_per_density();
     p.radius[k] = e.bounding_radius();
   }
+}
+
+void World::rescale_shapes(double scale) {
+  auto& entries = shapes.entries;
+  const std::ptrdiff_t ns = static_cast<std::ptrdiff_t>(entries.size());
+#pragma omp parallel for schedule(static) if (ns > par_min())
+  for (std::ptrdiff_t k = 0; k < ns; ++k) entries[k].set_scale(scale);
+  refresh_mass();
+  shapes_rescaled();
+}
+
+bool World::wall_friction() const {
+  for (const Wall& w : walls)
+    for (std::size_t m = 0; m < materials.materials.size(); ++m) {
+      const PairParams& pp = materials.pair(w.material, m);
+      if (pp.friction > 0 && (pp.kt > 0 || pp.g_star > 0)) return true;
+    }
+  return false;
 }
 
 namespace {
@@ -114,21 +146,7 @@ void World::initialise() {
   double rsum = 0;
   for (double r : p.radius) rsum += r;
   skin_ = opt.skin > 0 ? opt.skin : (p.size() ? 0.2 * rsum / p.size() : 0.0);
-  const std::size_t nplane = walls.size() * p.size();
-  plane_contacts.force.assign(nplane, Vec3::Zero());
-  plane_contacts.point.assign(nplane, Vec3::Zero());
-  plane_contacts.fn.assign(nplane, 0);
-  plane_contacts.kn.assign(nplane, 0);
-  plane_contacts.touching.assign(nplane, 0);
-  plane_contacts.cache.assign(uses_support_cache() ? nplane : 0, contact::PlaneCache{});
-  bool wall_friction = false;
-  for (const Wall& w : walls)
-    for (std::size_t m = 0; m < materials.materials.size(); ++m) {
-      const PairParams& pp = materials.pair(w.material, m);
-      wall_friction |= pp.friction > 0 && (pp.kt > 0 || pp.g_star > 0);
-    }
-  if (wall_friction) plane_contacts.spring.assign(nplane, Vec3::Zero());
-  else plane_contacts.spring.clear();
+  plane_contacts.reset(walls.size() * p.size(), wall_friction(), uses_support_cache());
   init_mesh_walls();
   pairs = PairStore{};
   rebuild_neighbours();
@@ -141,11 +159,11 @@ inline void kick_one(Particles& p, std::ptrdiff_t k, double h, Mat3* R) {
   p.v[k] += (h * p.inv_mass[k]) * p.f[k];
   const Vec3& I = p.inertia[k];
   if (I.x() == I.y() && I.y() == I.z()) {
-    p.w[k] += (h / I.x()) * p.t[k];
+    p.omega[k] += (h / I.x()) * p.t[k];
   } else {
     // dL = T h in the body frame, with the full (principal) inertia.
     const Mat3 Rq = p.q[k].toRotationMatrix();
-    p.w[k] += Rq * (h * (Rq.transpose() * p.t[k]).cwiseQuotient(I));
+    p.omega[k] += Rq * (h * (Rq.transpose() * p.t[k]).cwiseQuotient(I));
     if (R) *R = Rq;
   }
 }
@@ -241,7 +259,7 @@ World::MotionBound World::kick_drift(double h) {
       // term left out is < 1e-19), with no square root, division or libm sincos (which
       // were a tenth of a settled sphere step). The product of unit quaternions stays unit
       // to rounding: it is renormalised only when |q|^2 drifts by 1e-12.
-      const double w2 = p.w[k].squaredNorm();
+      const double w2 = p.omega[k].squaredNorm();
       if (w2 > 0) {
         const double a2 = 0.25 * h * h * w2;
         double ca, s_over_w;
@@ -256,7 +274,7 @@ World::MotionBound World::kick_drift(double h) {
           s_over_w = std::sin(a) / wn;
           ca = std::cos(a);
         }
-        const Vec3 u = s_over_w * p.w[k];
+        const Vec3 u = s_over_w * p.omega[k];
         Quat q = Quat(ca, u.x(), u.y(), u.z()) * p.q[k];
         if (std::abs(q.squaredNorm() - 1) > 1e-12) q.normalize();
         p.q[k] = q;
@@ -267,7 +285,7 @@ World::MotionBound World::kick_drift(double h) {
       // rotation about one principal axis; symplectic, time-reversible, |L| conserved.
       Quat q = p.q[k];
       const Vec3 inv_I = I.cwiseInverse();
-      Vec3 pi = I.cwiseProduct(R_old.transpose() * p.w[k]);
+      Vec3 pi = I.cwiseProduct(R_old.transpose() * p.omega[k]);
       rotate_about<0>(0.5 * h, inv_I, pi, q);
       rotate_about<1>(0.5 * h, inv_I, pi, q);
       rotate_about<2>(h, inv_I, pi, q);
@@ -276,7 +294,7 @@ World::MotionBound World::kick_drift(double h) {
       q.normalize();
       p.q[k] = q;
       const Mat3 Rq = q.toRotationMatrix();
-      p.w[k] = Rq * pi.cwiseProduct(inv_I);
+      p.omega[k] = Rq * pi.cwiseProduct(inv_I);
       if (!p.sphere[k]) p.rot[k] = shape_rotation(Rq, p.axes[k]);
     }
     if (track) p.motion[k] = h * p.v[k].norm() + 2 * (p.q[k].coeffs() - q_old.coeffs()).norm() * p.radius[k];
@@ -334,11 +352,11 @@ void World::compute_forces(const PhaseLists& fx) {
   }
   {
     Timer t(profile, Profile::ForceFx);
-    run_effects(*this, fx.list[1], &Effect::force);
+    run_effects(*this, fx.of(Force), &Effect::force);
   }
   {
     Timer t(profile, Profile::DampingFx);
-    run_effects(*this, fx.list[2], &Effect::damping);
+    run_effects(*this, fx.of(Damping), &Effect::damping);
   }
 }
 
@@ -346,7 +364,7 @@ void World::step(const PhaseLists& fx) {
   const double h = opt.dt;
   {
     Timer t(profile, Profile::BeforeStepFx);
-    run_effects(*this, fx.list[0], &Effect::before_step);
+    run_effects(*this, fx.of(BeforeStep), &Effect::before_step);
   }
   MotionBound moved;
   {
@@ -371,7 +389,7 @@ void World::step(const PhaseLists& fx) {
   stats.total_touching += stats.touching_pairs;
   {
     Timer t(profile, Profile::AfterStepFx);
-    run_effects(*this, fx.list[3], &Effect::after_step);
+    run_effects(*this, fx.of(AfterStep), &Effect::after_step);
   }
 }
 

@@ -287,7 +287,7 @@ void RunOutput::write_vtk(const World& w) {
     pf.quaternion.push_back({q.w(), q.x(), q.y(), q.z()});
     pf.shape.push_back(e.shape.params());
     pf.velocity.push_back({w.p.v[k].x(), w.p.v[k].y(), w.p.v[k].z()});
-    pf.angular_velocity.push_back({w.p.w[k].x(), w.p.w[k].y(), w.p.w[k].z()});
+    pf.angular_velocity.push_back({w.p.omega[k].x(), w.p.omega[k].y(), w.p.omega[k].z()});
     pf.force.push_back({w.p.f[k].x(), w.p.f[k].y(), w.p.f[k].z()});
     pf.coordination.push_back(z[k]);
   }

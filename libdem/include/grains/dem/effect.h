@@ -12,6 +12,7 @@
 // header only if other code uses it by name.
 #pragma once
 
+#include <bit>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -33,6 +34,8 @@ enum Phase : unsigned {
   AfterStep = 1u << 3,   // after the second half kick: measure (velocities and positions agree)
 };
 inline constexpr unsigned kPhaseCount = 4;
+// A phase's place in the step, 0 .. kPhaseCount - 1 (the index of its bit).
+constexpr unsigned phase_index(Phase phase) { return static_cast<unsigned>(std::countr_zero(static_cast<unsigned>(phase))); }
 const char* phase_name(unsigned phase_index);
 
 class Effect {

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -67,11 +68,38 @@ struct ShapeTable {
   bool all_spheres() const;
 };
 
+// What every walk over a store's columns (resize, permute, copy, the spatial sort, both
+// directions of a checkpoint) needs to know of one column: each store lists its columns ONCE,
+// in its `columns` function, and every such walk goes through that list, so that a new
+// column cannot be forgotten by one of them.
+struct ColumnInfo {
+  // Optional columns are either empty or full length, after what the world uses:
+  enum Only : std::uint8_t { Always, Friction, SupportCache, Carry };
+  const char* name;
+  // The checkpoint version that first saved the column (the file's sections are written in
+  // this order, oldest first); 0: not saved, derived again when a checkpoint is read.
+  std::uint32_t saved_since;
+  Only only = Always;
+  // The pair's own indices (PairStore::i, j): not contact state, copy_state leaves them.
+  bool key = false;
+};
+
+// The value a new row of a column starts with.
+template <class T>
+T column_fill() {
+  if constexpr (std::is_same_v<T, Vec3>) return Vec3::Zero();
+  else if constexpr (std::is_same_v<T, Mat3>) return Mat3::Identity();
+  else if constexpr (std::is_same_v<T, Quat>) return Quat::Identity();
+  else return T{};
+}
+
 // Hot columns: positions are of the MASS CENTRE. Angular velocity and torque are world
 // frame. `rot` caches world <- shape for non-spherical particles (refreshed after every
 // drift), so that every contact of a particle reuses it.
 struct Particles {
-  std::vector<Vec3> x, v, w, f, t;
+  std::vector<Vec3> x, v;
+  std::vector<Vec3> omega;             // angular velocity
+  std::vector<Vec3> f, t;
   std::vector<Quat> q;                 // world <- principal
   std::vector<Mat3> rot;               // world <- shape (cache)
   std::vector<double> mass, inv_mass;
@@ -90,6 +118,34 @@ struct Particles {
   // Upper bound of how far any point of the grain moved in the last drift (worlds with
   // non-spherical grains only; not saved: every step's drift rewrites it before use).
   std::vector<double> motion;
+
+  // THE list of the columns: f(info, column of each store given) for every column, in the
+  // order checkpoints write them.
+  template <class F, class... S>
+  static void columns(F&& f, S&... s) {
+    f(ColumnInfo{"x", 1}, s.x...);
+    f(ColumnInfo{"v", 1}, s.v...);
+    f(ColumnInfo{"omega", 1}, s.omega...);
+    f(ColumnInfo{"f", 1}, s.f...);
+    f(ColumnInfo{"t", 1}, s.t...);
+    f(ColumnInfo{"q", 1}, s.q...);
+    f(ColumnInfo{"rot", 1}, s.rot...);
+    f(ColumnInfo{"mass", 1}, s.mass...);
+    f(ColumnInfo{"inv_mass", 1}, s.inv_mass...);
+    f(ColumnInfo{"inertia", 1}, s.inertia...);
+    f(ColumnInfo{"radius", 1}, s.radius...);
+    f(ColumnInfo{"shape", 1}, s.shape...);
+    f(ColumnInfo{"material", 1}, s.material...);
+    f(ColumnInfo{"id", 1}, s.id...);
+    f(ColumnInfo{"fixed", 1}, s.fixed...);
+    f(ColumnInfo{"sphere", 0}, s.sphere...);
+    f(ColumnInfo{"axes", 0}, s.axes...);
+    f(ColumnInfo{"motion", 0}, s.motion...);
+  }
+  template <class F>
+  void for_each_column(F&& f) { columns(f, *this); }
+  template <class F>
+  void for_each_column(F&& f) const { columns(f, *this); }
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);

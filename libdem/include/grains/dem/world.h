@@ -78,23 +78,52 @@ struct PairStore {
   std::vector<contact::SupportCache> cache;
   // Non-sphere pairs, only with WorldOptions::carry_steps > 1 (CarriedContact).
   std::vector<CarriedContact> carry;
+
+  // THE list of the columns (ColumnInfo, particles.h): f(info, column of each store given),
+  // in the order checkpoints write them.
+  template <class F, class... S>
+  static void columns(F&& f, S&... s) {
+    f(ColumnInfo{"i", 1, ColumnInfo::Always, true}, s.i...);
+    f(ColumnInfo{"j", 1, ColumnInfo::Always, true}, s.j...);
+    f(ColumnInfo{"normal", 1}, s.normal...);
+    f(ColumnInfo{"spring", 1, ColumnInfo::Friction}, s.spring...);
+    f(ColumnInfo{"touching", 1}, s.touching...);
+    f(ColumnInfo{"force", 1}, s.force...);
+    f(ColumnInfo{"torque_i", 1}, s.torque_i...);
+    f(ColumnInfo{"torque_j", 1}, s.torque_j...);
+    f(ColumnInfo{"point", 1}, s.point...);
+    f(ColumnInfo{"depth", 1}, s.depth...);
+    f(ColumnInfo{"fn", 1}, s.fn...);
+    f(ColumnInfo{"gap", 5}, s.gap...);
+    f(ColumnInfo{"cache", 6, ColumnInfo::SupportCache}, s.cache...);
+    f(ColumnInfo{"carry", 8, ColumnInfo::Carry}, s.carry...);
+  }
+  template <class F>
+  void for_each_column(F&& f) { columns(f, *this); }
+  template <class F>
+  void for_each_column(F&& f) const { columns(f, *this); }
+
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n, bool with_spring, bool with_cache = false, bool with_carry = false);
-  // Copies pair `from`'s contact state (everything but i, j) into slot `to`: the one place that
-  // lists the state, so the neighbour rebuild and the spatial sort cannot drift apart.
+  // Copies pair `from`'s contact state (every column but i, j) into slot `to`; an optional
+  // column only where both stores have it.
   void copy_state(std::size_t to, const PairStore& src, std::size_t from) {
-    normal[to] = src.normal[from];
-    if (!spring.empty() && !src.spring.empty()) spring[to] = src.spring[from];
-    touching[to] = src.touching[from];
-    force[to] = src.force[from];
-    torque_i[to] = src.torque_i[from];
-    torque_j[to] = src.torque_j[from];
-    point[to] = src.point[from];
-    depth[to] = src.depth[from];
-    fn[to] = src.fn[from];
-    gap[to] = src.gap[from];
-    if (!cache.empty() && !src.cache.empty()) cache[to] = src.cache[from];
-    if (!carry.empty() && !src.carry.empty()) carry[to] = src.carry[from];
+    columns(
+        [&](const ColumnInfo& c, auto& mine, const auto& theirs) {
+          if (!c.key && !mine.empty() && !theirs.empty()) mine[to] = theirs[from];
+        },
+        *this, src);
+  }
+  // Pair k's grains swap roles (i <-> j): what depends on which one is i follows. Every
+  // column above that is not symmetric in i and j is named here.
+  void swap_roles(std::size_t k) {
+    std::swap(i[k], j[k]);
+    normal[k] = -normal[k];
+    if (!spring.empty()) spring[k] = -spring[k];
+    force[k] = -force[k];
+    std::swap(torque_i[k], torque_j[k]);
+    if (!cache.empty()) std::swap(cache[k].a, cache[k].b);
+    if (!carry.empty()) std::swap(carry[k].a, carry[k].b);
   }
 };
 
@@ -109,6 +138,25 @@ struct PlaneContacts {
   // Non-sphere worlds with contact::Options::reuse_tol > 0: each pair's last exact support
   // evaluation (contact::plane_contact_point), reused while the grain barely turns.
   std::vector<contact::PlaneCache> cache;
+
+  // THE list of the columns (ColumnInfo, particles.h), in the order checkpoints write them.
+  template <class F, class... S>
+  static void columns(F&& f, S&... s) {
+    f(ColumnInfo{"force", 1}, s.force...);
+    f(ColumnInfo{"point", 1}, s.point...);
+    f(ColumnInfo{"fn", 1}, s.fn...);
+    f(ColumnInfo{"kn", 1}, s.kn...);
+    f(ColumnInfo{"spring", 1, ColumnInfo::Friction}, s.spring...);
+    f(ColumnInfo{"touching", 1}, s.touching...);
+    f(ColumnInfo{"cache", 7, ColumnInfo::SupportCache}, s.cache...);
+  }
+  template <class F>
+  void for_each_column(F&& f) { columns(f, *this); }
+  template <class F>
+  void for_each_column(F&& f) const { columns(f, *this); }
+  // Every column n rows of their first values (an optional one: only where asked for, else
+  // empty).
+  void reset(std::size_t n, bool with_spring, bool with_cache);
 };
 
 enum class BroadPhaseKind { Grid, SweepAndPrune };
@@ -179,8 +227,9 @@ struct StepStats {
 
 // The effects of the current stage, one list per phase (built once per stage).
 struct PhaseLists {
-  std::array<std::vector<Effect*>, kPhaseCount> list;
+  std::array<std::vector<Effect*>, kPhaseCount> list;  // by phase_index()
   void build(const std::vector<Effect*>& effects);
+  const std::vector<Effect*>& of(Phase phase) const { return list[phase_index(phase)]; }
 };
 
 class World {
@@ -210,8 +259,11 @@ class World {
   void initialise();
   // Materials were edited (a stage's overrides): pair table, friction state, masses.
   void materials_changed();
-  // Recomputes masses, inertias and bounding radii from the shape table (radius expansion).
+  // Recomputes masses, inertias and bounding radii from the shape table.
   void refresh_mass();
+  // Every shape to `scale` x its base size (radius expansion), with all that depends on
+  // the size: masses, inertias, bounding radii, and the caches it voids (shapes_rescaled).
+  void rescale_shapes(double scale);
   // One step (see the top of this file).
   void step(const PhaseLists& fx);
 
@@ -262,7 +314,7 @@ class World {
 
   // Every proven gap between pairs is void (shapes changed size or pose outside the drift).
   void forget_gaps() { std::fill(pairs.gap.begin(), pairs.gap.end(), 0.0); }
-  // Shapes changed size (radius expansion): proven gaps and cached support points are void.
+  // Shapes changed size (rescale_shapes): proven gaps and cached support points are void.
   void shapes_rescaled() {
     forget_gaps();
     for (contact::SupportCache& c : pairs.cache) c.clear();
@@ -293,6 +345,8 @@ class World {
   // p.sphere and p.axes from the shape table (initialise, resume): neither changes with scale.
   void refresh_shape_columns();
   bool need_rebuild(const MotionBound& m) const;
+  // Whether some wall's material pair has friction (the plane contacts then keep springs).
+  bool wall_friction() const;
   void spatial_sort();
   void contact_phase();
   void plane_phase();       // the particles' pair sums (as reduce()) and their plane-wall contacts

@@ -21,7 +21,7 @@ void LocalDamping::damping(World& w) {
 #pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     damp(w.p.f[k], w.p.v[k]);
-    damp(w.p.t[k], w.p.w[k]);
+    damp(w.p.t[k], w.p.omega[k]);
   }
 }
 

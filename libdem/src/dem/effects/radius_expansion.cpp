@@ -30,12 +30,7 @@ void RadiusExpansion::before_step(World& w) {
   if (s == t) return;
   const double step = rate_ * w.opt.dt;
   const double next = s < t ? std::min(t, s + step) : std::max(t, s - step);
-  auto& entries = w.shapes.entries;
-  const std::ptrdiff_t ns = static_cast<std::ptrdiff_t>(entries.size());
-#pragma omp parallel for schedule(static) if (ns > w.par_min())
-  for (std::ptrdiff_t k = 0; k < ns; ++k) entries[k].set_scale(next);
-  w.refresh_mass();
-  w.shapes_rescaled();
+  w.rescale_shapes(next);
 }
 
 bool RadiusExpansion::converged(const World& w) const {

@@ -13,7 +13,7 @@ void VelocityReset::before_step(World& w) {
   if (w.step_count % o_.every != 0) return;
   for (std::size_t k = 0; k < w.p.size(); ++k) {
     w.p.v[k].setZero();
-    w.p.w[k].setZero();
+    w.p.omega[k].setZero();
   }
 }
 

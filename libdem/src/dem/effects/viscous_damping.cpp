@@ -17,7 +17,7 @@ void ViscousDamping::damping(World& w) {
 #pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     w.p.f[k] -= (c * w.p.mass[k]) * w.p.v[k];
-    const Vec3 wb = w.p.q[k].conjugate() * w.p.w[k];
+    const Vec3 wb = w.p.q[k].conjugate() * w.p.omega[k];
     w.p.t[k] -= c * (w.p.q[k] * w.p.inertia[k].cwiseProduct(wb));
   }
 }
