@@ -75,10 +75,10 @@ Result measure(Scene& sc, int threads, std::int64_t steps) {
   const double secs = threads == 1 ? cpu() - c0 : wall;
   Result r;
   r.seconds = secs;
-  r.rate = double(steps) * double(w.p.size()) / secs;
+  r.rate = double(steps) * double(w.particles().size()) / secs;
   const double touch = double(w.stats.total_touching - s0.total_touching);
   r.support_per_contact = touch > 0 ? double(w.stats.total_support_calls - s0.total_support_calls) / touch : 0;
-  r.contacts_per_particle = touch / double(steps) / double(w.p.size());
+  r.contacts_per_particle = touch / double(steps) / double(w.particles().size());
   r.prof = w.profile;
   return r;
 }

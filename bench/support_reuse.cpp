@@ -89,12 +89,12 @@ struct Errors : Observer {
   double wall_max = 0;
   long wall_checked = 0, wall_over = 0;
   void stepped(const World& w, const Stage&, int, std::int64_t) override {
-    const std::size_t n = w.p.size();
-    for (std::size_t wi = 0; wi < w.walls.size(); ++wi) {
-      const Wall& W = w.walls[wi];
+    const std::size_t n = w.particles().size();
+    for (std::size_t wi = 0; wi < w.walls().size(); ++wi) {
+      const Wall& W = w.wall(wi);
       if (W.kind != Wall::Kind::Plane) continue;
       for (std::size_t k = 0; k < n; ++k) {
-        if (!w.plane_contacts.touching[wi * n + k] || w.shape_of(k).sphere) continue;
+        if (!w.plane_contacts().touching[wi * n + k] || w.shape_of(k).sphere) continue;
         const PosedShape a = w.posed(k);
         const double h = contact::collide_plane(a, W.point, W.normal).depth;
         const double e = std::abs(w.plane_contact_depth(wi, k) - h);
@@ -103,7 +103,7 @@ struct Errors : Observer {
         if (e > tol * h + 1e-12 * a.shape->max_radius()) ++wall_over;
       }
     }
-    const PairStore& ps = w.pairs;
+    const PairStore& ps = w.pairs();
     for (std::size_t k = 0; k < ps.size(); ++k) {
       const std::uint32_t i = ps.i[k], j = ps.j[k];
       if (w.shape_of(i).sphere && w.shape_of(j).sphere) continue;
@@ -184,7 +184,7 @@ int run(int argc, char** argv) {
     for (int pass = 0; pass < repeats; ++pass) {
       Scene sc = prepare(scene, ckpt, tol, steps);
       World& w = sc.sim.world;
-      np = w.p.size();
+      np = w.particles().size();
       const StepStats s0 = w.stats;
       const std::int64_t k0 = w.step_count;
       const long r0 = contact::counters().reuse_resolves.load();

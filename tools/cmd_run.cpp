@@ -104,9 +104,9 @@ void run(const RunArgs& a) {
   g_stop = nullptr;
   const dem::World& w = sim.world;
   const std::int64_t steps = w.step_count - step0;
-  std::cout << "grains run: " << steps << " steps of " << w.p.size() << " particles in " << std::fixed
+  std::cout << "grains run: " << steps << " steps of " << w.particles().size() << " particles in " << std::fixed
             << std::setprecision(2) << secs << " s (" << std::scientific << std::setprecision(3)
-            << (secs > 0 ? double(steps) * double(w.p.size()) / secs : 0.0) << " particle-steps/s, "
+            << (secs > 0 ? double(steps) * double(w.particles().size()) / secs : 0.0) << " particle-steps/s, "
             << omp_get_max_threads() << " thread(s)), dt " << w.opt.dt << "\n";
   std::cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()
             << ", void ratio " << w.void_ratio() << "\n";

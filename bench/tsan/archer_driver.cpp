@@ -21,20 +21,20 @@ int main() {
     Wall W; W.name = "w" + std::to_string(k);
     W.normal = Vec3::Zero(); W.normal[k / 2] = k % 2 == 0 ? 1 : -1;
     W.point = k % 2 == 0 ? lo : hi;
-    b.wall[k] = static_cast<int>(w.walls.size());
-    w.walls.push_back(W);
+    b.wall[k] = static_cast<int>(w.walls().size());
+    w.add_wall(W);
   }
   w.box = b;
   Wall M; M.kind = Wall::Kind::Mesh; M.name = "floor";
   M.mesh = std::make_shared<FacetMesh>(FacetMesh::build({{Vec3(0, 0, 0.02), Vec3(0.4, 0, 0.02), Vec3(0.4, 0.4, 0.02)},
                                                           {Vec3(0, 0, 0.02), Vec3(0.4, 0.4, 0.02), Vec3(0, 0.4, 0.02)}}));
-  w.walls.push_back(M);
-  const std::uint32_t s = w.shapes.add(PolySuperellipsoid::sphere(0.0145));
+  w.add_wall(M);
+  const std::uint32_t s = w.add_shape(PolySuperellipsoid::sphere(0.0145));
   const double d = 0.4 / 14;
   for (int i = 0; i < 14; ++i)
     for (int j = 0; j < 14; ++j)
       for (int k = 0; k < 13; ++k)
-        w.p.add(s, 0, Vec3((i + 0.5) * d, (j + 0.5) * d, 0.02 + (k + 0.5) * d), Quat::Identity());
+        w.add_particle(s, 0, Vec3((i + 0.5) * d, (j + 0.5) * d, 0.02 + (k + 0.5) * d), Quat::Identity());
   w.initialise();
   Gravity g(Gravity::Options{});
   std::vector<Effect*> fx{&g};
@@ -43,5 +43,5 @@ int main() {
   w.compute_forces(lists);
   for (int step = 0; step < 20; ++step) w.step(lists);
   std::printf("steps %lld, touching %lld, floor contacts %d, x0 %.17g\n", (long long)w.step_count,
-              (long long)w.stats.touching_pairs, w.walls.back().contacts, w.p.x[0].z());
+              (long long)w.stats.touching_pairs, w.walls().back().contacts, w.particles().x[0].z());
 }

@@ -282,7 +282,7 @@ scene.snapshot()) what must be kept. Particle order changes with a re-sort:
             return s.out ? py::object(py::str(s.out->dir())) : py::object(py::none());
           })
       .def_property_readonly("hash", [](const PyScene& s) { return s.scene.hash; })
-      .def_property_readonly("n_particles", [](PyScene& s) { return s.world().p.size(); })
+      .def_property_readonly("n_particles", [](PyScene& s) { return s.world().particles().size(); })
       .def_property_readonly("kinetic_energy", [](PyScene& s) {
             return s.world().kinetic_translational() + s.world().kinetic_rotational();
           })
@@ -293,49 +293,49 @@ scene.snapshot()) what must be kept. Particle order changes with a re-sort:
             return py::array_t<int>(static_cast<py::ssize_t>(z.size()), z.data());
           }, "Contacts per particle (a new array).")
       .def_property_readonly("positions", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.x.data(), p.size(), {3}, false);
           }, "(N, 3) mass-centre positions (view, read-only: the neighbour list relies on them).")
       .def_property_readonly("velocities", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.v.data(), p.size(), {3}, true);
           }, "(N, 3) velocities (view, writeable: a change acts from the next step).")
       .def_property_readonly("angular_velocities", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.omega.data(), p.size(), {3}, true);
           }, "(N, 3) angular velocities, world frame (view, writeable).")
       .def_property_readonly("forces", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.f.data(), p.size(), {3}, false);
           }, "(N, 3) total forces of the last force evaluation (view, read-only).")
       .def_property_readonly("torques", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.t.data(), p.size(), {3}, false);
           }, "(N, 3) torques, world frame (view, read-only).")
       .def_property_readonly("orientations", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.q.data(), p.size(), {4}, false);
           }, "(N, 4) unit quaternions world <- principal frame, in STORAGE order [x, y, z, w] (Eigen's; "
              "the rest of the module writes [w, x, y, z]) (view, read-only).")
       .def_property_readonly("rotations", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.rot.data(), p.size(), {3, 3}, false);
           }, "(N, 3, 3) world <- shape rotation matrices (view, read-only; refreshed after each drift, for "
              "non-spherical grains only).")
       .def_property_readonly("ids", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.id.data(), p.size(), {}, false);
           }, "(N,) stable particle ids (row order changes with spatial re-sorts).")
       .def_property_readonly("masses", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.mass.data(), p.size(), {}, false);
           })
       .def_property_readonly("radii", [](py::object self) {
-            auto& p = self.cast<PyScene&>().world().p;
+            auto& p = self.cast<PyScene&>().world().particles();
             return view(self, p.radius.data(), p.size(), {}, false);
           }, "(N,) bounding radii about the mass centres (view, read-only).")
       .def_property_readonly("contacts", [](py::object self) {
-            auto& pr = self.cast<PyScene&>().world().pairs;
+            auto& pr = self.cast<PyScene&>().world().pairs();
             const std::size_t n = pr.size();
             py::dict d;
             d["i"] = view(self, pr.i.data(), n, {}, false);
@@ -354,7 +354,7 @@ ids[i] for stable ids), touching (uint8, 1 for a contact), force (on j; -force o
 contacts["touching"] == 1. Replaced at every neighbour-list rebuild.
 )doc")
       .def("__repr__", [](PyScene& s) {
-        return "<grains.Scene " + s.scene.path + ": " + std::to_string(s.world().p.size()) + " particles, stage " +
+        return "<grains.Scene " + s.scene.path + ": " + std::to_string(s.world().particles().size()) + " particles, stage " +
                std::to_string(s.scene.sim.stage_index) + "/" + std::to_string(s.scene.sim.stages.size()) + ", step " +
                std::to_string(s.world().step_count) + ">";
       });

@@ -36,11 +36,11 @@ struct CarriedDepthCheck : Observer {
   double worst_above = 0;  // relative to the depth
   double worst_below = 0;  // relative to the pair's size (sum of largest radii)
   void stepped(const World& w, const Stage&, int, std::int64_t) override {
-    for (std::size_t k = 0; k < w.pairs.size(); ++k) {
-      if (!w.pairs.touching[k]) continue;
-      const PosedShape a = w.posed(w.pairs.i[k]), b = w.posed(w.pairs.j[k]);
-      const double h = contact::support_overlap(a, b, w.pairs.normal[k]);
-      const double d = w.pairs.depth[k];
+    for (std::size_t k = 0; k < w.pairs().size(); ++k) {
+      if (!w.pairs().touching[k]) continue;
+      const PosedShape a = w.posed(w.pairs().i[k]), b = w.posed(w.pairs().j[k]);
+      const double h = contact::support_overlap(a, b, w.pairs().normal[k]);
+      const double d = w.pairs().depth[k];
       const double size = a.shape->max_radius() + b.shape->max_radius();
       ++checked;
       if (d > h + 1e-12 * size) ++above, worst_above = std::max(worst_above, (d - h) / h);
@@ -63,7 +63,7 @@ TEST(DemCarry, OffKeepsNothing) {
   Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 200 }\n"), "t.toml", ".", {"contact.carry_steps=1"});
   EXPECT_EQ(sc.sim.world.opt.carry_steps, 1);
   sc.sim.run();
-  EXPECT_TRUE(sc.sim.world.pairs.carry.empty());
+  EXPECT_TRUE(sc.sim.world.pairs().carry.empty());
   EXPECT_EQ(sc.sim.world.carry.carried + sc.sim.world.carry.checks, 0);
 }
 
@@ -129,7 +129,7 @@ TEST(DemCarry, ResumeIsBitIdentical) {
   Scene first = load_scene_text(text, "t.toml", ".", set);
   testdem::StopAt stop(first.sim, 12003);
   first.sim.run(&stop);
-  const PairStore& ps = first.sim.world.pairs;
+  const PairStore& ps = first.sim.world.pairs();
   ASSERT_EQ(ps.carry.size(), ps.size());
   long live = 0;
   for (std::size_t k = 0; k < ps.size(); ++k) live += ps.touching[k] && ps.carry[k].left > 0;
@@ -167,7 +167,7 @@ TEST(DemCarry, AResumedRunKeepsTheCarryItRanWith) {
     ASSERT_EQ(notes.size(), 1u);
     EXPECT_NE(notes[0].find("carry_steps = " + std::to_string(ran)), std::string::npos) << notes[0];
     EXPECT_NE(notes[0].find(path), std::string::npos) << notes[0];
-    EXPECT_EQ(second.sim.world.pairs.carry.empty(), ran == 1);
+    EXPECT_EQ(second.sim.world.pairs().carry.empty(), ran == 1);
     second.sim.run();
     testdem::expect_same_state(straight.sim.world, second.sim.world);
     // Unchanged options give no note.
@@ -188,7 +188,7 @@ TEST(DemCarry, AResumedRunKeepsTheCarryItRanWith) {
     EXPECT_EQ(fifth.sim.world.opt.carry_steps, other);
     ASSERT_EQ(notes.size(), 1u);
     EXPECT_NE(notes[0].find("carry_steps = " + std::to_string(other) + " from the scene"), std::string::npos) << notes[0];
-    EXPECT_EQ(fifth.sim.world.pairs.carry.empty(), other == 1);
+    EXPECT_EQ(fifth.sim.world.pairs().carry.empty(), other == 1);
     fifth.sim.run();
     EXPECT_EQ(fifth.sim.world.carry.carried > 0, other > 1);
   }

@@ -29,18 +29,18 @@ struct GapCheck : Observer {
   long skipped = 0, pairs_seen = 0, violations = 0, steps = 0, touching = 0;
   void stepped(const World& w, const Stage&, int, std::int64_t) override {
     ++steps;
-    for (std::size_t k = 0; k < w.pairs.size(); ++k) {
+    for (std::size_t k = 0; k < w.pairs().size(); ++k) {
       ++pairs_seen;
-      touching += w.pairs.touching[k];
-      if (!(w.pairs.gap[k] > 0)) continue;
+      touching += w.pairs().touching[k];
+      if (!(w.pairs().gap[k] > 0)) continue;
       ++skipped;
       // A touching result is only an upper bound of the depth (LM may stop at a local
       // minimum of h that is not the shallowest), while any h < 0 proves separation; so
       // a violation is a pair no detector here can show apart: cold, from the pair's
       // cached normal, and GJK alone.
-      const std::uint32_t i = w.pairs.i[k], j = w.pairs.j[k];
-      const contact::Bound *bi = &w.shapes[w.p.shape[i]].bound, *bj = &w.shapes[w.p.shape[j]].bound;
-      Vec3 warm = w.pairs.normal[k];
+      const std::uint32_t i = w.pairs().i[k], j = w.pairs().j[k];
+      const contact::Bound *bi = &w.shapes()[w.particles().shape[i]].bound, *bj = &w.shapes()[w.particles().shape[j]].bound;
+      Vec3 warm = w.pairs().normal[k];
       contact::Options gjk;
       gjk.algorithm = contact::Options::Algorithm::GJK;
       if (contact::collide(w.posed(i), w.posed(j), {}, nullptr, bi, bj).touching &&
@@ -48,8 +48,8 @@ struct GapCheck : Observer {
           contact::collide(w.posed(i), w.posed(j), gjk, nullptr, bi, bj).touching)
         ++violations;
     }
-    for (std::size_t k = 0; k < w.p.size(); ++k)
-      if (!w.p.x[k].allFinite()) ++violations;
+    for (std::size_t k = 0; k < w.particles().size(); ++k)
+      if (!w.particles().x[k].allFinite()) ++violations;
   }
 };
 

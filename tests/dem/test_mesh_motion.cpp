@@ -36,10 +36,10 @@ using grains::testdem::scratch_dir;
 // Angular momentum of the grains about the drum's axis (x through the origin).
 double axial_momentum(const World& w) {
   double L = 0;
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
-    const Vec3& x = w.p.x[k];
-    L += w.p.mass[k] * (x.y() * w.p.v[k].z() - x.z() * w.p.v[k].y());
-    L += (w.p.q[k].toRotationMatrix() * w.p.inertia[k].asDiagonal() * w.p.q[k].toRotationMatrix().transpose() * w.p.omega[k]).x();
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
+    const Vec3& x = w.particles().x[k];
+    L += w.particles().mass[k] * (x.y() * w.particles().v[k].z() - x.z() * w.particles().v[k].y());
+    L += (w.particles().q[k].toRotationMatrix() * w.particles().inertia[k].asDiagonal() * w.particles().q[k].toRotationMatrix().transpose() * w.particles().omega[k]).x();
   }
   return L;
 }
@@ -61,12 +61,12 @@ TEST(DemMeshMotion, FacetsFollowTheAnalyticRigidMotion) {
        "shape = { kind = \"sphere\", radius = 0.02 }\n[[stages]]\nstop = { steps = 20000 }\n";
   Scene sc = load_scene_text(o.str(), "motion.toml", d.string());
   const World& before = sc.sim.world;
-  const Wall W0 = before.walls[0];
+  const Wall W0 = before.wall(0);
   std::vector<Vec3> start;
   for (const Vec3& m : W0.mesh->v) start.push_back(W0.to_world(m));
   sc.sim.run();
   const World& after = sc.sim.world;
-  const Wall& W = after.walls[0];
+  const Wall& W = after.wall(0);
   const double t = 20000 * 1e-4;
   const Eigen::AngleAxisd rot(w.norm() * t, w.normalized());
   double worst = 0, size = 0;
@@ -101,7 +101,7 @@ TEST(DemMeshMotion, FrictionSeesTheWallVelocityAtTheContactPoint) {
        "[[stages]]\nstop = { steps = 1 }\n";
   Scene sc = load_scene_text(o.str(), "spin.toml", d.string());
   World& w = sc.sim.world;
-  w.p.x[0] = Vec3(rho, 0, R - depth);
+  w.particles().x[0] = Vec3(rho, 0, R - depth);
   w.initialise();
   sc.sim.run();  // the first force evaluation, then one step
   ASSERT_EQ(w.stats.wall_contacts, 1);
@@ -109,7 +109,7 @@ TEST(DemMeshMotion, FrictionSeesTheWallVelocityAtTheContactPoint) {
   // from zero and takes kt vrel dt at each): about 2 kt (rho w) dt along +y, far below
   // the Coulomb cap.
   const double expect = 2 * 1.5e4 * rho * wz * dt;
-  const Vec3 F = w.mesh_contacts.cur[0].force;
+  const Vec3 F = w.mesh_contacts().cur[0].force;
   std::cout << "friction force " << F.transpose() << " N, expected about " << expect << " N along +y\n";
   EXPECT_GT(F.y(), 0.5 * expect) << F.transpose();
   EXPECT_LT(F.y(), 1.5 * expect) << F.transpose();
@@ -127,12 +127,12 @@ TEST(DemMeshMotion, GridMissesNoContactOfATurningDrum) {
     void stepped(const World& w, const Stage&, int, std::int64_t k) override {
       if (k % 100 != 0) return;
       ++checks;
-      const Wall& W = w.walls[0];
+      const Wall& W = w.wall(0);
       const FacetMesh& M = *W.mesh;
-      for (std::size_t i = 0; i < w.p.size(); ++i) {
-        const double R = w.p.radius[i];
+      for (std::size_t i = 0; i < w.particles().size(); ++i) {
+        const double R = w.particles().radius[i];
         std::set<std::uint32_t> cand;
-        const Vec3 c = W.to_mesh(w.p.x[i]);
+        const Vec3 c = W.to_mesh(w.particles().x[i]);
         M.for_each_candidate(c - Vec3::Constant(R), c + Vec3::Constant(R), [&](std::uint32_t t) { cand.insert(t); });
         for (std::uint32_t t = 0; t < M.tri.size(); ++t) {
           const auto& f = M.tri[t];
@@ -172,13 +172,13 @@ TEST(DemMeshMotion, RotatingDrumCarriesGrainsUpItsWall) {
     } trace;
     sc.sim.run(&trace);
     const World& w = sc.sim.world;
-    ASSERT_EQ(w.p.size(), 14u);
+    ASSERT_EQ(w.particles().size(), 14u);
     double mean_y = 0;
-    for (std::size_t k = 0; k < w.p.size(); ++k) {
-      ASSERT_TRUE(w.p.x[k].allFinite() && w.p.v[k].allFinite() && w.p.omega[k].allFinite()) << k;
-      EXPECT_LT(std::hypot(w.p.x[k].y(), w.p.x[k].z()), r * std::cos(M_PI / n)) << k;  // inside the n-gon
-      EXPECT_LT(std::abs(w.p.x[k].x()), L / 2) << k;
-      mean_y += w.p.x[k].y() / w.p.size();
+    for (std::size_t k = 0; k < w.particles().size(); ++k) {
+      ASSERT_TRUE(w.particles().x[k].allFinite() && w.particles().v[k].allFinite() && w.particles().omega[k].allFinite()) << k;
+      EXPECT_LT(std::hypot(w.particles().x[k].y(), w.particles().x[k].z()), r * std::cos(M_PI / n)) << k;  // inside the n-gon
+      EXPECT_LT(std::abs(w.particles().x[k].x()), L / 2) << k;
+      mean_y += w.particles().x[k].y() / w.particles().size();
     }
     const double s = wx > 0 ? 1 : -1;
     ASSERT_EQ(trace.L.size(), 40u);
@@ -193,8 +193,8 @@ TEST(DemMeshMotion, RotatingDrumCarriesGrainsUpItsWall) {
     // The lifted bed's weight acts on the +y side (for wx > 0): its torque on the drum about
     // the axis resists the rotation; series.csv reports it for a turning mesh.
     EXPECT_LT(s * w.mesh_torque(0).x(), 0) << wx << " " << w.mesh_torque(0).transpose();
-    EXPECT_EQ(w.mesh_contacts.dropped, 0);
-    EXPECT_GT(w.walls[0].contacts, 5);
+    EXPECT_EQ(w.mesh_contacts().dropped, 0);
+    EXPECT_GT(w.wall(0).contacts, 5);
   }
 }
 
@@ -208,16 +208,16 @@ TEST(DemMeshMotion, TurningMeshCheckpointResumesBitIdentically) {
   // stopped while the grains lie on the turning wall
   grains::testdem::StopAt stop(first.sim, 2100);
   first.sim.run(&stop);
-  ASSERT_GT(first.sim.world.walls[0].contacts, 0);
-  ASSERT_NE(first.sim.world.walls[0].orientation.coeffs(), grains::Quat::Identity().coeffs());
+  ASSERT_GT(first.sim.world.wall(0).contacts, 0);
+  ASSERT_NE(first.sim.world.wall(0).orientation.coeffs(), grains::Quat::Identity().coeffs());
   save_checkpoint((d / "c.bin").string(), first.sim, first.hash);
   Scene second = load_scene_text(text, "drum.toml", d.string());
   load_checkpoint((d / "c.bin").string(), second.sim, second.hash);
-  EXPECT_EQ(second.sim.world.walls[0].orientation.coeffs(), first.sim.world.walls[0].orientation.coeffs());
+  EXPECT_EQ(second.sim.world.wall(0).orientation.coeffs(), first.sim.world.wall(0).orientation.coeffs());
   second.sim.run();
   const World &a = straight.sim.world, &b = second.sim.world;
-  EXPECT_EQ(a.walls[0].orientation.coeffs(), b.walls[0].orientation.coeffs());
-  EXPECT_EQ(a.walls[0].rot, b.walls[0].rot);
+  EXPECT_EQ(a.wall(0).orientation.coeffs(), b.wall(0).orientation.coeffs());
+  EXPECT_EQ(a.wall(0).rot, b.wall(0).rot);
   grains::testdem::expect_same_state(a, b);
 }
 
@@ -246,14 +246,14 @@ TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {
   };
   auto out_of_drum = [&](const World& w) {
     int out = 0;
-    for (std::size_t k = 0; k < w.p.size(); ++k) out += std::hypot(w.p.x[k].y(), w.p.x[k].z()) > r * std::cos(M_PI / n);
+    for (std::size_t k = 0; k < w.particles().size(); ++k) out += std::hypot(w.particles().x[k].y(), w.particles().x[k].z()) > r * std::cos(M_PI / n);
     return out;
   };
   // Without `inside` (facet contact rejected only) some grains start outside the drum.
   EXPECT_GT(out_of_drum(load_scene_text(scene(""), "drum.toml", d.string()).sim.world), 2);
   Scene sc = load_scene_text(scene("inside = \"drum\"\n"), "drum.toml", d.string());
   World& w = sc.sim.world;
-  ASSERT_EQ(w.p.size(), 100u);
+  ASSERT_EQ(w.particles().size(), 100u);
   EXPECT_EQ(out_of_drum(w), 0);
   w.compute_forces(PhaseLists{});
   EXPECT_EQ(w.stats.wall_contacts, 0);
@@ -262,7 +262,7 @@ TEST(DemMeshWall, InsidePlacesCentresInAClosedMeshOnly) {
     std::string lat = scene("inside = \"drum\"\nplacement = \"lattice\"\nlattice = [2, 7, 7]\n");
     lat.replace(lat.find("count = 100"), 11, "count = 60");
     Scene sl = load_scene_text(lat, "drum.toml", d.string());
-    ASSERT_EQ(sl.sim.world.p.size(), 60u);
+    ASSERT_EQ(sl.sim.world.particles().size(), 60u);
     EXPECT_EQ(out_of_drum(sl.sim.world), 0);
   }
   // Errors: no such wall, and a mesh that is not closed.
@@ -302,7 +302,7 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   first.sim.world.opt.carry_steps = 1;
   grains::testdem::StopAt stop(first.sim, 1200);
   first.sim.run(&stop);
-  ASSERT_GT(first.sim.world.walls[0].contacts, 0);
+  ASSERT_GT(first.sim.world.wall(0).contacts, 0);
   save_checkpoint((d / "c4.bin").string(), first.sim, first.hash);
   std::string bytes;
   {
@@ -323,7 +323,7 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
     ASSERT_LT(len, 4096u);
     bytes.erase(r - 8, 8 + len);
   }
-  const Wall& W = first.sim.world.walls[0];
+  const Wall& W = first.sim.world.wall(0);
   std::string key(48, '\0');
   std::memcpy(key.data(), W.point.data(), 24);
   std::memcpy(key.data() + 24, W.normal.data(), 24);
@@ -336,9 +336,9 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   // pairs' support caches after them, just before the neighbour list's build positions (one
   // per particle): cut both.
   {
-    const auto& gap = first.sim.world.pairs.gap;
-    const auto& cache = first.sim.world.pairs.cache;
-    const std::uint64_t n = gap.size(), nc = cache.size(), np = first.sim.world.p.size();
+    const auto& gap = first.sim.world.pairs().gap;
+    const auto& cache = first.sim.world.pairs().cache;
+    const std::uint64_t n = gap.size(), nc = cache.size(), np = first.sim.world.particles().size();
     const std::size_t cache_bytes = sizeof(grains::contact::SupportCache) * nc;
     std::string block(8 + 8 * n + 8 + cache_bytes + 8, '\0');
     std::memcpy(block.data(), &n, 8);
@@ -363,14 +363,14 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
     std::string v5 = now.substr(0, 4 * 8) + now.substr(5 * 8, 6 * 8);
     bytes.replace(k, sizeof st, v5);
     // Version 7 added the plane walls' support caches right after the statistics: cut them.
-    const std::uint64_t nc = first.sim.world.plane_contacts.cache.size();
+    const std::uint64_t nc = first.sim.world.plane_contacts().cache.size();
     std::uint64_t stored = ~0ull;
     std::memcpy(&stored, bytes.data() + k + v5.size(), 8);
     ASSERT_EQ(stored, nc);
     bytes.erase(k + v5.size(), 8 + sizeof(grains::contact::PlaneCache) * nc);
     // Version 8 added the pairs' carried contacts right after those (carry off here: an
     // empty array): cut it.
-    ASSERT_TRUE(first.sim.world.pairs.carry.empty());
+    ASSERT_TRUE(first.sim.world.pairs().carry.empty());
     ASSERT_EQ(bytes.compare(k + v5.size(), 8, std::string(8, '\0')), 0);
     bytes.erase(k + v5.size(), 8);
   }
@@ -381,7 +381,7 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   ASSERT_EQ(second.sim.world.opt.carry_steps, 8);  // this build's default ...
   std::vector<std::string> notes;
   load_checkpoint((d / "c3.bin").string(), second.sim, second.hash, nullptr, &notes);
-  EXPECT_EQ(second.sim.world.walls[0].orientation.coeffs(), grains::Quat::Identity().coeffs());
+  EXPECT_EQ(second.sim.world.wall(0).orientation.coeffs(), grains::Quat::Identity().coeffs());
   // ... gives way to the run's: a file before version 9 ran with carry_steps 1.
   EXPECT_EQ(second.sim.world.opt.carry_steps, 1);
   ASSERT_EQ(notes.size(), 1u);
@@ -389,9 +389,9 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   second.sim.run();
   const World &a = straight.sim.world, &b = second.sim.world;
   ASSERT_EQ(a.step_count, b.step_count);
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
-    EXPECT_EQ(a.p.omega[k], b.p.omega[k]) << k;
+  for (std::size_t k = 0; k < a.particles().size(); ++k) {
+    EXPECT_EQ(a.particles().x[k], b.particles().x[k]) << k;
+    EXPECT_EQ(a.particles().omega[k], b.particles().omega[k]) << k;
   }
   // A newer version than this build knows is refused with its number.
   const std::uint32_t v6 = kCheckpointVersion + 1;
@@ -412,23 +412,23 @@ TEST(DemMeshMotion, ShippedDrumSceneStartsInsideAndTumbles) {
   const std::string path = std::string(GRAINS_SOURCE_DIR) + "/data/scenes/drum_stl.toml";
   Scene sc = load_scene(path, {"particles[0].count=40", "particles[1].count=20", "stages[0].stop.time=0.5"});
   World& w = sc.sim.world;
-  ASSERT_EQ(w.p.size(), 60u);
+  ASSERT_EQ(w.particles().size(), 60u);
   const double R = 0.15 * std::cos(M_PI / 48), L = 0.08;
   auto inside = [&](std::size_t k) {
-    return std::hypot(w.p.x[k].y(), w.p.x[k].z()) < R && std::abs(w.p.x[k].x()) < L / 2 && w.p.x[k].allFinite();
+    return std::hypot(w.particles().x[k].y(), w.particles().x[k].z()) < R && std::abs(w.particles().x[k].x()) < L / 2 && w.particles().x[k].allFinite();
   };
-  for (std::size_t k = 0; k < w.p.size(); ++k) EXPECT_TRUE(inside(k)) << k;
+  for (std::size_t k = 0; k < w.particles().size(); ++k) EXPECT_TRUE(inside(k)) << k;
   w.compute_forces(PhaseLists{});
   EXPECT_EQ(w.stats.wall_contacts, 0);  // no grain starts on the facets
   sc.sim.run();
   double mean_y = 0;
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
     EXPECT_TRUE(inside(k)) << k;
-    mean_y += w.p.x[k].y() / w.p.size();
+    mean_y += w.particles().x[k].y() / w.particles().size();
   }
   EXPECT_GT(mean_y, 0.01);  // carried up the +y side (w = +3 rad/s about x)
-  EXPECT_GT(w.walls[0].contacts, 10);
-  EXPECT_EQ(w.mesh_contacts.dropped, 0);
+  EXPECT_GT(w.wall(0).contacts, 10);
+  EXPECT_EQ(w.mesh_contacts().dropped, 0);
 }
 
 TEST(DemMeshMotion, RollingResistanceIsRelativeToTheTurningWall) {
@@ -447,13 +447,13 @@ TEST(DemMeshMotion, RollingResistanceIsRelativeToTheTurningWall) {
          "[[stages]]\nstop = { steps = 1 }\n";
     Scene sc = load_scene_text(o.str(), "roll.toml", d.string());
     World& w = sc.sim.world;
-    w.p.x[0] = Vec3(0, 0, R - depth);
+    w.particles().x[0] = Vec3(0, 0, R - depth);
     w.initialise();
-    w.p.omega[0] = Vec3(0, 0, spin);
+    w.particles().omega[0] = Vec3(0, 0, spin);
     w.compute_forces(PhaseLists{});
     ASSERT_EQ(w.stats.wall_contacts, 1);
     const double full = 0.1 * R * 2e4 * depth;  // mu_r R Fn
-    if (spin == wz) EXPECT_LT(w.p.t[0].norm(), 1e-12 * full) << w.p.t[0].transpose();
-    else EXPECT_NEAR(w.p.t[0].z(), full, 1e-3 * full) << w.p.t[0].transpose();
+    if (spin == wz) EXPECT_LT(w.particles().t[0].norm(), 1e-12 * full) << w.particles().t[0].transpose();
+    else EXPECT_NEAR(w.particles().t[0].z(), full, 1e-3 * full) << w.particles().t[0].transpose();
   }
 }

@@ -169,21 +169,21 @@ void expect_same_motion(const std::string& shape, const std::string& name, doubl
   const fs::path d = scratch_dir(name);
   const Scene a = on_tilted_plane(false, shape, d, 4000, x0, y0), b = on_tilted_plane(true, shape, d, 4000, x0, y0);
   const World &wa = a.sim.world, &wb = b.sim.world;
-  ASSERT_TRUE(wb.p.x[0].allFinite());
-  const double travelled = (wa.p.x[0] - Vec3(x0, y0 * std::cos(0.25), y0 * std::sin(0.25))).norm();
+  ASSERT_TRUE(wb.particles().x[0].allFinite());
+  const double travelled = (wa.particles().x[0] - Vec3(x0, y0 * std::cos(0.25), y0 * std::sin(0.25))).norm();
   EXPECT_GT(travelled, 0.01) << name;
   // In the square's frame the seam is x = y: the sphere rolls across it.
-  const double ysq = wa.p.x[0].y() * std::cos(0.25) + wa.p.x[0].z() * std::sin(0.25);
+  const double ysq = wa.particles().x[0].y() * std::cos(0.25) + wa.particles().x[0].z() * std::sin(0.25);
   if (rolls) {
     EXPECT_LT(ysq, x0 - 0.03) << name << ": did not cross the seam";
   }
-  EXPECT_EQ(wb.mesh_contacts.dropped, 0);
+  EXPECT_EQ(wb.mesh_contacts().dropped, 0);
   // Equal to the detector's tolerance (eps 1e-6 on the edge/vertex polish near the seam).
-  EXPECT_LT((wa.p.x[0] - wb.p.x[0]).norm(), 1e-5 * 0.05) << name;
-  EXPECT_LT((wa.p.v[0] - wb.p.v[0]).norm(), 1e-5 * (wa.p.v[0].norm() + 1e-3)) << name;
-  EXPECT_LT((wa.p.q[0].coeffs() - wb.p.q[0].coeffs()).norm(), 1e-5) << name;
+  EXPECT_LT((wa.particles().x[0] - wb.particles().x[0]).norm(), 1e-5 * 0.05) << name;
+  EXPECT_LT((wa.particles().v[0] - wb.particles().v[0]).norm(), 1e-5 * (wa.particles().v[0].norm() + 1e-3)) << name;
+  EXPECT_LT((wa.particles().q[0].coeffs() - wb.particles().q[0].coeffs()).norm(), 1e-5) << name;
   EXPECT_EQ(wa.stats.wall_contacts, wb.stats.wall_contacts) << name;
-  EXPECT_NEAR(wa.walls[0].force.z(), wb.walls[0].force.z(), 1e-5 * std::abs(wa.walls[0].force.z())) << name;
+  EXPECT_NEAR(wa.wall(0).force.z(), wb.wall(0).force.z(), 1e-5 * std::abs(wa.wall(0).force.z())) << name;
 }
 
 }  // namespace
@@ -210,7 +210,7 @@ World touch(const std::vector<Tri>& tris, const Vec3& centre, const fs::path& di
     << "shape = { kind = \"sphere\", radius = 0.05 }\n[[stages]]\nstop = { steps = 1 }\n";
   Scene sc = load_scene_text(o.str(), "touch.toml", dir.string());
   World w = std::move(sc.sim.world);
-  w.p.x[0] = centre;
+  w.particles().x[0] = centre;
   w.initialise();
   w.compute_forces(PhaseLists{});
   return w;
@@ -227,16 +227,16 @@ TEST(DemMeshWall, EdgeVertexRidgeAndSeamContactsHaveTheRightNormal) {
     const Vec3 dir = Vec3(0, -1, 1).normalized();
     const World w = touch(one, Vec3(0.3, 0, 0) + (R - depth) * dir, d);
     ASSERT_EQ(w.stats.wall_contacts, 1);
-    EXPECT_LT((w.p.f[0].normalized() - dir).norm(), 1e-5) << w.p.f[0].transpose();
-    EXPECT_NEAR(w.p.f[0].norm(), kn * depth, 1e-3 * kn * depth);
+    EXPECT_LT((w.particles().f[0].normalized() - dir).norm(), 1e-5) << w.particles().f[0].transpose();
+    EXPECT_NEAR(w.particles().f[0].norm(), kn * depth, 1e-3 * kn * depth);
   }
   // Beyond the corner (0, 0), out along (-1, -1, 1).
   {
     const Vec3 dir = Vec3(-1, -1, 1).normalized();
     const World w = touch(one, (R - depth) * dir, d);
     ASSERT_EQ(w.stats.wall_contacts, 1);
-    EXPECT_LT((w.p.f[0].normalized() - dir).norm(), 1e-5) << w.p.f[0].transpose();
-    EXPECT_NEAR(w.p.f[0].norm(), kn * depth, 1e-3 * kn * depth);
+    EXPECT_LT((w.particles().f[0].normalized() - dir).norm(), 1e-5) << w.particles().f[0].transpose();
+    EXPECT_NEAR(w.particles().f[0].norm(), kn * depth, 1e-3 * kn * depth);
   }
   // A convex ridge (roof of slopes +-0.3 along x = 0): a sphere straight above it is
   // pushed straight up, once (both facets find the same edge contact).
@@ -247,8 +247,8 @@ TEST(DemMeshWall, EdgeVertexRidgeAndSeamContactsHaveTheRightNormal) {
                                    {Vec3(0, -1, 0), Vec3(1, -1, -0.3), Vec3(1, 1, -0.3)}};
     const World w = touch(roof, Vec3(0, 0.1, R - depth), d);
     ASSERT_EQ(w.stats.wall_contacts, 1);
-    EXPECT_LT((w.p.f[0].normalized() - Vec3::UnitZ()).norm(), 1e-6) << w.p.f[0].transpose();
-    EXPECT_NEAR(w.p.f[0].norm(), kn * depth, 1e-3 * kn * depth);
+    EXPECT_LT((w.particles().f[0].normalized() - Vec3::UnitZ()).norm(), 1e-6) << w.particles().f[0].transpose();
+    EXPECT_NEAR(w.particles().f[0].norm(), kn * depth, 1e-3 * kn * depth);
   }
   // A flat seam (two coplanar facets), the sphere barely over one of them: one contact along
   // the plane normal, no sideways ghost from the other facet's edge.
@@ -257,8 +257,8 @@ TEST(DemMeshWall, EdgeVertexRidgeAndSeamContactsHaveTheRightNormal) {
     for (double off : {0.0, 0.001, -0.001, 0.03}) {
       const World w = touch(sq, Vec3(0.2 + off, 0.2, R - depth), d);
       ASSERT_EQ(w.stats.wall_contacts, 1) << off;
-      EXPECT_LT((w.p.f[0].normalized() - Vec3::UnitZ()).norm(), 1e-9) << off << " " << w.p.f[0].transpose();
-      EXPECT_NEAR(w.p.f[0].norm(), kn * depth, 1e-6 * kn * depth) << off;
+      EXPECT_LT((w.particles().f[0].normalized() - Vec3::UnitZ()).norm(), 1e-9) << off << " " << w.particles().f[0].transpose();
+      EXPECT_NEAR(w.particles().f[0].norm(), kn * depth, 1e-6 * kn * depth) << off;
     }
   }
   // A concave corner (floor and a wall): two contacts, one from each.
@@ -269,8 +269,8 @@ TEST(DemMeshWall, EdgeVertexRidgeAndSeamContactsHaveTheRightNormal) {
                                      {Vec3(1, -1, 0), Vec3(1, 1, 1), Vec3(1, -1, 1)}};
     const World w = touch(corner, Vec3(1 - R + depth, 0, R - depth), d);
     ASSERT_EQ(w.stats.wall_contacts, 2);
-    EXPECT_NEAR(w.p.f[0].x(), -kn * depth, 1e-3 * kn * depth);
-    EXPECT_NEAR(w.p.f[0].z(), kn * depth, 1e-3 * kn * depth);
+    EXPECT_NEAR(w.particles().f[0].x(), -kn * depth, 1e-3 * kn * depth);
+    EXPECT_NEAR(w.particles().f[0].z(), kn * depth, 1e-3 * kn * depth);
   }
 }
 
@@ -304,19 +304,19 @@ TEST(DemMeshWall, GrainsSettleInsideAnStlCylinder) {
   Scene sc = load_scene_text(text, "cyl.toml", d.string());
   sc.sim.run();
   const World& w = sc.sim.world;
-  ASSERT_EQ(w.p.size(), 44u);
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
-    ASSERT_TRUE(w.p.x[k].allFinite() && w.p.v[k].allFinite()) << k;
-    EXPECT_LT(std::hypot(w.p.x[k].x(), w.p.x[k].y()), r * std::cos(M_PI / 24)) << k;  // inside the 24-gon
-    EXPECT_GT(w.p.x[k].z(), 0) << k;
+  ASSERT_EQ(w.particles().size(), 44u);
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
+    ASSERT_TRUE(w.particles().x[k].allFinite() && w.particles().v[k].allFinite()) << k;
+    EXPECT_LT(std::hypot(w.particles().x[k].x(), w.particles().x[k].y()), r * std::cos(M_PI / 24)) << k;  // inside the 24-gon
+    EXPECT_GT(w.particles().x[k].z(), 0) << k;
   }
   EXPECT_LT(w.kinetic_translational() + w.kinetic_rotational(), 1e-4);
-  EXPECT_GT(w.walls[0].contacts, 0);
-  EXPECT_EQ(w.mesh_contacts.dropped, 0);
+  EXPECT_GT(w.wall(0).contacts, 0);
+  EXPECT_EQ(w.mesh_contacts().dropped, 0);
   // Settled: the container carries the weight (gravity along -z).
   double weight = 0;
-  for (std::size_t k = 0; k < w.p.size(); ++k) weight += w.p.mass[k] * 9.81;
-  EXPECT_NEAR(-w.walls[0].force.z(), weight, 0.02 * weight);
+  for (std::size_t k = 0; k < w.particles().size(); ++k) weight += w.particles().mass[k] * 9.81;
+  EXPECT_NEAR(-w.wall(0).force.z(), weight, 0.02 * weight);
 }
 
 TEST(DemMeshWall, CheckpointWithFacetContactsResumesBitIdentically) {
@@ -331,7 +331,7 @@ TEST(DemMeshWall, CheckpointWithFacetContactsResumesBitIdentically) {
   // stopped once grains lie on the floor and the side
   grains::testdem::StopAt stop(first.sim, 1900);
   first.sim.run(&stop);
-  ASSERT_GT(first.sim.world.walls[0].contacts, 0);
+  ASSERT_GT(first.sim.world.wall(0).contacts, 0);
   save_checkpoint((d / "c.bin").string(), first.sim, first.hash);
   Scene second = load_scene_text(text, "cyl.toml", d.string());
   load_checkpoint((d / "c.bin").string(), second.sim, second.hash);
@@ -371,22 +371,22 @@ TEST(DemMeshWall, PlacementKeepsGrainsOffTheFacets) {
   {
     const Scene blind = load_scene_text(crossing_scene("", 5), "cyl.toml", d.string());
     int across = 0;
-    for (std::size_t k = 0; k < blind.sim.world.p.size(); ++k)
-      across += !m.ball_clear(blind.sim.world.p.x[k], blind.sim.world.p.radius[k]);
+    for (std::size_t k = 0; k < blind.sim.world.particles().size(); ++k)
+      across += !m.ball_clear(blind.sim.world.particles().x[k], blind.sim.world.particles().radius[k]);
     EXPECT_GT(across, 3);
   }
   Scene sc = load_scene_text(crossing_scene(kCylinderWall, 5), "cyl.toml", d.string());
   World& w = sc.sim.world;
-  ASSERT_EQ(w.p.size(), 25u);
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
-    EXPECT_TRUE(m.ball_clear(w.p.x[k], w.p.radius[k])) << k;
-    EXPECT_LT(std::hypot(w.p.x[k].x(), w.p.x[k].y()) + w.p.radius[k], 0.15) << k;
-    EXPECT_GT(w.p.x[k].z() - w.p.radius[k], 0) << k;
+  ASSERT_EQ(w.particles().size(), 25u);
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
+    EXPECT_TRUE(m.ball_clear(w.particles().x[k], w.particles().radius[k])) << k;
+    EXPECT_LT(std::hypot(w.particles().x[k].x(), w.particles().x[k].y()) + w.particles().radius[k], 0.15) << k;
+    EXPECT_GT(w.particles().x[k].z() - w.particles().radius[k], 0) << k;
   }
   // Step 0: no grain touches a facet.
   w.compute_forces(PhaseLists{});
   EXPECT_EQ(w.stats.wall_contacts, 0);
-  EXPECT_EQ(w.walls[0].contacts, 0);
+  EXPECT_EQ(w.wall(0).contacts, 0);
   // The lattice skipped its 4 corner sites: a sixth grain does not fit, and the error says
   // which block, region and wall.
   const std::string e = error_of(crossing_scene(kCylinderWall, 6), d);

@@ -70,23 +70,23 @@ TEST(DemParallel, TwoThreadsMatchOneBitForBit) {
   two.sim.run();
   omp_set_num_threads(before);
   const World &a = one.sim.world, &b = two.sim.world;
-  ASSERT_GT(a.p.size(), static_cast<std::size_t>(a.par_min()));
-  ASSERT_GT(a.pairs.size(), static_cast<std::size_t>(a.par_min_pairs()));
+  ASSERT_GT(a.particles().size(), static_cast<std::size_t>(a.par_min()));
+  ASSERT_GT(a.pairs().size(), static_cast<std::size_t>(a.par_min_pairs()));
   EXPECT_GT(a.stats.touching_pairs, 1000);
-  EXPECT_GT(a.walls.back().contacts, 100);  // the facet floor carries the lowest layer
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
-    ASSERT_EQ(a.p.omega[k], b.p.omega[k]) << k;
+  EXPECT_GT(a.walls().back().contacts, 100);  // the facet floor carries the lowest layer
+  for (std::size_t k = 0; k < a.particles().size(); ++k) {
+    ASSERT_EQ(a.particles().x[k], b.particles().x[k]) << k;
+    ASSERT_EQ(a.particles().omega[k], b.particles().omega[k]) << k;
   }
   // Every wall's sums (the plane walls' come from the threads' lists of touching entries).
-  ASSERT_EQ(a.walls.size(), b.walls.size());
-  for (std::size_t w = 0; w < a.walls.size(); ++w) {
-    EXPECT_EQ(a.walls[w].force, b.walls[w].force) << w;
-    EXPECT_EQ(a.walls[w].stiffness_sum, b.walls[w].stiffness_sum) << w;
-    EXPECT_EQ(a.walls[w].contacts, b.walls[w].contacts) << w;
+  ASSERT_EQ(a.walls().size(), b.walls().size());
+  for (std::size_t w = 0; w < a.walls().size(); ++w) {
+    EXPECT_EQ(a.wall(w).force, b.wall(w).force) << w;
+    EXPECT_EQ(a.wall(w).stiffness_sum, b.wall(w).stiffness_sum) << w;
+    EXPECT_EQ(a.wall(w).contacts, b.wall(w).contacts) << w;
   }
   int plane = 0;
-  for (std::size_t w = 0; w + 1 < a.walls.size(); ++w) plane += a.walls[w].contacts;
+  for (std::size_t w = 0; w + 1 < a.walls().size(); ++w) plane += a.wall(w).contacts;
   EXPECT_GT(plane, 100);  // the box's side walls touch the lattice's outer grains
 }
 
@@ -131,23 +131,23 @@ stop = { steps = 40 }
   two.sim.run();
   omp_set_num_threads(before);
   const World &a = one.sim.world, &b = two.sim.world;
-  ASSERT_GT(a.p.size(), static_cast<std::size_t>(a.par_min()));
-  ASSERT_GT(a.pairs.size(), static_cast<std::size_t>(a.par_min_pairs()));
+  ASSERT_GT(a.particles().size(), static_cast<std::size_t>(a.par_min()));
+  ASSERT_GT(a.pairs().size(), static_cast<std::size_t>(a.par_min_pairs()));
   EXPECT_GT(a.stats.touching_pairs, 500);
   std::size_t gaps = 0;
-  for (std::size_t k = 0; k < a.pairs.size(); ++k) gaps += a.pairs.gap[k] > 0;
+  for (std::size_t k = 0; k < a.pairs().size(); ++k) gaps += a.pairs().gap[k] > 0;
   EXPECT_GT(gaps, 100u) << "proven gaps in use";
-  ASSERT_EQ(a.pairs.size(), b.pairs.size());
-  for (std::size_t k = 0; k < a.pairs.size(); ++k) ASSERT_EQ(a.pairs.gap[k], b.pairs.gap[k]) << k;
+  ASSERT_EQ(a.pairs().size(), b.pairs().size());
+  for (std::size_t k = 0; k < a.pairs().size(); ++k) ASSERT_EQ(a.pairs().gap[k], b.pairs().gap[k]) << k;
   EXPECT_GT(a.carry.carried, 1000) << "carried contacts (the default) in the parallel loop";
   EXPECT_EQ(a.carry.carried, b.carry.carried);
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
-    ASSERT_EQ(a.p.omega[k], b.p.omega[k]) << k;
+  for (std::size_t k = 0; k < a.particles().size(); ++k) {
+    ASSERT_EQ(a.particles().x[k], b.particles().x[k]) << k;
+    ASSERT_EQ(a.particles().omega[k], b.particles().omega[k]) << k;
   }
-  for (std::size_t w = 0; w < a.walls.size(); ++w) {
-    EXPECT_EQ(a.walls[w].force, b.walls[w].force) << w;
-    EXPECT_EQ(a.walls[w].stiffness_sum, b.walls[w].stiffness_sum) << w;
-    EXPECT_EQ(a.walls[w].contacts, b.walls[w].contacts) << w;
+  for (std::size_t w = 0; w < a.walls().size(); ++w) {
+    EXPECT_EQ(a.wall(w).force, b.wall(w).force) << w;
+    EXPECT_EQ(a.wall(w).stiffness_sum, b.wall(w).stiffness_sum) << w;
+    EXPECT_EQ(a.wall(w).contacts, b.wall(w).contacts) << w;
   }
 }

@@ -53,13 +53,13 @@ progress = false
 struct Track : Observer {
   double stop_time = -1, stop_x = 0, x0 = 0, max_slip = 0;
   void stepped(const World& w, const Stage&, int, std::int64_t) override {
-    const double vx = w.p.v[0].x();
+    const double vx = w.particles().v[0].x();
     // Rolling without slip: the contact point is at rest (v_x = R w_y) until it stops (then
     // the torque's sign chatters and the tangential spring takes it up).
-    if (stop_time < 0) max_slip = std::max(max_slip, std::abs(vx - kR * w.p.omega[0].y()));
+    if (stop_time < 0) max_slip = std::max(max_slip, std::abs(vx - kR * w.particles().omega[0].y()));
     if (stop_time < 0 && vx <= 0) {
       stop_time = w.time;
-      stop_x = w.p.x[0].x();
+      stop_x = w.particles().x[0].x();
     }
   }
 };
@@ -68,12 +68,12 @@ struct Track : Observer {
 Track roll(double mu_r, Scene& sc) {
   sc = load_scene_text(scene(mu_r), "rolling.toml");
   World& w = sc.sim.world;
-  const double m = w.p.mass[0];
-  w.p.x[0] = Vec3(0, 0, kR - m * kG / 1e6);
-  w.p.v[0] = Vec3(kV0, 0, 0);
-  w.p.omega[0] = Vec3(0, kV0 / kR, 0);
+  const double m = w.particles().mass[0];
+  w.particles().x[0] = Vec3(0, 0, kR - m * kG / 1e6);
+  w.particles().v[0] = Vec3(kV0, 0, 0);
+  w.particles().omega[0] = Vec3(0, kV0 / kR, 0);
   Track t;
-  t.x0 = w.p.x[0].x();
+  t.x0 = w.particles().x[0].x();
   sc.sim.run(&t);
   return t;
 }
@@ -92,8 +92,8 @@ TEST(DemRolling, RollingFrictionStopsASphereAtTheAnalyticDistanceAndTime) {
   EXPECT_LT(t.max_slip, 1e-2 * kV0);
   // Stopped for good: the torque only chatters about w = 0 (by ~ M dt / I per step).
   const World& w = sc.sim.world;
-  EXPECT_LT(std::abs(w.p.v[0].x()), 1e-3);
-  EXPECT_NEAR(w.p.x[0].x(), t.stop_x, 1e-3);
+  EXPECT_LT(std::abs(w.particles().v[0].x()), 1e-3);
+  EXPECT_NEAR(w.particles().x[0].x(), t.stop_x, 1e-3);
 }
 
 TEST(DemRolling, ZeroRollingFrictionRollsFree) {
@@ -101,6 +101,6 @@ TEST(DemRolling, ZeroRollingFrictionRollsFree) {
   const Track t = roll(0.0, sc);
   const World& w = sc.sim.world;
   EXPECT_LT(t.stop_time, 0);
-  EXPECT_NEAR(w.p.v[0].x(), kV0, 1e-3 * kV0);
-  EXPECT_NEAR(w.p.x[0].x() - t.x0, kV0 * w.time, 1e-3 * kV0 * w.time);
+  EXPECT_NEAR(w.particles().v[0].x(), kV0, 1e-3 * kV0);
+  EXPECT_NEAR(w.particles().x[0].x() - t.x0, kV0 * w.time, 1e-3 * kV0 * w.time);
 }

@@ -45,7 +45,7 @@ std::string error_of(const std::string& text) {
 
 TEST(DemScene, MinimalSceneLoadsAndRuns) {
   Scene s = load_scene_text(kBase, "scene.toml");
-  EXPECT_EQ(s.sim.world.p.size(), 10u);
+  EXPECT_EQ(s.sim.world.particles().size(), 10u);
   s.sim.run();
   EXPECT_EQ(s.sim.world.step_count, 10);
 }
@@ -167,7 +167,7 @@ TEST(DemScene, ShippedScenesParse) {
     // Only parse (the full scenes are bench runs): load builds the world, no steps.
     EXPECT_NO_THROW({
       Scene s = load_scene(e.path().string());
-      EXPECT_GT(s.sim.world.p.size(), 0u) << e.path();
+      EXPECT_GT(s.sim.world.particles().size(), 0u) << e.path();
     }) << e.path();
     ++n;
   }

@@ -26,7 +26,7 @@ using grains::test::value_spans;
 TEST(SceneFuzz, SeedIsValid) {
   EXPECT_EQ(check_scene_text(kSeed), "");
   Scene sc = load_scene_text(kSeed, "fuzz.toml");
-  EXPECT_EQ(sc.sim.world.p.size(), 10u);
+  EXPECT_EQ(sc.sim.world.particles().size(), 10u);
   EXPECT_GE(value_spans(kSeed).size(), 30u);
 }
 

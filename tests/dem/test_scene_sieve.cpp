@@ -47,7 +47,7 @@ stop = { steps = 1 }
 std::vector<double> diameters(const Scene& s) {
   std::vector<double> d;
   const World& w = s.sim.world;
-  for (std::size_t k = 0; k < w.p.size(); ++k) d.push_back(2 * w.shape_of(k).equivalent_radius());
+  for (std::size_t k = 0; k < w.particles().size(); ++k) d.push_back(2 * w.shape_of(k).equivalent_radius());
   std::sort(d.begin(), d.end());
   return d;
 }

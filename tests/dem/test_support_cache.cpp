@@ -33,12 +33,12 @@ struct DepthCheck : Observer {
   double worst = 0, wall_worst = 0;  // largest |d - d_exact| / d
   void stepped(const World& w, const Stage&, int, std::int64_t) override {
     // Plane walls (PlaneContacts::cache): the depth used against the exact support's.
-    const std::size_t n = w.p.size();
-    for (std::size_t wi = 0; wi < w.walls.size(); ++wi) {
-      const Wall& W = w.walls[wi];
+    const std::size_t n = w.particles().size();
+    for (std::size_t wi = 0; wi < w.walls().size(); ++wi) {
+      const Wall& W = w.wall(wi);
       if (W.kind != Wall::Kind::Plane) continue;
       for (std::size_t k = 0; k < n; ++k) {
-        if (!w.plane_contacts.touching[wi * n + k]) continue;
+        if (!w.plane_contacts().touching[wi * n + k]) continue;
         const PosedShape a = w.posed(k);
         const double h = contact::collide_plane(a, W.point, W.normal).depth;
         const double e = std::abs(w.plane_contact_depth(wi, k) - h);
@@ -47,12 +47,12 @@ struct DepthCheck : Observer {
         if (!(e <= tol * h + 1e-12 * a.shape->max_radius())) ++wall_bad;
       }
     }
-    for (std::size_t k = 0; k < w.pairs.size(); ++k) {
-      if (!w.pairs.touching[k]) continue;
-      const PosedShape a = w.posed(w.pairs.i[k]), b = w.posed(w.pairs.j[k]);
-      const Vec3& c = w.pairs.normal[k];
+    for (std::size_t k = 0; k < w.pairs().size(); ++k) {
+      if (!w.pairs().touching[k]) continue;
+      const PosedShape a = w.posed(w.pairs().i[k]), b = w.posed(w.pairs().j[k]);
+      const Vec3& c = w.pairs().normal[k];
       const double h = contact::support_overlap(a, b, c);
-      const double d = w.pairs.depth[k];
+      const double d = w.pairs().depth[k];
       const double size = a.shape->max_radius() + b.shape->max_radius();
       ++checked;
       const double e = std::abs(d - h);
@@ -86,9 +86,9 @@ TEST(DemSupportCache, ResumeIsBitIdenticalWithReusedSupports) {
   testdem::StopAt stop(first.sim, 5000);
   first.sim.run(&stop);
   // The checkpoint must hold live caches, or this proves nothing.
-  ASSERT_EQ(first.sim.world.pairs.cache.size(), first.sim.world.pairs.size());
+  ASSERT_EQ(first.sim.world.pairs().cache.size(), first.sim.world.pairs().size());
   ASSERT_GT(first.sim.world.stats.total_reused, 1000);
-  ASSERT_FALSE(first.sim.world.plane_contacts.cache.empty());
+  ASSERT_FALSE(first.sim.world.plane_contacts().cache.empty());
   const std::string path = (dir / "c.bin").string();
   save_checkpoint(path, first.sim, first.hash);
   Scene second = load_scene_text(text, "t.toml");
@@ -101,8 +101,8 @@ TEST(DemSupportCache, ResumeIsBitIdenticalWithReusedSupports) {
 TEST(DemSupportCache, ReuseOffKeepsNoCaches) {
   Scene sc = load_scene_text(scene("[[stages]]\nstop = { steps = 10 }\n"), "t.toml", ".", {"contact.reuse_tol=0"});
   sc.sim.run();
-  EXPECT_TRUE(sc.sim.world.pairs.cache.empty());
-  EXPECT_TRUE(sc.sim.world.plane_contacts.cache.empty());
+  EXPECT_TRUE(sc.sim.world.pairs().cache.empty());
+  EXPECT_TRUE(sc.sim.world.plane_contacts().cache.empty());
   EXPECT_EQ(sc.sim.world.stats.total_reused, 0);
 }
 

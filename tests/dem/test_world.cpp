@@ -48,17 +48,17 @@ std::string falling_scene(int nx, int ny, int nz, bool poly, double friction, co
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_pairs(const World& w) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
-  for (std::uint32_t i = 0; i < w.p.size(); ++i)
-    for (std::uint32_t j = i + 1; j < w.p.size(); ++j) {
-      const double r = w.p.radius[i] + w.p.radius[j] + w.skin();
-      if ((w.p.x[j] - w.p.x[i]).squaredNorm() < r * r) out.emplace_back(i, j);
+  for (std::uint32_t i = 0; i < w.particles().size(); ++i)
+    for (std::uint32_t j = i + 1; j < w.particles().size(); ++j) {
+      const double r = w.particles().radius[i] + w.particles().radius[j] + w.skin();
+      if ((w.particles().x[j] - w.particles().x[i]).squaredNorm() < r * r) out.emplace_back(i, j);
     }
   return out;
 }
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> listed(const World& w) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
-  for (std::size_t k = 0; k < w.pairs.size(); ++k) out.emplace_back(w.pairs.i[k], w.pairs.j[k]);
+  for (std::size_t k = 0; k < w.pairs().size(); ++k) out.emplace_back(w.pairs().i[k], w.pairs().j[k]);
   return out;
 }
 
@@ -71,7 +71,7 @@ TEST(DemWorld, GridAndSweepAndPruneMatchBruteForce) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0, 1), r(0.01, 0.06);
   for (int k = 0; k < 400; ++k)
-    w.p.add(w.shapes.add(PolySuperellipsoid::sphere(r(rng))), 0, Vec3(u(rng), u(rng), 0.5 * u(rng)), Quat::Identity());
+    w.add_particle(w.add_shape(PolySuperellipsoid::sphere(r(rng))), 0, Vec3(u(rng), u(rng), 0.5 * u(rng)), Quat::Identity());
   w.opt.dt = 1e-5;
   w.opt.sort_every = 0;
   w.initialise();
@@ -88,7 +88,7 @@ TEST(DemWorld, DeterministicAcrossThreadCounts) {
     omp_set_num_threads(threads);
     Scene sc = load_scene_text(falling_scene(4, 4, 6, false, 0.3), "t.toml");
     sc.sim.run();
-    return sc.sim.world.p.x;
+    return sc.sim.world.particles().x;
   };
   const auto a = run(1), b = run(2);
   omp_set_num_threads(2);
@@ -101,8 +101,8 @@ TEST(DemWorld, UnlistedEffectsCostNothing) {
   Scene sc = load_scene_text(falling_scene(3, 3, 3, false, 0.0), "t.toml");
   World& w = sc.sim.world;
   // Frictionless scene: no tangential history anywhere.
-  EXPECT_TRUE(w.pairs.spring.empty());
-  EXPECT_TRUE(w.plane_contacts.spring.empty());
+  EXPECT_TRUE(w.pairs().spring.empty());
+  EXPECT_TRUE(w.plane_contacts().spring.empty());
   // Per-phase lists: gravity only in Force, local damping only in Damping, nothing else.
   PhaseLists fx;
   fx.build(sc.sim.effects_of(0));
@@ -117,10 +117,62 @@ TEST(DemWorld, UnlistedEffectsCostNothing) {
   for (const auto& [n, s] : w.profile.effect_seconds) names.insert(n);
   EXPECT_EQ(names, (std::set<std::string>{"gravity", "local_damping"}));
   EXPECT_EQ(w.profile.seconds[Profile::BeforeStepFx] > 0, true);  // the (empty) loop is timed
-  EXPECT_TRUE(w.pairs.spring.empty());
+  EXPECT_TRUE(w.pairs().spring.empty());
   // With friction the history exists.
   Scene sf = load_scene_text(falling_scene(3, 3, 3, false, 0.3), "t.toml");
-  EXPECT_EQ(sf.sim.world.pairs.spring.size(), sf.sim.world.pairs.size());
+  EXPECT_EQ(sf.sim.world.pairs().spring.size(), sf.sim.world.pairs().size());
+}
+
+// World's stores change only through World: effects and setup code write the values that are
+// theirs (the particles' motion and loads), never a store's length or a derived column, and
+// only read the contact stores (checked at compile time: each concept is an attempt that
+// must not compile).
+template <class P>
+concept ResizesAColumn = requires(P& p) { p.x.resize(1); };
+template <class P>
+concept WritesADerivedColumn = requires(P& p) { p.mass[0] = 1.0; };
+template <class P>
+concept AppendsBehindWorld = requires(P& p) { p.add(0u, 0u, Vec3::Zero(), Quat::Identity()); };
+template <class P>
+concept WritesMotionAndLoads = requires(P& p) {
+  p.x[0] = Vec3::Zero();
+  p.v[0] = Vec3::Zero();
+  p.omega[0] = Vec3::Zero();
+  p.f[0] = Vec3::Zero();
+  p.t[0] = Vec3::Zero();
+};
+template <class W>
+concept WritesContacts = requires(W& w) { w.pairs().gap[0] = 1.0; };
+template <class W>
+concept AddsWallsBehindWorld = requires(W& w) { w.walls().push_back(Wall{}); };
+template <class W>
+concept VoidsCachesByHand = requires(W& w) { w.shapes_rescaled(); };
+static_assert(!ResizesAColumn<Particles> && !WritesADerivedColumn<Particles> && !AppendsBehindWorld<Particles>);
+static_assert(WritesMotionAndLoads<Particles>);
+static_assert(!WritesContacts<World> && !AddsWallsBehindWorld<World> && !VoidsCachesByHand<World>);
+
+TEST(DemWorld, RescalingShapesRefreshesMassesAndVoidsGaps) {
+  Scene sc = load_scene_text(falling_scene(3, 3, 3, true, 0.3), "t.toml");
+  World& w = sc.sim.world;
+  PhaseLists fx;
+  fx.build(sc.sim.effects_of(0));
+  w.compute_forces(fx);
+  for (int k = 0; k < 200; ++k) w.step(fx);
+  const std::vector<double> mass = w.particles().mass.vector(), radius = w.particles().radius.vector();
+  const double s0 = w.shapes()[0].scale;
+  w.rescale_shapes(1.1 * s0);
+  const Particles& p = w.particles();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    EXPECT_NEAR(p.mass[k] / mass[k], 1.1 * 1.1 * 1.1, 1e-12) << k;
+    EXPECT_NEAR(p.radius[k] / radius[k], 1.1, 1e-12) << k;
+    EXPECT_EQ(p.inv_mass[k], 1 / p.mass[k]) << k;
+  }
+  for (double g : w.pairs().gap) EXPECT_EQ(g, 0.0);
+  for (const CarriedContact& c : w.pairs().carry) EXPECT_EQ(c.left, 0);
+  // Every particle column keeps the store's length through the steps' spatial sorts.
+  for (std::size_t size : {p.v.size(), p.omega.size(), p.q.size(), p.rot.size(), p.id.size(), p.sphere.size(), p.axes.size()})
+    EXPECT_EQ(size, p.size());
+  EXPECT_EQ(w.plane_contacts().touching.size(), w.walls().size() * p.size());
 }
 
 TEST(DemWorld, CheckpointResumesBitIdentically) {
@@ -153,12 +205,12 @@ TEST(DemWorld, PolySuperellipsoidsSettleInABox) {
   const double ke0 = 1e-9;
   sc.sim.run();
   // Everything stays in the box, nothing is NaN, and contacts formed.
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
-    ASSERT_TRUE(w.p.x[k].allFinite());
-    EXPECT_GT(w.p.x[k].z(), 0);
-    EXPECT_LT(w.p.x[k].z(), 1.0);
-    EXPECT_GT(w.p.x[k].x(), 0);
-    EXPECT_LT(w.p.x[k].x(), 0.5);
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
+    ASSERT_TRUE(w.particles().x[k].allFinite());
+    EXPECT_GT(w.particles().x[k].z(), 0);
+    EXPECT_LT(w.particles().x[k].z(), 1.0);
+    EXPECT_GT(w.particles().x[k].x(), 0);
+    EXPECT_LT(w.particles().x[k].x(), 0.5);
   }
   EXPECT_GT(w.stats.total_narrow_calls, 0);
   EXPECT_GT(w.stats.wall_contacts, 0);

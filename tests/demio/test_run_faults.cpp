@@ -192,19 +192,19 @@ TEST(RunFaults, GuardCatchesRunawayEnergyAndNonFiniteState) {
   World& w = sc.sim.world;
   StabilityGuard slow;
   for (int i = 0; i < 8; ++i) {
-    for (auto& v : w.p.v) v = Vec3(0, 0, 1e-6 * std::ldexp(1.0, i));
+    for (auto& v : w.particles().v) v = Vec3(0, 0, 1e-6 * std::ldexp(1.0, i));
     EXPECT_EQ(slow.check(w), "") << i;  // KE x4 each time, but the grains barely move
   }
   StabilityGuard fast;
   for (int i = 0; i <= 4; ++i) {
     // 0.625 to 10 m/s: at dt 2e-4 and radii 0.03-0.045 m the last moves > 5 % of a radius per step.
-    for (auto& v : w.p.v) v = Vec3(0, 0, 10 * std::ldexp(1.0, i - 4));
+    for (auto& v : w.particles().v) v = Vec3(0, 0, 10 * std::ldexp(1.0, i - 4));
     const std::string why = fast.check(w);
     if (i < 4) EXPECT_EQ(why, "") << i;
     else EXPECT_NE(why.find("kinetic energy doubled at each of the last 4 checks"), std::string::npos) << why;
   }
-  for (auto& v : w.p.v) v = Vec3::Zero();
-  w.p.v[5].x() = std::nan("");
+  for (auto& v : w.particles().v) v = Vec3::Zero();
+  w.particles().v[5].x() = std::nan("");
   StabilityGuard nan;
-  EXPECT_NE(nan.check(w).find("grain " + std::to_string(w.p.id[5]) + " has a non-finite state"), std::string::npos);
+  EXPECT_NE(nan.check(w).find("grain " + std::to_string(w.particles().id[5]) + " has a non-finite state"), std::string::npos);
 }

@@ -107,18 +107,18 @@ std::vector<Quantity> measure(const Simulation& sim) {
   out.push_back({"elastic", {ee}, escale});
   out.push_back({"potential", {ep}, escale});
   int touching = 0;
-  for (std::size_t k = 0; k < w.pairs.size(); ++k) touching += w.pairs.touching[k] ? 1 : 0;
+  for (std::size_t k = 0; k < w.pairs().size(); ++k) touching += w.pairs().touching[k] ? 1 : 0;
   out.push_back({"contacts", {double(touching)}, 0});
   out.push_back({"coordination", {w.mean_coordination()}, 1});
-  const std::size_t n = w.p.size();
+  const std::size_t n = w.particles().size();
   out.push_back({"particles", {double(n)}, 0});
   for (std::int64_t id : {std::int64_t(0), std::int64_t(n / 2), std::int64_t(n) - 1})
     for (std::size_t k = 0; k < n; ++k)
-      if (w.p.id[k] == id) {
-        out.push_back({"x[id=" + std::to_string(id) + "]", {w.p.x[k].x(), w.p.x[k].y(), w.p.x[k].z()}, size});
+      if (w.particles().id[k] == id) {
+        out.push_back({"x[id=" + std::to_string(id) + "]", {w.particles().x[k].x(), w.particles().x[k].y(), w.particles().x[k].z()}, size});
         break;
       }
-  for (const Wall& W : w.walls) out.push_back({"wall[" + W.name + "]", {W.point.x(), W.point.y(), W.point.z()}, size});
+  for (const Wall& W : w.walls()) out.push_back({"wall[" + W.name + "]", {W.point.x(), W.point.y(), W.point.z()}, size});
   return out;
 }
 

@@ -154,12 +154,12 @@ inline std::map<std::string, std::string> folder_files(const std::filesystem::pa
 // angular velocity equal to the bit (what "a resumed run is bit-identical" asks).
 inline void expect_same_state(const dem::World& a, const dem::World& b) {
   ASSERT_EQ(a.step_count, b.step_count);
-  ASSERT_EQ(a.p.size(), b.p.size());
-  for (std::size_t k = 0; k < a.p.size(); ++k) {
-    EXPECT_EQ(a.p.x[k], b.p.x[k]) << k;
-    EXPECT_EQ(a.p.v[k], b.p.v[k]) << k;
-    EXPECT_EQ(a.p.q[k].coeffs(), b.p.q[k].coeffs()) << k;
-    EXPECT_EQ(a.p.omega[k], b.p.omega[k]) << k;
+  ASSERT_EQ(a.particles().size(), b.particles().size());
+  for (std::size_t k = 0; k < a.particles().size(); ++k) {
+    EXPECT_EQ(a.particles().x[k], b.particles().x[k]) << k;
+    EXPECT_EQ(a.particles().v[k], b.particles().v[k]) << k;
+    EXPECT_EQ(a.particles().q[k].coeffs(), b.particles().q[k].coeffs()) << k;
+    EXPECT_EQ(a.particles().omega[k], b.particles().omega[k]) << k;
   }
 }
 

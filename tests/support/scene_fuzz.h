@@ -137,8 +137,8 @@ inline std::string check_scene_text(const std::string& text, bool* refused = nul
   try {
     Scene sc = load_scene_text(text, "fuzz.toml");
     const World& w = sc.sim.world;
-    for (std::size_t k = 0; k < w.p.size(); ++k)
-      if (!w.p.x[k].allFinite() || !w.p.v[k].allFinite() || !std::isfinite(w.p.mass[k]) || !(w.p.mass[k] > 0))
+    for (std::size_t k = 0; k < w.particles().size(); ++k)
+      if (!w.particles().x[k].allFinite() || !w.particles().v[k].allFinite() || !std::isfinite(w.particles().mass[k]) || !(w.particles().mass[k] > 0))
         return "accepted a scene whose particle " + std::to_string(k) + " is not finite";
     if (!(w.opt.dt > 0) || !std::isfinite(w.opt.dt)) return "accepted a scene with time step " + std::to_string(w.opt.dt);
   } catch (const SceneError&) {

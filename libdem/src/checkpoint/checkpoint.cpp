@@ -198,48 +198,49 @@ void apply_numerics(const std::string& path, const std::string& record, WorldOpt
   if (!o.is_valid(&why)) throw CheckpointError(path + ": the run's numerical options are invalid here: " + why);
 }
 
-// A store's columns are written and read in sections, one per checkpoint version that first
-// saved some of them (ColumnInfo::saved_since), at the place in the file that version put
-// them. The sections walk the store's one column list; `done` records which were written,
-// so that a column of a section the writer does not write is an error, not a silent gap.
-template <class Store>
-void write_section(Out& o, const Store& s, std::uint32_t since, std::vector<std::uint32_t>& done) {
-  s.for_each_column([&](const ColumnInfo& c, const auto& col) {
-    if (c.saved_since == since) o.vec(col);
-  });
-  done.push_back(since);
-}
-template <class Store>
-void check_written(const Store& s, const std::vector<std::uint32_t>& done, const char* store) {
-  s.for_each_column([&](const ColumnInfo& c, const auto&) {
-    if (c.saved_since != 0 && std::find(done.begin(), done.end(), c.saved_since) == done.end())
-      throw std::logic_error(std::string("checkpoint: the ") + store + " column '" + c.name + "' (saved since v" +
-                             std::to_string(c.saved_since) + ") is in no section the writer writes");
-  });
-}
-// Reads a section; a file older than the section leaves its columns as that version's run
-// had them: an optional column empty, any other `rows` rows of its first value.
-template <class Store>
-void read_section(In& in, Store& s, std::uint32_t since, std::uint32_t version, std::size_t rows) {
-  s.for_each_column([&](const ColumnInfo& c, auto& col) {
-    if (c.saved_since != since) return;
-    if (version >= since) in.vec(col);
-    else if (c.only == ColumnInfo::Always) col.assign(rows, column_fill<typename std::decay_t<decltype(col)>::value_type>());
-    else col.clear();
-  });
-}
-// Checks that section `since`'s columns have `rows` rows (an optional one: 0 or `rows`).
-template <class Store>
-void check_rows(const In& in, const Store& s, std::uint32_t since, std::size_t rows, const char* store) {
-  s.for_each_column([&](const ColumnInfo& c, const auto& col) {
-    if (c.saved_since != since || col.size() == rows || (c.only != ColumnInfo::Always && col.empty())) return;
-    in.fail(std::string("corrupt checkpoint (") + store + " column '" + c.name + "' of " + std::to_string(col.size()) +
-            " rows, not " + std::to_string(rows) + ")");
-  });
-}
 }  // namespace
 
 struct CheckpointIO {
+  // A store's columns are written and read in sections, one per checkpoint version that first
+  // saved some of them (ColumnInfo::saved_since), at the place in the file that version put
+  // them. The sections walk the store's one column list; `done` records which were written,
+  // so that a column of a section the writer does not write is an error, not a silent gap.
+  template <class Store>
+  static void write_section(Out& o, const Store& s, std::uint32_t since, std::vector<std::uint32_t>& done) {
+    s.for_each_column([&](const ColumnInfo& c, const auto& col) {
+      if (c.saved_since == since) o.vec(col);
+    });
+    done.push_back(since);
+  }
+  template <class Store>
+  static void check_written(const Store& s, const std::vector<std::uint32_t>& done, const char* store) {
+    s.for_each_column([&](const ColumnInfo& c, const auto&) {
+      if (c.saved_since != 0 && std::find(done.begin(), done.end(), c.saved_since) == done.end())
+        throw std::logic_error(std::string("checkpoint: the ") + store + " column '" + c.name + "' (saved since v" +
+                               std::to_string(c.saved_since) + ") is in no section the writer writes");
+    });
+  }
+  // Reads a section; a file older than the section leaves its columns as that version's run
+  // had them: an optional column empty, any other `rows` rows of its first value.
+  template <class Store>
+  static void read_section(In& in, Store& s, std::uint32_t since, std::uint32_t version, std::size_t rows) {
+    s.for_each_column([&](const ColumnInfo& c, auto& col) {
+      if (c.saved_since != since) return;
+      if (version >= since) in.vec(col);
+      else if (c.only == ColumnInfo::Always) col.assign(rows, column_fill<typename std::decay_t<decltype(col)>::value_type>());
+      else col.clear();
+    });
+  }
+  // Checks that section `since`'s columns have `rows` rows (an optional one: 0 or `rows`).
+  template <class Store>
+  static void check_rows(const In& in, const Store& s, std::uint32_t since, std::size_t rows, const char* store) {
+    s.for_each_column([&](const ColumnInfo& c, const auto& col) {
+      if (c.saved_since != since || col.size() == rows || (c.only != ColumnInfo::Always && col.empty())) return;
+      in.fail(std::string("corrupt checkpoint (") + store + " column '" + c.name + "' of " + std::to_string(col.size()) +
+              " rows, not " + std::to_string(rows) + ")");
+    });
+  }
+
   static void write(Out& o, const Simulation& sim, std::uint64_t hash, const std::string& outputs) {
     const World& w = sim.world;
     o.os.write(kMagic, 8);
@@ -254,8 +255,8 @@ struct CheckpointIO {
     o.pod(static_cast<std::uint8_t>(sim.forces_ready));
     o.str(numerics_record(w.opt));  // v9
     // Shapes: base parameters and scale (mass properties are recomputed, deterministically).
-    o.pod(static_cast<std::uint64_t>(w.shapes.size()));
-    for (const ShapeEntry& e : w.shapes.entries) {
+    o.pod(static_cast<std::uint64_t>(w.shapes_.size()));
+    for (const ShapeEntry& e : w.shapes_.entries) {
       o.pod(e.base.params());
       o.pod(e.scale);
     }
@@ -268,26 +269,26 @@ struct CheckpointIO {
     }
     std::vector<std::uint32_t> p_done, pair_done, plane_done;
     write_section(o, w.p, 1, p_done);
-    o.pod(static_cast<std::uint64_t>(w.walls.size()));
-    for (const Wall& W : w.walls) {
+    o.pod(static_cast<std::uint64_t>(w.walls_.size()));
+    for (const Wall& W : w.walls_) {
       o.pod(W.point); o.pod(W.normal); o.pod(W.velocity); o.pod(W.force); o.pod(W.stiffness_sum); o.pod(W.contacts);
       o.pod(W.angular_velocity); o.pod(W.centre); o.pod(W.orientation.coeffs());  // v4: a mesh's pose
     }
-    write_section(o, w.pairs, 1, pair_done);
-    write_section(o, w.plane_contacts, 1, plane_done);
-    const MeshContacts& mc = w.mesh_contacts;
+    write_section(o, w.pairs_, 1, pair_done);
+    write_section(o, w.plane_contacts_, 1, plane_done);
+    const MeshContacts& mc = w.mesh_contacts_;
     o.vec(mc.cur); o.vec(mc.count); o.pod(mc.dropped);  // v3
-    write_section(o, w.pairs, 5, pair_done);
-    write_section(o, w.pairs, 6, pair_done);
+    write_section(o, w.pairs_, 5, pair_done);
+    write_section(o, w.pairs_, 6, pair_done);
     o.vec(w.x_at_build_); o.vec(w.wall_at_build_); o.vec(w.radius_at_build_); o.vec(w.off_); o.vec(w.ref_);
     o.pod(w.rebuilds_since_sort_);
     o.pod(w.skin_);
     o.pod(w.stats);
-    write_section(o, w.plane_contacts, 7, plane_done);
-    write_section(o, w.pairs, 8, pair_done);
+    write_section(o, w.plane_contacts_, 7, plane_done);
+    write_section(o, w.pairs_, 8, pair_done);
     check_written(w.p, p_done, "particle");
-    check_written(w.pairs, pair_done, "pair");
-    check_written(w.plane_contacts, plane_done, "plane contact");
+    check_written(w.pairs_, pair_done, "pair");
+    check_written(w.plane_contacts_, plane_done, "plane contact");
     // Effects of the current stage, by position and name.
     const auto fx = sim.effects_of(sim.stage_index);
     o.pod(static_cast<std::uint64_t>(fx.size()));
@@ -337,22 +338,22 @@ struct CheckpointIO {
     // same state a new one reaches (ShapeEntry depends on its parameters alone, set_scale on
     // the scale alone), without its exact bounding radius and mass integration again (half a
     // 5000-grain resume's start-up, ~8e9 instructions).
-    std::vector<ShapeEntry> made = std::move(w.shapes.entries);
-    w.shapes.entries.clear();
-    w.shapes.entries.reserve(ns);
+    std::vector<ShapeEntry> made = std::move(w.shapes_.entries);
+    w.shapes_.entries.clear();
+    w.shapes_.entries.reserve(ns);
     for (std::uint64_t k = 0; k < ns; ++k) {
       std::array<double, 8> prm{};
       double scale = 1;
       in.pod(prm);
       in.pod(scale);
-      if (k < made.size() && made[k].base.params() == prm) w.shapes.entries.push_back(std::move(made[k]));
-      else w.shapes.entries.emplace_back(PolySuperellipsoid::from_params(prm));
-      w.shapes.entries.back().set_scale(scale);
+      if (k < made.size() && made[k].base.params() == prm) w.shapes_.entries.push_back(std::move(made[k]));
+      else w.shapes_.entries.emplace_back(PolySuperellipsoid::from_params(prm));
+      w.shapes_.entries.back().set_scale(scale);
     }
     // Without a scene hash to check (a caller applying a scene's options to another run's
     // state on purpose, as bench/support_reuse.cpp does) the scene's options stand.
     if (want_hash)
-      apply_numerics(in.path, numerics, w.opt, notes, numerics_from == ResumeNumerics::Run, w.shapes.all_spheres());
+      apply_numerics(in.path, numerics, w.opt, notes, numerics_from == ResumeNumerics::Run, w.shapes_.all_spheres());
     std::uint64_t nm = 0;
     in.pod(nm);
     if (nm != w.materials.materials.size()) throw CheckpointError(in.path + ": material count differs from the scene");
@@ -376,8 +377,8 @@ struct CheckpointIO {
                 std::to_string(ns) + ", material " + std::to_string(p.material[k]) + " of " + std::to_string(nm) + ")");
     std::uint64_t nw = 0;
     in.pod(nw);
-    if (nw != w.walls.size()) throw CheckpointError(in.path + ": wall count differs from the scene");
-    for (Wall& W : w.walls) {
+    if (nw != w.walls_.size()) throw CheckpointError(in.path + ": wall count differs from the scene");
+    for (Wall& W : w.walls_) {
       in.pod(W.point); in.pod(W.normal); in.pod(W.velocity); in.pod(W.force); in.pod(W.stiffness_sum); in.pod(W.contacts);
       if (version >= 4) {
         Eigen::Vector4d q;
@@ -388,7 +389,7 @@ struct CheckpointIO {
         W.set_orientation(Quat::Identity());
       }
     }
-    PairStore& s = w.pairs;
+    PairStore& s = w.pairs_;
     read_section(in, s, 1, version, 0);
     {
       const std::size_t np = s.i.size();
@@ -396,12 +397,12 @@ struct CheckpointIO {
       for (std::size_t k = 0; k < np; ++k)
         if (s.i[k] >= n || s.j[k] >= n) in.fail("corrupt checkpoint (pair " + std::to_string(k) + " names a particle beyond " + std::to_string(n) + ")");
     }
-    PlaneContacts& pc = w.plane_contacts;
+    PlaneContacts& pc = w.plane_contacts_;
     read_section(in, pc, 1, version, 0);
-    const std::size_t nplane = w.walls.size() * n;
+    const std::size_t nplane = w.walls_.size() * n;
     check_rows(in, pc, 1, nplane, "plane contact");
     if (version >= 3) {
-      MeshContacts& mc = w.mesh_contacts;
+      MeshContacts& mc = w.mesh_contacts_;
       std::vector<MeshContacts::Slot> slots;
       std::vector<std::uint8_t> count;
       in.vec(slots); in.vec(count); in.pod(mc.dropped);
@@ -415,7 +416,7 @@ struct CheckpointIO {
     if (s.gap.size() != s.i.size()) throw CheckpointError(in.path + ": pair gaps do not match the pair list");
     // Before v6 no support was reused: the caches start empty (and fill on the first step).
     read_section(in, s, 6, version, s.i.size());
-    w.all_spheres_ = w.shapes.all_spheres();
+    w.all_spheres_ = w.shapes_.all_spheres();
     w.refresh_shape_columns();  // derived from p.shape and the shape table, not saved
     if (w.uses_support_cache() && s.cache.size() != s.i.size()) s.cache.assign(s.i.size(), contact::SupportCache{});
     if (!w.uses_support_cache()) s.cache.clear();

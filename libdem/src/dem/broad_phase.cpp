@@ -192,8 +192,8 @@ void World::spatial_sort() {
     radius_at_build_.swap(out);
   }
   // Per-(wall, particle) plane contact state.
-  const std::size_t nw = walls.size();
-  plane_contacts.for_each_column([&](const ColumnInfo&, auto& col) {
+  const std::size_t nw = walls_.size();
+  plane_contacts_.for_each_column([&](const ColumnInfo&, auto& col) {
     if (col.empty()) return;
     auto out = col;
     for (std::size_t w = 0; w < nw; ++w)
@@ -201,25 +201,25 @@ void World::spatial_sort() {
     col.swap(out);
   });
   // Pair state: renumber, keep i < j (the state follows the grains' roles), re-sort.
-  const std::size_t np = pairs.size();
+  const std::size_t np = pairs_.size();
   std::vector<std::uint64_t> keys2(np);
   std::vector<std::uint32_t> order(np);
   for (std::size_t k = 0; k < np; ++k) {
-    pairs.i[k] = inv[pairs.i[k]];
-    pairs.j[k] = inv[pairs.j[k]];
-    if (pairs.i[k] > pairs.j[k]) pairs.swap_roles(k);
-    keys2[k] = key(pairs.i[k], pairs.j[k]);
+    pairs_.i[k] = inv[pairs_.i[k]];
+    pairs_.j[k] = inv[pairs_.j[k]];
+    if (pairs_.i[k] > pairs_.j[k]) pairs_.swap_roles(k);
+    keys2[k] = key(pairs_.i[k], pairs_.j[k]);
     order[k] = static_cast<std::uint32_t>(k);
   }
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys2[a] < keys2[b]; });
   PairStore sorted;
-  sorted.resize(np, !pairs.spring.empty(), !pairs.cache.empty(), !pairs.carry.empty());
+  sorted.resize(np, !pairs_.spring.empty(), !pairs_.cache.empty(), !pairs_.carry.empty());
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint32_t o = order[k];
-    sorted.i[k] = pairs.i[o]; sorted.j[k] = pairs.j[o];
-    sorted.copy_state(k, pairs, o);
+    sorted.i[k] = pairs_.i[o]; sorted.j[k] = pairs_.j[o];
+    sorted.copy_state(k, pairs_, o);
   }
-  pairs = std::move(sorted);
+  pairs_ = std::move(sorted);
   permute_mesh_contacts(perm);
   for (Effect* e : active_effects) e->permute(perm);
   ++stats.sorts;
@@ -231,8 +231,8 @@ void World::rebuild_neighbours() {
     spatial_sort();
   }
   std::vector<std::uint32_t> ni, nj;
-  ni.reserve(pairs.size() + 16);
-  nj.reserve(pairs.size() + 16);
+  ni.reserve(pairs_.size() + 16);
+  nj.reserve(pairs_.size() + 16);
   if (opt.broad_phase == BroadPhaseKind::Grid) build_grid_pairs(ni, nj);
   else build_sap_pairs(ni, nj);
   const bool fric = materials.any_friction;
@@ -242,29 +242,29 @@ void World::rebuild_neighbours() {
   next.j = std::move(nj);
   // Carry the state of pairs that stay candidates (both lists sorted by (i, j)).
   std::size_t o = 0;
-  const std::size_t no = pairs.size();
+  const std::size_t no = pairs_.size();
   for (std::size_t k = 0; k < next.size(); ++k) {
     const std::uint64_t kk = key(next.i[k], next.j[k]);
-    while (o < no && key(pairs.i[o], pairs.j[o]) < kk) ++o;
-    if (o < no && key(pairs.i[o], pairs.j[o]) == kk) next.copy_state(k, pairs, o);
+    while (o < no && key(pairs_.i[o], pairs_.j[o]) < kk) ++o;
+    if (o < no && key(pairs_.i[o], pairs_.j[o]) == kk) next.copy_state(k, pairs_, o);
   }
-  pairs = std::move(next);
+  pairs_ = std::move(next);
   // Per-particle list of its pairs, in pair order: the reduction sums in this fixed order.
   const std::size_t n = p.size();
   off_.assign(n + 1, 0);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    ++off_[pairs.i[k] + 1];
-    ++off_[pairs.j[k] + 1];
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    ++off_[pairs_.i[k] + 1];
+    ++off_[pairs_.j[k] + 1];
   }
   for (std::size_t k = 0; k < n; ++k) off_[k + 1] += off_[k];
-  ref_.resize(2 * pairs.size());
+  ref_.resize(2 * pairs_.size());
   std::vector<std::uint32_t> fill(off_.begin(), off_.end() - 1);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    ref_[fill[pairs.i[k]]++] = static_cast<std::uint32_t>(2 * k);
-    ref_[fill[pairs.j[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    ref_[fill[pairs_.i[k]]++] = static_cast<std::uint32_t>(2 * k);
+    ref_[fill[pairs_.j[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
   }
-  x_at_build_ = p.x;
-  radius_at_build_ = p.radius;
+  x_at_build_ = p.x.vector();
+  radius_at_build_ = p.radius.vector();
   ++stats.rebuilds;
 }
 

@@ -84,8 +84,8 @@ inline std::int32_t next_stretch(std::int32_t stretch, double angle, double derr
 }  // namespace
 
 void World::contact_phase() {
-  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(pairs.size());
-  const bool fric = !pairs.spring.empty();
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(pairs_.size());
+  const bool fric = !pairs_.spring.empty();
   const bool hertz = law.normal == NormalModel::Hertz;
   const bool tdamp = law.tangential_damping;
   const bool rolling = materials.any_rolling;
@@ -94,7 +94,7 @@ void World::contact_phase() {
   long long calls = 0, supp = 0, touching = 0, reused = 0, carried = 0, checks = 0, over = 0, apart = 0;
   double max_angle = carry.max_angle, max_depth_error = carry.max_depth_error;
   double max_depth_abs_error = carry.max_depth_abs_error, depth_sum = 0;
-  const bool carry_on = !pairs.carry.empty();
+  const bool carry_on = !pairs_.carry.empty();
   const int carry_max = opt.carry_steps;
   const double carry_tol = opt.carry_tol;
   const bool parallel = np > par_min_pairs() && omp_get_max_threads() > 1;
@@ -114,10 +114,10 @@ void World::contact_phase() {
                    pair_bounds_.back() != np)) {
     const double w_touch = all_spheres_ ? 3.0 : 30.0;
     if (carry_on)
-      split_by_cost(np, [&](std::ptrdiff_t k) { return pairs.touching[k] ? 25.0 + 110.0 / pairs.carry[k].stretch : 1.0; },
+      split_by_cost(np, [&](std::ptrdiff_t k) { return pairs_.touching[k] ? 25.0 + 110.0 / pairs_.carry[k].stretch : 1.0; },
                     &pair_bounds_);
     else
-      split_by_cost(np, [&](std::ptrdiff_t k) { return pairs.touching[k] ? w_touch : 1.0; }, &pair_bounds_);
+      split_by_cost(np, [&](std::ptrdiff_t k) { return pairs_.touching[k] ? w_touch : 1.0; }, &pair_bounds_);
     split_rebuilds_ = stats.rebuilds;
     split_age_ = 0;
   }
@@ -127,29 +127,29 @@ void World::contact_phase() {
   std::ptrdiff_t k_begin = 0, k_end = np;
   if (parallel) thread_range(pair_bounds_, np, omp_get_thread_num(), omp_get_num_threads(), &k_begin, &k_end);
   for (std::ptrdiff_t k = k_begin; k < k_end; ++k) {
-    const std::uint32_t i = pairs.i[k], j = pairs.j[k];
+    const std::uint32_t i = pairs_.i[k], j = pairs_.j[k];
     const Vec3 d = p.x[j] - p.x[i];
     const double rr = p.radius[i] + p.radius[j];
     const double dist2 = d.squaredNorm();
     auto clear = [&] {
-      pairs.touching[k] = 0;
-      pairs.force[k].setZero();
-      pairs.torque_i[k].setZero();
-      pairs.torque_j[k].setZero();
-      pairs.fn[k] = 0;
-      pairs.depth[k] = 0;
-      if (fric) pairs.spring[k].setZero();
-      if (!pairs.cache.empty()) pairs.cache[k].depth = 0;  // a new touch starts with no reuse window
+      pairs_.touching[k] = 0;
+      pairs_.force[k].setZero();
+      pairs_.torque_i[k].setZero();
+      pairs_.torque_j[k].setZero();
+      pairs_.fn[k] = 0;
+      pairs_.depth[k] = 0;
+      if (fric) pairs_.spring[k].setZero();
+      if (!pairs_.cache.empty()) pairs_.cache[k].depth = 0;  // a new touch starts with no reuse window
     };
     if (dist2 >= rr * rr) {
-      if (pairs.touching[k]) clear();
-      if (track_gaps) pairs.gap[k] = 0;  // the motion is not tracked while the bounding spheres are apart
+      if (pairs_.touching[k]) clear();
+      if (track_gaps) pairs_.gap[k] = 0;  // the motion is not tracked while the bounding spheres are apart
       continue;
     }
     // The shape entries are read only where needed (the exact solve, Hertz): p.sphere is the
     // particles' own column (a shape entry per grain of a random packing misses the cache).
-    const ShapeEntry& A = shapes[p.shape[i]];
-    const ShapeEntry& B = shapes[p.shape[j]];
+    const ShapeEntry& A = shapes_[p.shape[i]];
+    const ShapeEntry& B = shapes_[p.shape[j]];
     Vec3 n, cp;
     double depth;
     if (p.sphere[i] && p.sphere[j]) {
@@ -161,7 +161,7 @@ void World::contact_phase() {
       // A pair proven apart by more than both grains have moved since cannot touch: in a
       // settled packing about half the neighbour pairs, each of which cost a support call
       // (or the prefilter) every step.
-      double& gap = pairs.gap[k];
+      double& gap = pairs_.gap[k];
       if (gap > 0) {
         gap -= p.motion[i] + p.motion[j];
         if (gap > 0) continue;
@@ -172,14 +172,14 @@ void World::contact_phase() {
       // that is no overlap is not trusted: the pair is solved.
       double carried_depth = -1;
       bool carried_now = false;
-      if (carry_on && pairs.touching[k]) {
-        CarriedContact& cc = pairs.carry[k];
+      if (carry_on && pairs_.touching[k]) {
+        CarriedContact& cc = pairs_.carry[k];
         const Vec3 pa = p.x[i] + p.rot[i] * cc.a, pb = p.x[j] + p.rot[j] * cc.b;
-        carried_depth = pairs.normal[k].dot(pa - pb);
+        carried_depth = pairs_.normal[k].dot(pa - pb);
         if (cc.left > 0 && carried_depth > 0) {
           --cc.left;
           ++carried;
-          n = pairs.normal[k];
+          n = pairs_.normal[k];
           depth = carried_depth;
           cp = 0.5 * (pa + pb);
           carried_now = true;
@@ -189,19 +189,19 @@ void World::contact_phase() {
         }
       }
       if (!carried_now) {
-        const Vec3 carried_normal = pairs.normal[k];
-        Vec3 warm = pairs.normal[k];
-        contact::SupportCache* cache = pairs.cache.empty() ? nullptr : &pairs.cache[k];
+        const Vec3 carried_normal = pairs_.normal[k];
+        Vec3 warm = pairs_.normal[k];
+        contact::SupportCache* cache = pairs_.cache.empty() ? nullptr : &pairs_.cache[k];
         const contact::Result res =
-            pairs.touching[k] ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm, cache, &A.bound, &B.bound)
+            pairs_.touching[k] ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm, cache, &A.bound, &B.bound)
                               : contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
         ++calls;
         supp += res.support_calls;
         reused += res.reused;
-        pairs.normal[k] = warm;
+        pairs_.normal[k] = warm;
         if (!res.touching || !(res.depth > 0)) {
           if (carry_on && carried_depth > 0) ++apart;  // the carry said overlap, the solve says apart
-          if (pairs.touching[k]) clear();
+          if (pairs_.touching[k]) clear();
           // Separated results carry minus a lower bound of the distance (prefilter: bounding
           // spheres or box axes; solver: a separating axis' gap); a relative 1e-9 is left
           // for the rounding in it.
@@ -216,7 +216,7 @@ void World::contact_phase() {
           // where the grains have moved furthest), and from that the next stretch's length. At
           // a stretch of 1 nothing was carried (the error is what a carry would have made); a
           // pair that has just touched starts there (the approach turns its normal fastest).
-          CarriedContact& cc = pairs.carry[k];
+          CarriedContact& cc = pairs_.carry[k];
           if (carried_depth > 0) {
             const double angle = std::acos(std::min(1.0, carried_normal.dot(n)));
             const double dabs = std::abs(carried_depth - depth), derr = dabs / depth;
@@ -244,7 +244,7 @@ void World::contact_phase() {
     const Vec3 vrel = (p.v[j] + p.omega[j].cross(rj)) - (p.v[i] + p.omega[i].cross(ri));
     const double rstar = hertz ? reduced(A.equivalent_radius(), B.equivalent_radius()) : 0.0;
     const double mstar = p.inv_mass[i] == 0 ? p.mass[j] : p.inv_mass[j] == 0 ? p.mass[i] : reduced(p.mass[i], p.mass[j]);
-    const LawOut out = apply_law(pp, hertz, tdamp, rstar, mstar, depth, n, vrel, dt, fric ? &pairs.spring[k] : nullptr);
+    const LawOut out = apply_law(pp, hertz, tdamp, rstar, mstar, depth, n, vrel, dt, fric ? &pairs_.spring[k] : nullptr);
     Vec3 ti = ri.cross(-out.force), tj = rj.cross(out.force);
     if (rolling && pp.rolling > 0) {
       const Vec3 wr = p.omega[i] - p.omega[j];
@@ -256,13 +256,13 @@ void World::contact_phase() {
         tj += M;
       }
     }
-    pairs.touching[k] = 1;
-    pairs.force[k] = out.force;
-    pairs.torque_i[k] = ti;
-    pairs.torque_j[k] = tj;
-    pairs.point[k] = cp;
-    pairs.depth[k] = depth;
-    pairs.fn[k] = out.fn;
+    pairs_.touching[k] = 1;
+    pairs_.force[k] = out.force;
+    pairs_.torque_i[k] = ti;
+    pairs_.torque_j[k] = tj;
+    pairs_.point[k] = cp;
+    pairs_.depth[k] = depth;
+    pairs_.fn[k] = out.fn;
   }
   }
   stats.narrow_calls = calls;
@@ -285,13 +285,13 @@ inline void World::pair_sum(std::ptrdiff_t k) {
   Vec3 f = Vec3::Zero(), t = Vec3::Zero();
   for (std::uint32_t e = off_[k]; e < off_[k + 1]; ++e) {
     const std::uint32_t r = ref_[e], c = r >> 1;
-    if (!pairs.touching[c]) continue;
+    if (!pairs_.touching[c]) continue;
     if (r & 1u) {
-      f += pairs.force[c];
-      t += pairs.torque_j[c];
+      f += pairs_.force[c];
+      t += pairs_.torque_j[c];
     } else {
-      f -= pairs.force[c];
-      t += pairs.torque_i[c];
+      f -= pairs_.force[c];
+      t += pairs_.torque_i[c];
     }
   }
   p.f[k] = f;
@@ -305,13 +305,13 @@ void World::reduce() {
 }
 
 void World::plane_phase() {
-  const std::size_t nw = walls.size();
+  const std::size_t nw = walls_.size();
   if (nw == 0) {
     reduce();
     return;
   }
   const std::size_t n = p.size();
-  const bool fric = !plane_contacts.spring.empty();
+  const bool fric = !plane_contacts_.spring.empty();
   const bool hertz = law.normal == NormalModel::Hertz;
   const bool tdamp = law.tangential_damping;
   const double dt = opt.dt;
@@ -325,7 +325,7 @@ void World::plane_phase() {
   // instructions in a two-thread carried step). One thread also when only one is allowed
   // (the full triaxial runs: 5000 grains on one core).
   const bool parallel = static_cast<std::ptrdiff_t>(n) > par_min() && omp_get_max_threads() > 1;
-  for (Wall& W : walls) {
+  for (Wall& W : walls_) {
     W.force.setZero();
     W.stiffness_sum = 0;
     W.contacts = 0;
@@ -343,24 +343,24 @@ void World::plane_phase() {
     pair_sum(kk);
     std::vector<std::uint32_t>* touched = parallel ? &wall_touch_[static_cast<std::size_t>(omp_get_thread_num())] : nullptr;
     for (std::size_t w = 0; w < nw; ++w) {
-      const Wall& W = walls[w];
+      const Wall& W = walls_[w];
       if (W.kind != Wall::Kind::Plane) continue;
       const std::size_t idx = w * n + k;
       const Vec3& nw_ = W.normal;
       const double dist = (p.x[k] - W.point).dot(nw_);
       auto clear = [&] {
-        if (!plane_contacts.touching[idx]) return;
-        plane_contacts.touching[idx] = 0;
-        plane_contacts.force[idx].setZero();
-        plane_contacts.fn[idx] = 0;
-        plane_contacts.kn[idx] = 0;
-        if (fric) plane_contacts.spring[idx].setZero();
+        if (!plane_contacts_.touching[idx]) return;
+        plane_contacts_.touching[idx] = 0;
+        plane_contacts_.force[idx].setZero();
+        plane_contacts_.fn[idx] = 0;
+        plane_contacts_.kn[idx] = 0;
+        if (fric) plane_contacts_.spring[idx].setZero();
       };
       if (dist >= p.radius[k]) {
         clear();
         continue;
       }
-      const ShapeEntry& A = shapes[p.shape[k]];
+      const ShapeEntry& A = shapes_[p.shape[k]];
       Vec3 pa;
       double depth;
       if (p.sphere[k]) {
@@ -369,7 +369,7 @@ void World::plane_phase() {
       } else {
         // One support call (seed eq. 24), reused while the grain barely turns against the
         // wall (a settled grain's wall contact otherwise cost an exact evaluation per step).
-        contact::PlaneCache* pc = plane_contacts.cache.empty() ? nullptr : &plane_contacts.cache[idx];
+        contact::PlaneCache* pc = plane_contacts_.cache.empty() ? nullptr : &plane_contacts_.cache[idx];
         pa = contact::plane_contact_point(posed(k), W.point, nw_, opt.detector, pc, &depth);
       }
       if (!(depth > 0)) {
@@ -384,20 +384,20 @@ void World::plane_phase() {
       const Vec3 vrel = (p.v[k] + p.omega[k].cross(r)) - W.velocity;
       const double rstar = hertz ? A.equivalent_radius() : 0.0;
       const LawOut out = apply_law(pp, hertz, tdamp, rstar, p.mass[k], depth, nw_, vrel, dt,
-                                   fric ? &plane_contacts.spring[idx] : nullptr);
+                                   fric ? &plane_contacts_.spring[idx] : nullptr);
       p.f[k] += out.force;
       p.t[k] += r.cross(out.force);
       if (pp.rolling > 0) {
         const double wn = p.omega[k].norm();
         if (wn > 0) p.t[k] -= (pp.rolling * p.radius[k] * out.fn / wn) * p.omega[k];
       }
-      plane_contacts.touching[idx] = 1;
-      plane_contacts.force[idx] = out.force;
-      plane_contacts.point[idx] = cp;
-      plane_contacts.fn[idx] = out.fn;
-      plane_contacts.kn[idx] = out.kn;
+      plane_contacts_.touching[idx] = 1;
+      plane_contacts_.force[idx] = out.force;
+      plane_contacts_.point[idx] = cp;
+      plane_contacts_.fn[idx] = out.fn;
+      plane_contacts_.kn[idx] = out.kn;
       if (!parallel) {
-        Wall& Ws = walls[w];
+        Wall& Ws = walls_[w];
         Ws.force -= out.force;
         Ws.stiffness_sum += out.kn;
         ++Ws.contacts;
@@ -410,9 +410,9 @@ void World::plane_phase() {
   if (!parallel) return;
   for (const auto& list : wall_touch_)
     for (const std::uint32_t idx : list) {
-      Wall& W = walls[idx / n];
-      W.force -= plane_contacts.force[idx];
-      W.stiffness_sum += plane_contacts.kn[idx];
+      Wall& W = walls_[idx / n];
+      W.force -= plane_contacts_.force[idx];
+      W.stiffness_sum += plane_contacts_.kn[idx];
       ++W.contacts;
     }
 }

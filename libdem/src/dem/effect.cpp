@@ -46,8 +46,8 @@ std::string to_string(const OptionErrors& errors) {
 }
 
 int find_wall(const World& w, const std::string& name) {
-  for (std::size_t k = 0; k < w.walls.size(); ++k)
-    if (w.walls[k].name == name) return static_cast<int>(k);
+  for (std::size_t k = 0; k < w.walls().size(); ++k)
+    if (w.wall(k).name == name) return static_cast<int>(k);
   return -1;
 }
 
@@ -57,7 +57,7 @@ std::vector<int> find_walls(const World& w, const std::vector<std::string>& name
   for (const std::string& name : names) {
     const int k = find_wall(w, name);
     if (k < 0) throw std::invalid_argument(effect + ": no wall named '" + name + "'");
-    if (planes_only && w.walls[k].kind != Wall::Kind::Plane)
+    if (planes_only && w.wall(k).kind != Wall::Kind::Plane)
       throw std::invalid_argument(effect + ": wall '" + name + "' is not a plane");
     idx.push_back(k);
   }

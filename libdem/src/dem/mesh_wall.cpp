@@ -295,56 +295,56 @@ bool FacetMesh::contains(const Vec3& x) const {
 // ---- the world's mesh phase ------------------------------------------------------------
 
 void World::init_mesh_walls() {
-  mesh_contacts = MeshContacts{};
+  mesh_contacts_ = MeshContacts{};
   double rmax = 0;
   for (double r : p.radius) rmax = std::max(rmax, r);
-  for (std::size_t w = 0; w < walls.size(); ++w) {
-    Wall& W = walls[w];
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Wall& W = walls_[w];
     if (W.kind != Wall::Kind::Mesh) continue;
     if (!W.mesh) throw std::invalid_argument("mesh wall '" + W.name + "' has no mesh");
     // Cells about a particle diameter: a query touches at most 8 cells.
     auto m = std::make_shared<FacetMesh>(*W.mesh);
     m->build_grid(rmax > 0 ? 2 * rmax : 0.1 * (m->hi() - m->lo()).maxCoeff());
     W.mesh = m;
-    mesh_contacts.wall.push_back(static_cast<int>(w));
+    mesh_contacts_.wall.push_back(static_cast<int>(w));
   }
-  const std::size_t nm = mesh_contacts.size(), n = p.size();
-  mesh_contacts.cur.assign(nm * n * MeshContacts::kSlots, MeshContacts::Slot{});
-  mesh_contacts.prev = mesh_contacts.cur;
-  mesh_contacts.count.assign(nm * n, 0);
-  mesh_contacts.prev_count.assign(nm * n, 0);
+  const std::size_t nm = mesh_contacts_.size(), n = p.size();
+  mesh_contacts_.cur.assign(nm * n * MeshContacts::kSlots, MeshContacts::Slot{});
+  mesh_contacts_.prev = mesh_contacts_.cur;
+  mesh_contacts_.count.assign(nm * n, 0);
+  mesh_contacts_.prev_count.assign(nm * n, 0);
 }
 
 void World::permute_mesh_contacts(const std::vector<std::uint32_t>& perm) {
-  const std::size_t nm = mesh_contacts.size(), n = p.size();
+  const std::size_t nm = mesh_contacts_.size(), n = p.size();
   if (nm == 0) return;
   constexpr int S = MeshContacts::kSlots;
-  std::vector<MeshContacts::Slot> slots(mesh_contacts.cur.size());
-  std::vector<std::uint8_t> count(mesh_contacts.count.size());
+  std::vector<MeshContacts::Slot> slots(mesh_contacts_.cur.size());
+  std::vector<std::uint8_t> count(mesh_contacts_.count.size());
   for (std::size_t m = 0; m < nm; ++m)
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t to = m * n + k, from = m * n + perm[k];
-      count[to] = mesh_contacts.count[from];
-      std::copy_n(mesh_contacts.cur.begin() + from * S, S, slots.begin() + to * S);
+      count[to] = mesh_contacts_.count[from];
+      std::copy_n(mesh_contacts_.cur.begin() + from * S, S, slots.begin() + to * S);
     }
-  mesh_contacts.cur.swap(slots);
-  mesh_contacts.count.swap(count);
+  mesh_contacts_.cur.swap(slots);
+  mesh_contacts_.count.swap(count);
 }
 
 void World::mesh_phase() {
-  const std::size_t nm = mesh_contacts.size();
+  const std::size_t nm = mesh_contacts_.size();
   if (nm == 0) return;
   constexpr int S = MeshContacts::kSlots;
   const std::size_t n = p.size();
   // This step's contacts go to `cur`; last step's (the history) are in `prev`.
-  mesh_contacts.prev.swap(mesh_contacts.cur);
-  mesh_contacts.prev_count.swap(mesh_contacts.count);
+  mesh_contacts_.prev.swap(mesh_contacts_.cur);
+  mesh_contacts_.prev_count.swap(mesh_contacts_.count);
   const bool hertz = law.normal == NormalModel::Hertz;
   const bool tdamp = law.tangential_damping;
   const double dt = opt.dt;
   long long touching = 0, dropped = 0, supp = 0;
   for (std::size_t mi = 0; mi < nm; ++mi) {
-    const Wall& W = walls[mesh_contacts.wall[mi]];
+    const Wall& W = walls_[mesh_contacts_.wall[mi]];
     const FacetMesh& M = *W.mesh;
     // A turning mesh: facets to the world as Rm v + T, a particle to mesh coordinates as
     // Rm^T (x - T) (there the grid is; a ball stays a ball, so the query box is exact). A
@@ -362,14 +362,14 @@ void World::mesh_phase() {
 #pragma omp parallel for schedule(dynamic, 64) reduction(+ : touching, dropped, supp) if (static_cast<std::ptrdiff_t>(n) > par_min())
     for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
       const std::size_t k = static_cast<std::size_t>(kk), base = mi * n + k;
-      MeshContacts::Slot* out = &mesh_contacts.cur[base * S];
-      const MeshContacts::Slot* old = &mesh_contacts.prev[base * S];
-      const int nold = mesh_contacts.prev_count[base];
+      MeshContacts::Slot* out = &mesh_contacts_.cur[base * S];
+      const MeshContacts::Slot* old = &mesh_contacts_.prev[base * S];
+      const int nold = mesh_contacts_.prev_count[base];
       int nout = 0;
       const double R = p.radius[k];
       const Vec3 c = turning ? Vec3(Rt * (p.x[k] - T)) : Vec3(p.x[k] - W.point);  // mesh coordinates
       const PosedShape ps = posed(k);
-      const contact::Bound& bnd = shapes[p.shape[k]].bound;
+      const contact::Bound& bnd = shapes_[p.shape[k]].bound;
       M.for_each_candidate(c - Vec3::Constant(R), c + Vec3::Constant(R), [&](std::uint32_t t) {
         const auto& f = M.tri[t];
         Vec3 a, b, d;
@@ -414,7 +414,7 @@ void World::mesh_phase() {
       });
       // Forces, with the spring history of the same facet, else of a contact with the
       // same normal (a grain rolling over a flat seam keeps its spring).
-      const ShapeEntry& A = shapes[p.shape[k]];
+      const ShapeEntry& A = shapes_[p.shape[k]];
       const PairParams& pp = materials.pair(p.material[k], W.material);
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
       for (int s = 0; s < nout; ++s) {
@@ -451,7 +451,7 @@ void World::mesh_phase() {
           }
         }
       }
-      mesh_contacts.count[base] = static_cast<std::uint8_t>(nout);
+      mesh_contacts_.count[base] = static_cast<std::uint8_t>(nout);
       touching += nout;
       p.f[k] += F;
       p.t[k] += T;
@@ -459,17 +459,17 @@ void World::mesh_phase() {
   }
   stats.wall_contacts += touching;
   stats.support_calls += supp;
-  mesh_contacts.dropped += dropped;
+  mesh_contacts_.dropped += dropped;
   // Per-wall sums in particle order: deterministic.
   for (std::size_t mi = 0; mi < nm; ++mi) {
-    Wall& W = walls[mesh_contacts.wall[mi]];
+    Wall& W = walls_[mesh_contacts_.wall[mi]];
     W.force.setZero();
     W.stiffness_sum = 0;
     W.contacts = 0;
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t base = mi * n + k;
-      for (int s = 0; s < mesh_contacts.count[base]; ++s) {
-        const MeshContacts::Slot& o = mesh_contacts.cur[base * S + s];
+      for (int s = 0; s < mesh_contacts_.count[base]; ++s) {
+        const MeshContacts::Slot& o = mesh_contacts_.cur[base * S + s];
         W.force -= o.force;
         W.stiffness_sum += o.kn;
         ++W.contacts;
@@ -482,13 +482,13 @@ Vec3 World::mesh_torque(std::size_t wall) const {
   constexpr int S = MeshContacts::kSlots;
   const std::size_t n = p.size();
   Vec3 T = Vec3::Zero();
-  for (std::size_t mi = 0; mi < mesh_contacts.size(); ++mi) {
-    if (static_cast<std::size_t>(mesh_contacts.wall[mi]) != wall) continue;
-    const Wall& W = walls[wall];
+  for (std::size_t mi = 0; mi < mesh_contacts_.size(); ++mi) {
+    if (static_cast<std::size_t>(mesh_contacts_.wall[mi]) != wall) continue;
+    const Wall& W = walls_[wall];
     const Vec3 pivot = W.point + W.centre;
     for (std::size_t k = 0; k < n; ++k)
-      for (int s = 0; s < mesh_contacts.count[mi * n + k]; ++s) {
-        const MeshContacts::Slot& o = mesh_contacts.cur[(mi * n + k) * S + s];
+      for (int s = 0; s < mesh_contacts_.count[mi * n + k]; ++s) {
+        const MeshContacts::Slot& o = mesh_contacts_.cur[(mi * n + k) * S + s];
         T -= (o.point - pivot).cross(o.force);  // o.force acts on the grain
       }
   }

@@ -61,11 +61,11 @@ void Particles::resize(std::size_t n) {
 std::size_t Particles::add(std::uint32_t shape_id, std::uint32_t material_id, const Vec3& pos, const Quat& orientation) {
   const std::size_t k = size();
   resize(k + 1);
-  shape[k] = shape_id;
-  material[k] = material_id;
-  x[k] = pos;
-  q[k] = orientation.normalized();
-  id[k] = static_cast<std::int64_t>(k);
+  shape.v_[k] = shape_id;
+  material.v_[k] = material_id;
+  x.v_[k] = pos;
+  q.v_[k] = orientation.normalized();
+  id.v_[k] = static_cast<std::int64_t>(k);
   return k;
 }
 

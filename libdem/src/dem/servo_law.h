@@ -11,8 +11,8 @@ namespace grains::dem {
 // The servo's speed cap: max_velocity, or (0) 1e-3 of the mean bounding radius per step.
 inline double servo_speed_cap(const World& w, double max_velocity) {
   double r = 0;
-  for (double x : w.p.radius) r += x;
-  r = w.p.size() ? r / static_cast<double>(w.p.size()) : 1;
+  for (double x : w.particles().radius) r += x;
+  r = w.particles().size() ? r / static_cast<double>(w.particles().size()) : 1;
   return max_velocity > 0 ? max_velocity : 1e-3 * r / w.opt.dt;
 }
 
@@ -30,13 +30,13 @@ inline double plane_wall_area(const World& w, int k) {
   double area = 1;
   if (w.box)
     for (int b = 0; b < 6; ++b)
-      if (w.box->wall[b] == k) area = w.box->area(w.walls, b);
+      if (w.box->wall[b] == k) area = w.box->area(w.walls(), b);
   return area;
 }
 
 // Normal stress on wall k (compressive > 0) over plane_wall_area.
 inline double plane_wall_stress(const World& w, int k) {
-  const Wall& W = w.walls[k];
+  const Wall& W = w.wall(k);
   return -W.force.dot(W.normal) / plane_wall_area(w, k);
 }
 

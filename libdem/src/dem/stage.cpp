@@ -16,9 +16,9 @@ std::vector<Effect*> Simulation::effects_of(int k) const {
 
 void World::materials_changed() {
   materials.build();
-  if (materials.any_friction && pairs.spring.size() != pairs.size()) pairs.spring.assign(pairs.size(), Vec3::Zero());
-  const std::size_t nplane = walls.size() * p.size();
-  if (wall_friction() && plane_contacts.spring.size() != nplane) plane_contacts.spring.assign(nplane, Vec3::Zero());
+  if (materials.any_friction && pairs_.spring.size() != pairs_.size()) pairs_.spring.assign(pairs_.size(), Vec3::Zero());
+  const std::size_t nplane = walls_.size() * p.size();
+  if (wall_friction() && plane_contacts_.spring.size() != nplane) plane_contacts_.spring.assign(nplane, Vec3::Zero());
   refresh_mass();
 }
 
@@ -91,7 +91,7 @@ void Simulation::run(Observer* obs) {
 }
 
 std::string StabilityGuard::check(const World& w) {
-  const Particles& p = w.p;
+  const Particles& p = w.particles();
   const std::size_t n = p.size();
   std::ostringstream o;
   o.precision(6);
@@ -111,7 +111,7 @@ std::string StabilityGuard::check(const World& w) {
     return o.str();
   }
   auto size_of = [&](std::size_t k) { return w.shape_of(k).equivalent_radius(); };
-  const PairStore& s = w.pairs;
+  const PairStore& s = w.pairs();
   for (std::size_t k = 0; k < s.size(); ++k) {
     if (!s.touching[k]) continue;
     const std::uint32_t i = s.i[k], j = s.j[k];
@@ -123,26 +123,26 @@ std::string StabilityGuard::check(const World& w) {
       return o.str();
     }
   }
-  for (std::size_t wall = 0; wall < w.walls.size(); ++wall) {
-    if (w.walls[wall].kind != Wall::Kind::Plane) continue;
+  for (std::size_t wall = 0; wall < w.walls().size(); ++wall) {
+    if (w.wall(wall).kind != Wall::Kind::Plane) continue;
     for (std::size_t k = 0; k < n; ++k) {
-      if (!w.plane_contacts.touching[wall * n + k]) continue;
+      if (!w.plane_contacts().touching[wall * n + k]) continue;
       const double d = w.plane_contact_depth(wall, k);
       if (d > overlap_fraction * size_of(k)) {
-        o << "grain " << p.id[k] << " overlaps wall '" << w.walls[wall].name << "' by " << d << " m, " << d / size_of(k)
+        o << "grain " << p.id[k] << " overlaps wall '" << w.wall(wall).name << "' by " << d << " m, " << d / size_of(k)
           << " of its equivalent radius (the guard allows " << overlap_fraction << ")";
         return o.str();
       }
     }
   }
-  const MeshContacts& mc = w.mesh_contacts;
+  const MeshContacts& mc = w.mesh_contacts();
   for (std::size_t m = 0; m < mc.size(); ++m)
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t e = m * n + k;
       for (int c = 0; c < mc.count[e]; ++c) {
         const double d = mc.cur[e * MeshContacts::kSlots + c].depth;
         if (d > overlap_fraction * size_of(k)) {
-          o << "grain " << p.id[k] << " overlaps mesh wall '" << w.walls[mc.wall[m]].name << "' by " << d << " m, "
+          o << "grain " << p.id[k] << " overlaps mesh wall '" << w.wall(mc.wall[m]).name << "' by " << d << " m, "
             << d / size_of(k) << " of its equivalent radius (the guard allows " << overlap_fraction << ")";
           return o.str();
         }

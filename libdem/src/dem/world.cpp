@@ -74,19 +74,38 @@ bool WorldOptions::is_valid(std::string* why) const {
 void World::refresh_mass() {
   // Every step of a radius expansion: parallel like the other per-particle loops.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  std::vector<double>& mass = p.mass.mut();
+  std::vector<double>& inv_mass = p.inv_mass.mut();
+  std::vector<Vec3>& inertia = p.inertia.mut();
+  std::vector<double>& radius = p.radius.mut();
 #pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const ShapeEntry& e = shapes[p.shape[k]];
+    const ShapeEntry& e = shapes_[p.shape[k]];
     const double rho = materials.materials[p.material[k]].density;
-    p.mass[k] = rho * e.volume();
-    p.inv_mass[k] = p.fixed[k] ? 0.0 : 1.0 / p.mass[k];
-    p.inertia[k] = rho * e.moments_per_density();
-    p.radius[k] = e.bounding_radius();
+    mass[k] = rho * e.volume();
+    inv_mass[k] = p.fixed[k] ? 0.0 : 1.0 / mass[k];
+    inertia[k] = rho * e.moments_per_density();
+    radius[k] = e.bounding_radius();
   }
 }
 
+std::uint32_t World::add_shape(const PolySuperellipsoid& s, double scale) {
+  const std::uint32_t id = shapes_.add(s);
+  shapes_[id].set_scale(scale);
+  return id;
+}
+
+std::size_t World::add_particle(std::uint32_t shape, std::uint32_t material, const Vec3& pos, const Quat& q) {
+  return p.add(shape, material, pos, q);
+}
+
+std::size_t World::add_wall(const Wall& w) {
+  walls_.push_back(w);
+  return walls_.size() - 1;
+}
+
 void World::rescale_shapes(double scale) {
-  auto& entries = shapes.entries;
+  auto& entries = shapes_.entries;
   const std::ptrdiff_t ns = static_cast<std::ptrdiff_t>(entries.size());
 #pragma omp parallel for schedule(static) if (ns > par_min())
   for (std::ptrdiff_t k = 0; k < ns; ++k) entries[k].set_scale(scale);
@@ -95,7 +114,7 @@ void World::rescale_shapes(double scale) {
 }
 
 bool World::wall_friction() const {
-  for (const Wall& w : walls)
+  for (const Wall& w : walls_)
     for (std::size_t m = 0; m < materials.materials.size(); ++m) {
       const PairParams& pp = materials.pair(w.material, m);
       if (pp.friction > 0 && (pp.kt > 0 || pp.g_star > 0)) return true;
@@ -111,21 +130,24 @@ inline Mat3 shape_rotation(const Mat3& body, const Mat3& axes) { return body * a
 
 void World::refresh_shape_columns() {
   const std::size_t n = p.size();
-  p.sphere.resize(n);
-  p.axes.resize(n);
+  std::vector<std::uint8_t>& sphere = p.sphere.mut();
+  std::vector<Mat3>& axes = p.axes.mut();
+  sphere.resize(n);
+  axes.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    const ShapeEntry& e = shapes[p.shape[k]];
-    p.sphere[k] = e.sphere ? 1 : 0;
-    p.axes[k] = e.principal_to_shape;
+    const ShapeEntry& e = shapes_[p.shape[k]];
+    sphere[k] = e.sphere ? 1 : 0;
+    axes[k] = e.principal_to_shape;
   }
 }
 
 void World::refresh_rotation_cache() {
   if (all_spheres_) return;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  std::vector<Mat3>& rot = p.rot.mut();
 #pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k)
-    if (!p.sphere[k]) p.rot[k] = shape_rotation(p.q[k].toRotationMatrix(), p.axes[k]);
+    if (!p.sphere[k]) rot[k] = shape_rotation(p.q[k].toRotationMatrix(), p.axes[k]);
 }
 
 void World::initialise() {
@@ -139,16 +161,16 @@ void World::initialise() {
     if (!opt.is_valid(&why)) throw std::invalid_argument(why);
   }
   materials.build();
-  all_spheres_ = shapes.all_spheres();
+  all_spheres_ = shapes_.all_spheres();
   refresh_mass();
   refresh_shape_columns();
   refresh_rotation_cache();
   double rsum = 0;
   for (double r : p.radius) rsum += r;
   skin_ = opt.skin > 0 ? opt.skin : (p.size() ? 0.2 * rsum / p.size() : 0.0);
-  plane_contacts.reset(walls.size() * p.size(), wall_friction(), uses_support_cache());
+  plane_contacts_.reset(walls_.size() * p.size(), wall_friction(), uses_support_cache());
   init_mesh_walls();
-  pairs = PairStore{};
+  pairs_ = PairStore{};
   rebuild_neighbours();
 }
 
@@ -236,12 +258,15 @@ World::MotionBound World::kick_drift(double h) {
   // a rotation taking q to q', at most 2 |q' - q| times the bounding radius (a point at
   // distance r moves 2 sin(t/2) r <= 4 sin(t/4) r = 2 |q' - q| r for a turn by t).
   const bool track = !all_spheres_;
-  if (track && p.motion.size() != p.size()) p.motion.assign(p.size(), 0.0);
+  std::vector<double>& motion = p.motion.mut();
+  std::vector<Quat>& qs = p.q.mut();
+  std::vector<Mat3>& rot = p.rot.mut();
+  if (track && motion.size() != p.size()) motion.assign(p.size(), 0.0);
 #pragma omp parallel for schedule(static) reduction(max : d2, grow) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     if (bounded) grow = std::max(grow, p.radius[k] - radius_at_build_[k]);
     if (p.fixed[k]) {
-      if (track) p.motion[k] = 0;
+      if (track) motion[k] = 0;
       // An effect may have moved a fixed particle: it counts for the neighbour list.
       if (bounded) d2 = std::max(d2, (p.x[k] - x_at_build_[k]).squaredNorm());
       continue;
@@ -277,8 +302,8 @@ World::MotionBound World::kick_drift(double h) {
         const Vec3 u = s_over_w * p.omega[k];
         Quat q = Quat(ca, u.x(), u.y(), u.z()) * p.q[k];
         if (std::abs(q.squaredNorm() - 1) > 1e-12) q.normalize();
-        p.q[k] = q;
-        if (!p.sphere[k]) p.rot[k] = shape_rotation(q.toRotationMatrix(), p.axes[k]);
+        qs[k] = q;
+        if (!p.sphere[k]) rot[k] = shape_rotation(q.toRotationMatrix(), p.axes[k]);
       }
     } else {
       // Symmetric splitting of the free rotor (NO_SQUISH-like): each sub-step an exact
@@ -292,12 +317,12 @@ World::MotionBound World::kick_drift(double h) {
       rotate_about<1>(0.5 * h, inv_I, pi, q);
       rotate_about<0>(0.5 * h, inv_I, pi, q);
       q.normalize();
-      p.q[k] = q;
+      qs[k] = q;
       const Mat3 Rq = q.toRotationMatrix();
       p.omega[k] = Rq * pi.cwiseProduct(inv_I);
-      if (!p.sphere[k]) p.rot[k] = shape_rotation(Rq, p.axes[k]);
+      if (!p.sphere[k]) rot[k] = shape_rotation(Rq, p.axes[k]);
     }
-    if (track) p.motion[k] = h * p.v[k].norm() + 2 * (p.q[k].coeffs() - q_old.coeffs()).norm() * p.radius[k];
+    if (track) motion[k] = h * p.v[k].norm() + 2 * (p.q[k].coeffs() - q_old.coeffs()).norm() * p.radius[k];
     if (bounded) d2 = std::max(d2, (p.x[k] - x_at_build_[k]).squaredNorm());
   }
   bound.d2 = d2;
@@ -305,7 +330,7 @@ World::MotionBound World::kick_drift(double h) {
   // The rotation cache (p.rot) was refreshed in the loop above for every particle that
   // turned (the same product refresh_rotation_cache() forms, on the quaternion just written):
   // one parallel pass fewer per step, and the quaternion's matrix formed once, not twice.
-  for (Wall& w : walls) w.move(h);  // translation (bit-identical to point += h v), rotation of meshes
+  for (Wall& w : walls_) w.move(h);  // translation (bit-identical to point += h v), rotation of meshes
   return bound;
 }
 
@@ -403,7 +428,7 @@ double World::critical_dt() const {
       const Material& m = materials.materials[p.material[k]];
       if (m.youngs <= 0) continue;
       const double g = m.youngs / (2 * (1 + m.poisson));
-      const double r = shapes[p.shape[k]].equivalent_radius();
+      const double r = shapes_[p.shape[k]].equivalent_radius();
       best = std::min(best, M_PI * r * std::sqrt(m.density / g) / (0.1631 * m.poisson + 0.8766));
     } else if (kmax > 0) {
       best = std::min(best, std::sqrt(p.mass[k] / kmax));

@@ -129,7 +129,7 @@ std::string RunOutput::csv_header(const World& w) {
        "coordination,void_ratio,contacts,wall_contacts,contact_pressure,contact_deviatoric";
   // A facet wall has no area or normal of its own: its translation along z and the force
   // the grains put on it (along z: a silo's load on its walls, cf. Janssen).
-  for (const Wall& W : w.walls)
+  for (const Wall& W : w.walls())
     if (W.kind == Wall::Kind::Mesh) {
       o << ",wall_" << W.name << "_position,wall_" << W.name << "_force_z";
       // A turning mesh (a drum): also the grains' torque on it about its axis (pivot, along
@@ -147,7 +147,7 @@ std::string RunOutput::csv_row(const World& w, int stage, const std::vector<Effe
   for (const Effect* e : fx) pot += e->potential_energy(w);
   const double el = w.elastic_energy();
   double vol;
-  if (w.box) vol = w.box->volume(w.walls);
+  if (w.box) vol = w.box->volume(w.walls());
   else {
     const Vec3 d = w.domain_hi - w.domain_lo;
     vol = d.x() * d.y() * d.z();
@@ -161,8 +161,8 @@ std::string RunOutput::csv_row(const World& w, int stage, const std::vector<Effe
   o << std::setprecision(10) << w.time << "," << w.step_count << "," << stage << "," << kt << "," << kr << "," << kt + kr
     << "," << pot << "," << el << "," << kt + kr + pot << "," << w.mean_coordination() << "," << w.void_ratio() << ","
     << w.stats.touching_pairs << "," << w.stats.wall_contacts << "," << pr << "," << q;
-  for (std::size_t k = 0; k < w.walls.size(); ++k) {
-    const Wall& W = w.walls[k];
+  for (std::size_t k = 0; k < w.walls().size(); ++k) {
+    const Wall& W = w.wall(k);
     if (W.kind == Wall::Kind::Mesh) {
       o << "," << W.point.z() << "," << W.force.z();
       if (W.angular_velocity != Vec3::Zero()) o << "," << w.mesh_torque(k).dot(W.angular_velocity.normalized());
@@ -274,43 +274,43 @@ void RunOutput::write_vtk(const World& w) {
   // the same state.
   if (vtk_->frames() > 0 && vtk_->last_time() == w.time) return;
   ParticleFrame pf;
-  const std::size_t n = w.p.size();
+  const std::size_t n = w.particles().size();
   const auto z = w.coordination();
   for (std::size_t k = 0; k < n; ++k) {
     const ShapeEntry& e = w.shape_of(k);
     // The frame wants the shape-frame origin and world <- shape orientation.
-    const Mat3 R = w.p.rot[k];
-    const Vec3 origin = w.p.x[k] - R * e.mass_centre();
+    const Mat3 R = w.particles().rot[k];
+    const Vec3 origin = w.particles().x[k] - R * e.mass_centre();
     const Quat q(R);
-    pf.id.push_back(w.p.id[k]);
+    pf.id.push_back(w.particles().id[k]);
     pf.position.push_back({origin.x(), origin.y(), origin.z()});
     pf.quaternion.push_back({q.w(), q.x(), q.y(), q.z()});
     pf.shape.push_back(e.shape.params());
-    pf.velocity.push_back({w.p.v[k].x(), w.p.v[k].y(), w.p.v[k].z()});
-    pf.angular_velocity.push_back({w.p.omega[k].x(), w.p.omega[k].y(), w.p.omega[k].z()});
-    pf.force.push_back({w.p.f[k].x(), w.p.f[k].y(), w.p.f[k].z()});
+    pf.velocity.push_back({w.particles().v[k].x(), w.particles().v[k].y(), w.particles().v[k].z()});
+    pf.angular_velocity.push_back({w.particles().omega[k].x(), w.particles().omega[k].y(), w.particles().omega[k].z()});
+    pf.force.push_back({w.particles().f[k].x(), w.particles().f[k].y(), w.particles().f[k].z()});
     pf.coordination.push_back(z[k]);
   }
   ContactFrame cf;
   if (scene_.output.vtk_contacts)
-    for (std::size_t k = 0; k < w.pairs.size(); ++k) {
-      if (!w.pairs.touching[k]) continue;
-      const std::uint32_t i = w.pairs.i[k], j = w.pairs.j[k];
-      const Vec3 a = w.p.x[i], b = w.p.x[j], c = w.pairs.point[k], f = -w.pairs.force[k];
+    for (std::size_t k = 0; k < w.pairs().size(); ++k) {
+      if (!w.pairs().touching[k]) continue;
+      const std::uint32_t i = w.pairs().i[k], j = w.pairs().j[k];
+      const Vec3 a = w.particles().x[i], b = w.particles().x[j], c = w.pairs().point[k], f = -w.pairs().force[k];
       const Vec3 nrm = (b - a).normalized();
-      cf.ids.push_back({w.p.id[i], w.p.id[j]});
+      cf.ids.push_back({w.particles().id[i], w.particles().id[j]});
       cf.end_a.push_back({a.x(), a.y(), a.z()});
       cf.end_b.push_back({b.x(), b.y(), b.z()});
       cf.contact_point.push_back({c.x(), c.y(), c.z()});
       cf.normal.push_back({nrm.x(), nrm.y(), nrm.z()});
       cf.force.push_back({f.x(), f.y(), f.z()});
-      cf.normal_force.push_back(w.pairs.fn[k]);
-      cf.overlap.push_back(w.pairs.depth[k]);
+      cf.normal_force.push_back(w.pairs().fn[k]);
+      cf.overlap.push_back(w.pairs().depth[k]);
     }
   WallFrame wf;
-  const Vec3 lo = w.box ? w.box->lo(w.walls) : w.domain_lo, hi = w.box ? w.box->hi(w.walls) : w.domain_hi;
-  for (std::size_t k = 0; k < w.walls.size(); ++k) {
-    const Wall& W = w.walls[k];
+  const Vec3 lo = w.box ? w.box->lo(w.walls()) : w.domain_lo, hi = w.box ? w.box->hi(w.walls()) : w.domain_hi;
+  for (std::size_t k = 0; k < w.walls().size(); ++k) {
+    const Wall& W = w.wall(k);
     if (W.kind != Wall::Kind::Plane) continue;
     PlaneWall pw;
     pw.id = static_cast<std::int64_t>(k);
@@ -329,8 +329,8 @@ void RunOutput::write_vtk(const World& w) {
     pw.force = {W.force.x(), W.force.y(), W.force.z()};
     wf.planes.push_back(pw);
   }
-  for (std::size_t k = 0; k < w.walls.size(); ++k) {
-    const Wall& W = w.walls[k];
+  for (std::size_t k = 0; k < w.walls().size(); ++k) {
+    const Wall& W = w.wall(k);
     if (W.kind != Wall::Kind::Mesh || !W.mesh) continue;
     MeshWall mw;
     mw.id = static_cast<std::int64_t>(k);

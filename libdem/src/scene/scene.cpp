@@ -684,9 +684,8 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
   std::vector<double> rad(shapes.size());
   std::vector<std::uint32_t> ids(shapes.size());
   for (std::size_t k = 0; k < shapes.size(); ++k) {
-    ids[k] = w.shapes.add(shapes[k]);
-    w.shapes[ids[k]].set_scale(s0);
-    rad[k] = w.shapes[ids[k]].bounding_radius();
+    ids[k] = w.add_shape(shapes[k], s0);
+    rad[k] = w.shapes()[ids[k]].bounding_radius();
   }
   if (placement == "random")
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rad[a] > rad[b]; });
@@ -703,7 +702,7 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
   // container's bounding box: the parts of it outside the container stay empty).
   const Wall* container = nullptr;
   if (!pb.inside.empty()) {
-    for (const Wall& W : w.walls)
+    for (const Wall& W : w.walls())
       if (W.kind == Wall::Kind::Mesh && W.mesh && W.name == pb.inside) container = &W;
     if (!container) fail(ctx, pb.inside_src, pb.key + "inside", "no mesh wall named '" + pb.inside + "'");
     if (const std::size_t open = container->mesh->open_edges())
@@ -715,8 +714,8 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
   auto reject = [&](const Vec3& x, double r) -> int {
     if (container && !container->mesh->contains(container->to_mesh(x))) return -2;
     if (pb.allow_overlap) return -1;  // overlap = true: grains may start in the facets too
-    for (std::size_t m = 0; m < w.walls.size(); ++m) {
-      const Wall& W = w.walls[m];
+    for (std::size_t m = 0; m < w.walls().size(); ++m) {
+      const Wall& W = w.wall(m);
       if (W.kind == Wall::Kind::Mesh && W.mesh && !W.mesh->ball_clear(W.to_mesh(x), r)) return static_cast<int>(m);
     }
     return -1;
@@ -726,7 +725,7 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
   int facet_wall = -1;                     // the mesh wall of the last facet rejection
   auto why = [&] {
     std::string s;
-    if (on_facets) s += std::to_string(on_facets) + " touched mesh wall '" + w.walls[facet_wall].name + "'";
+    if (on_facets) s += std::to_string(on_facets) + " touched mesh wall '" + w.wall(facet_wall).name + "'";
     if (outside) s += (s.empty() ? "" : ", ") + std::to_string(outside) + " lay outside mesh wall '" + pb.inside + "'";
     return s;
   };
@@ -780,10 +779,10 @@ void place_particles(const Pending& pb, World& w, std::mt19937_64& rng, Placemen
     const Quat q = orient == "random" ? contact::validation::random_rotation(rng) : Quat::Identity();
     // Orientation is world <- principal; "identity" means the shape axes are the world's,
     // so undo the principal frame.
-    const ShapeEntry& e = w.shapes[ids[k]];
+    const ShapeEntry& e = w.shapes()[ids[k]];
     const Quat qp = orient == "random" ? q : Quat(e.principal_to_shape);
-    const std::size_t idx = w.p.add(ids[k], static_cast<std::uint32_t>(pb.mat), pos, qp);
-    w.p.v[idx] = pb.vel;
+    const std::size_t idx = w.add_particle(ids[k], static_cast<std::uint32_t>(pb.mat), pos, qp);
+    w.particles().v[idx] = pb.vel;
   }
 }
 
@@ -821,15 +820,15 @@ void read_walls(Tab& t, World& w, double solid_volume) {
       W.normal = Vec3::Zero();
       W.normal[axis] = k % 2 == 0 ? 1 : -1;
       W.point = k % 2 == 0 ? lo : hi;
-      b.wall[k] = static_cast<int>(w.walls.size());
-      w.walls.push_back(W);
+      b.wall[k] = static_cast<int>(w.walls().size());
+      w.add_wall(W);
     }
     w.box = b;
   } else if (type == "mesh") {
     // A facet wall from STL (mesh_wall.h): world = translate + scale * file coordinates.
     Wall W;
     W.kind = Wall::Kind::Mesh;
-    W.name = t.str("name", "mesh" + std::to_string(w.walls.size()));
+    W.name = t.str("name", "mesh" + std::to_string(w.walls().size()));
     const std::filesystem::path file = t.file("file");
     const double scale = t.positive("scale", 1.0);
     W.point = t.vec3("translate", Vec3::Zero());
@@ -857,17 +856,17 @@ void read_walls(Tab& t, World& w, double solid_volume) {
     W.centre = t.has("centre") ? Vec3(t.vec3("centre") - W.point) : Vec3(0.5 * (mesh->lo() + mesh->hi()));
     // Not a plane: the normal is unused (series.csv reports the position along z).
     W.normal = Vec3::UnitZ();
-    w.walls.push_back(W);
+    w.add_wall(W);
   } else {
     Wall W;
-    W.name = t.str("name", "plane" + std::to_string(w.walls.size()));
+    W.name = t.str("name", "plane" + std::to_string(w.walls().size()));
     W.point = t.vec3("point");
     const Vec3 n = t.vec3("normal");
     if (!(n.norm() > 0)) t.bad("normal", "must not be zero");
     W.normal = n.normalized();
     W.velocity = t.vec3("velocity", Vec3::Zero());
     W.material = material();
-    w.walls.push_back(W);
+    w.add_wall(W);
   }
   t.finish();
 }
@@ -1020,8 +1019,8 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
   for (Tab& wt : top.tables("walls")) read_walls(wt, w, solid);
   Vec3 region_lo = w.domain_lo, region_hi = w.domain_hi;
   if (w.box) {
-    region_lo = w.box->lo(w.walls);
-    region_hi = w.box->hi(w.walls);
+    region_lo = w.box->lo(w.walls());
+    region_hi = w.box->hi(w.walls());
   }
   PlacementGrid shared{1, region_lo, {}};
   for (const Pending& pb : blocks) place_particles(pb, w, rng, shared, region_lo, region_hi);

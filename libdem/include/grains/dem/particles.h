@@ -93,61 +93,116 @@ T column_fill() {
   else return T{};
 }
 
+class World;
+struct Particles;
+struct CheckpointIO;
+
+// A particle column whose values anyone may change (positions, velocities, forces); its
+// length changes only with the store's, through World (add_particle, initialise).
+template <class T>
+class Column {
+ public:
+  T& operator[](std::size_t k) { return v_[k]; }
+  const T& operator[](std::size_t k) const { return v_[k]; }
+  std::size_t size() const { return v_.size(); }
+  bool empty() const { return v_.empty(); }
+  T* data() { return v_.data(); }
+  const T* data() const { return v_.data(); }
+  auto begin() { return v_.begin(); }
+  auto end() { return v_.end(); }
+  auto begin() const { return v_.begin(); }
+  auto end() const { return v_.end(); }
+  const std::vector<T>& vector() const { return v_; }
+
+ private:
+  friend struct Particles;
+  friend class World;
+  friend struct CheckpointIO;
+  std::vector<T> v_;
+};
+
+// A particle column only the engine writes: what World derives from the shapes and
+// materials (masses, radii, the rotation cache, ...) or keeps as the grain's identity and
+// orientation. Anyone reads it; World writes it through mut().
+template <class T>
+class EngineColumn {
+ public:
+  const T& operator[](std::size_t k) const { return v_[k]; }
+  std::size_t size() const { return v_.size(); }
+  bool empty() const { return v_.empty(); }
+  const T* data() const { return v_.data(); }
+  auto begin() const { return v_.begin(); }
+  auto end() const { return v_.end(); }
+  const std::vector<T>& vector() const { return v_; }
+
+ private:
+  friend struct Particles;
+  friend class World;
+  friend struct CheckpointIO;
+  std::vector<T>& mut() { return v_; }
+  std::vector<T> v_;
+};
+
 // Hot columns: positions are of the MASS CENTRE. Angular velocity and torque are world
 // frame. `rot` caches world <- shape for non-spherical particles (refreshed after every
-// drift), so that every contact of a particle reuses it.
+// drift), so that every contact of a particle reuses it. The store's length and every
+// derived column change only through World, which keeps them consistent.
 struct Particles {
-  std::vector<Vec3> x, v;
-  std::vector<Vec3> omega;             // angular velocity
-  std::vector<Vec3> f, t;
-  std::vector<Quat> q;                 // world <- principal
-  std::vector<Mat3> rot;               // world <- shape (cache)
-  std::vector<double> mass, inv_mass;
-  std::vector<Vec3> inertia;           // principal moments
-  std::vector<double> radius;          // bounding radius about the mass centre
-  std::vector<std::uint32_t> shape, material;
-  std::vector<std::int64_t> id;        // stable over spatial sorting
-  std::vector<std::uint8_t> fixed;     // 1: not integrated (boundary grains)
+  Column<Vec3> x, v;
+  Column<Vec3> omega;                  // angular velocity
+  Column<Vec3> f, t;
+  EngineColumn<Quat> q;                // world <- principal
+  EngineColumn<Mat3> rot;              // world <- shape (cache)
+  EngineColumn<double> mass, inv_mass;
+  EngineColumn<Vec3> inertia;          // principal moments
+  EngineColumn<double> radius;         // bounding radius about the mass centre
+  EngineColumn<std::uint32_t> shape, material;
+  EngineColumn<std::int64_t> id;       // stable over spatial sorting
+  EngineColumn<std::uint8_t> fixed;    // 1: not integrated (boundary grains)
   // Copies of the particle's shape entry that every step reads (World::refresh_shape_columns):
   // the entries are ~600 bytes each, one per grain in a random packing, and the load of
   // `sphere` per near pair and of `principal_to_shape` per drift missed the cache (perf on
   // the 5000-grain poly shear: 14 % of the step's samples on those two loads; the copies
   // made the carried step ~0.8x as long, bit-identical).
-  std::vector<std::uint8_t> sphere;    // shapes[shape[k]].sphere
-  std::vector<Mat3> axes;              // shapes[shape[k]].principal_to_shape
+  EngineColumn<std::uint8_t> sphere;   // shapes[shape[k]].sphere
+  EngineColumn<Mat3> axes;             // shapes[shape[k]].principal_to_shape
   // Upper bound of how far any point of the grain moved in the last drift (worlds with
   // non-spherical grains only; not saved: every step's drift rewrites it before use).
-  std::vector<double> motion;
+  EngineColumn<double> motion;
 
-  // THE list of the columns: f(info, column of each store given) for every column, in the
-  // order checkpoints write them.
+  std::size_t size() const { return x.size(); }
+
+ private:
+  friend class World;
+  friend struct CheckpointIO;
+  // THE list of the columns: f(info, column of each store given, as its std::vector) for
+  // every column, in the order checkpoints write them.
   template <class F, class... S>
   static void columns(F&& f, S&... s) {
-    f(ColumnInfo{"x", 1}, s.x...);
-    f(ColumnInfo{"v", 1}, s.v...);
-    f(ColumnInfo{"omega", 1}, s.omega...);
-    f(ColumnInfo{"f", 1}, s.f...);
-    f(ColumnInfo{"t", 1}, s.t...);
-    f(ColumnInfo{"q", 1}, s.q...);
-    f(ColumnInfo{"rot", 1}, s.rot...);
-    f(ColumnInfo{"mass", 1}, s.mass...);
-    f(ColumnInfo{"inv_mass", 1}, s.inv_mass...);
-    f(ColumnInfo{"inertia", 1}, s.inertia...);
-    f(ColumnInfo{"radius", 1}, s.radius...);
-    f(ColumnInfo{"shape", 1}, s.shape...);
-    f(ColumnInfo{"material", 1}, s.material...);
-    f(ColumnInfo{"id", 1}, s.id...);
-    f(ColumnInfo{"fixed", 1}, s.fixed...);
-    f(ColumnInfo{"sphere", 0}, s.sphere...);
-    f(ColumnInfo{"axes", 0}, s.axes...);
-    f(ColumnInfo{"motion", 0}, s.motion...);
+    f(ColumnInfo{"x", 1}, s.x.v_...);
+    f(ColumnInfo{"v", 1}, s.v.v_...);
+    f(ColumnInfo{"omega", 1}, s.omega.v_...);
+    f(ColumnInfo{"f", 1}, s.f.v_...);
+    f(ColumnInfo{"t", 1}, s.t.v_...);
+    f(ColumnInfo{"q", 1}, s.q.v_...);
+    f(ColumnInfo{"rot", 1}, s.rot.v_...);
+    f(ColumnInfo{"mass", 1}, s.mass.v_...);
+    f(ColumnInfo{"inv_mass", 1}, s.inv_mass.v_...);
+    f(ColumnInfo{"inertia", 1}, s.inertia.v_...);
+    f(ColumnInfo{"radius", 1}, s.radius.v_...);
+    f(ColumnInfo{"shape", 1}, s.shape.v_...);
+    f(ColumnInfo{"material", 1}, s.material.v_...);
+    f(ColumnInfo{"id", 1}, s.id.v_...);
+    f(ColumnInfo{"fixed", 1}, s.fixed.v_...);
+    f(ColumnInfo{"sphere", 0}, s.sphere.v_...);
+    f(ColumnInfo{"axes", 0}, s.axes.v_...);
+    f(ColumnInfo{"motion", 0}, s.motion.v_...);
   }
   template <class F>
   void for_each_column(F&& f) { columns(f, *this); }
   template <class F>
   void for_each_column(F&& f) const { columns(f, *this); }
 
-  std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
   // Appends a particle at rest. mass and inertia are filled by World::refresh_mass(), sphere
   // and axes by World::refresh_shape_columns().

@@ -232,27 +232,45 @@ struct PhaseLists {
   const std::vector<Effect*>& of(Phase phase) const { return list[phase_index(phase)]; }
 };
 
+// The stores (particles, shapes, walls, contacts) are World's: everyone reads them through
+// the accessors below; effects and setup change the values that are theirs to change (the
+// particles' positions, velocities, forces and torques, a wall's motion, the materials
+// followed by materials_changed()), and every change of a store's size or order, or of what
+// a cache derives from, goes through a World method that keeps the rest consistent.
 class World {
  public:
-  ShapeTable shapes;
-  Particles p;
-  MaterialTable materials;
+  MaterialTable materials;  // after a change: materials_changed()
   ContactLawOptions law;
-  std::vector<Wall> walls;
   std::optional<Box> box;
   Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Ones();  // potential-energy reference: domain_lo
   WorldOptions opt;
   double time = 0;
   std::int64_t step_count = 0;
 
-  PairStore pairs;
-  PlaneContacts plane_contacts;
-  MeshContacts mesh_contacts;  // facet walls (mesh_wall.cpp)
   Profile profile;
   StepStats stats;
   CarryStats carry;
   // Effects of the running stage (set by the stage runner): told when particles are re-ordered.
   std::vector<Effect*> active_effects;
+
+  // The stores. Particles' columns: x, v, omega, f, t writable (Column), the others read-only
+  // (EngineColumn); neither can be resized from outside.
+  const Particles& particles() const { return p; }
+  Particles& particles() { return p; }
+  const ShapeTable& shapes() const { return shapes_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  // A wall, to change its motion (velocity, angular velocity, pose) or read its load.
+  Wall& wall(std::size_t k) { return walls_[k]; }
+  const Wall& wall(std::size_t k) const { return walls_[k]; }
+  const PairStore& pairs() const { return pairs_; }
+  const PlaneContacts& plane_contacts() const { return plane_contacts_; }
+  const MeshContacts& mesh_contacts() const { return mesh_contacts_; }
+
+  // Setup, before initialise(): what the world is made of. add_shape deduplicates
+  // (ShapeTable::add) and sets the shape's scale; add_particle appends a grain at rest.
+  std::uint32_t add_shape(const PolySuperellipsoid& s, double scale = 1);
+  std::size_t add_particle(std::uint32_t shape, std::uint32_t material, const Vec3& pos, const Quat& q);
+  std::size_t add_wall(const Wall& w);
 
   // Call after adding particles/walls/materials (and after changing shape scales):
   // masses, inertias, radii, rotation caches, pair tables, neighbour list, initial forces.
@@ -274,17 +292,17 @@ class World {
   // Inline and built in place: every narrow-phase call makes two (as a call that first
   // wrote PosedShape's defaults it was 3 % of a shearing poly-superellipsoid step).
   PosedShape posed(std::size_t k) const {
-    const ShapeEntry& e = shapes[p.shape[k]];
+    const ShapeEntry& e = shapes_[p.shape[k]];
     return PosedShape(e.shape, e.mass_centre(), p.x[k], p.rot[k]);
   }
-  const ShapeEntry& shape_of(std::size_t k) const { return shapes[p.shape[k]]; }
+  const ShapeEntry& shape_of(std::size_t k) const { return shapes_[p.shape[k]]; }
   // The depth the last step gave the touching contact of particle k with plane wall `wall`:
   // its stored point lies midway between the grain's deepest point and the plane.
   double plane_contact_depth(std::size_t wall, std::size_t k) const {
-    const Wall& W = walls[wall];
-    return 2 * (W.point - plane_contacts.point[wall * p.size() + k]).dot(W.normal);
+    const Wall& W = walls_[wall];
+    return 2 * (W.point - plane_contacts_.point[wall * p.size() + k]).dot(W.normal);
   }
-  bool has_friction() const { return !pairs.spring.empty() || !plane_contacts.spring.empty(); }
+  bool has_friction() const { return !pairs_.spring.empty() || !plane_contacts_.spring.empty(); }
 
   // sqrt(m_min / k_max): the time scale of the stiffest, lightest contact. A linear
   // undamped spring-mass is stable below 2x this; a safe dt is a fraction of it.
@@ -313,14 +331,7 @@ class World {
   std::ptrdiff_t par_min_pairs() const { return all_spheres_ ? kParallelMinSpherePairs : kParallelMinPairs; }
 
   // Every proven gap between pairs is void (shapes changed size or pose outside the drift).
-  void forget_gaps() { std::fill(pairs.gap.begin(), pairs.gap.end(), 0.0); }
-  // Shapes changed size (rescale_shapes): proven gaps and cached support points are void.
-  void shapes_rescaled() {
-    forget_gaps();
-    for (contact::SupportCache& c : pairs.cache) c.clear();
-    for (contact::PlaneCache& c : plane_contacts.cache) c.clear();
-    for (CarriedContact& c : pairs.carry) c = CarriedContact{};  // points of the old size
-  }
+  void forget_gaps() { std::fill(pairs_.gap.begin(), pairs_.gap.end(), 0.0); }
   // Whether pairs carry their contacts between exact solves.
   bool uses_carry() const { return !all_spheres_ && opt.carry_steps > 1; }
   // Whether pairs keep support caches: non-sphere worlds with reuse on.
@@ -331,6 +342,13 @@ class World {
   double skin() const { return skin_; }
 
  private:
+  // Shapes changed size (rescale_shapes): proven gaps and cached support points are void.
+  void shapes_rescaled() {
+    forget_gaps();
+    for (contact::SupportCache& c : pairs_.cache) c.clear();
+    for (contact::PlaneCache& c : plane_contacts_.cache) c.clear();
+    for (CarriedContact& c : pairs_.carry) c = CarriedContact{};  // points of the old size
+  }
   // The largest squared displacement and radius growth since the last neighbour rebuild,
   // for need_rebuild(); `valid` false when no rebuild was made for these particles yet.
   struct MotionBound {
@@ -358,6 +376,12 @@ class World {
   void build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
   void build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
 
+  ShapeTable shapes_;
+  Particles p;
+  std::vector<Wall> walls_;
+  PairStore pairs_;
+  PlaneContacts plane_contacts_;
+  MeshContacts mesh_contacts_;  // facet walls (mesh_wall.cpp)
   double skin_ = 0;
   // Contiguous cost-balanced thread ranges of the pair loop (src/dem/balance.h), remade at
   // each neighbour rebuild and every kResplitSteps steps from the pairs' contacts.

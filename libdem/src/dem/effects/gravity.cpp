@@ -7,16 +7,16 @@ namespace grains::dem {
 OptionErrors Gravity::check(const Options&) { return {}; }  // any finite g (the reader checks finiteness)
 
 void Gravity::force(World& w) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.p.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.particles().size());
   const Vec3 g = o_.g;
 #pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k)
-    if (w.p.inv_mass[k] != 0) w.p.f[k] += w.p.mass[k] * g;
+    if (w.particles().inv_mass[k] != 0) w.particles().f[k] += w.particles().mass[k] * g;
 }
 
 double Gravity::potential_energy(const World& w) const {
   double e = 0;
-  for (std::size_t k = 0; k < w.p.size(); ++k) e -= w.p.mass[k] * o_.g.dot(w.p.x[k] - w.domain_lo);
+  for (std::size_t k = 0; k < w.particles().size(); ++k) e -= w.particles().mass[k] * o_.g.dot(w.particles().x[k] - w.domain_lo);
   return e;
 }
 

@@ -12,7 +12,7 @@ OptionErrors LocalDamping::check(const Options& o) {
 }
 
 void LocalDamping::damping(World& w) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.p.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.particles().size());
   const double a = o_.alpha;
   auto damp = [a](Vec3& f, const Vec3& v) {
     for (int c = 0; c < 3; ++c)
@@ -20,8 +20,8 @@ void LocalDamping::damping(World& w) {
   };
 #pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    damp(w.p.f[k], w.p.v[k]);
-    damp(w.p.t[k], w.p.omega[k]);
+    damp(w.particles().f[k], w.particles().v[k]);
+    damp(w.particles().t[k], w.particles().omega[k]);
   }
 }
 

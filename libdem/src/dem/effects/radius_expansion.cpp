@@ -20,13 +20,13 @@ OptionErrors RadiusExpansion::check(const Options& o) {
 }
 
 void RadiusExpansion::attach(World& w) {
-  const double s0 = w.shapes.size() ? w.shapes[0].scale : 1;
+  const double s0 = w.shapes().size() ? w.shapes()[0].scale : 1;
   rate_ = o_.rate > 0 ? o_.rate : std::abs(o_.target_scale - s0) / o_.duration;
 }
 
 void RadiusExpansion::before_step(World& w) {
-  if (w.shapes.size() == 0) return;
-  const double s = w.shapes[0].scale, t = o_.target_scale;
+  if (w.shapes().size() == 0) return;
+  const double s = w.shapes()[0].scale, t = o_.target_scale;
   if (s == t) return;
   const double step = rate_ * w.opt.dt;
   const double next = s < t ? std::min(t, s + step) : std::max(t, s - step);
@@ -34,7 +34,7 @@ void RadiusExpansion::before_step(World& w) {
 }
 
 bool RadiusExpansion::converged(const World& w) const {
-  return w.shapes.size() == 0 || w.shapes[0].scale == o_.target_scale;
+  return w.shapes().size() == 0 || w.shapes()[0].scale == o_.target_scale;
 }
 
 void RadiusExpansion::save(std::ostream& os) const { os.write(reinterpret_cast<const char*>(&rate_), sizeof rate_); }

@@ -37,7 +37,7 @@ void ServoWalls::attach(World& w) {
 
 void ServoWalls::before_step(World& w) {
   for (std::size_t s = 0; s < idx_.size(); ++s) {
-    Wall& W = w.walls[idx_[s]];
+    Wall& W = w.wall(idx_[s]);
     const double target = o_.stress.size() == 1 ? o_.stress[0] : o_.stress[s];
     const double sigma = wall_stress(w, idx_[s]);
     const double area = plane_wall_area(w, idx_[s]);
@@ -57,7 +57,7 @@ bool ServoWalls::converged(const World& w) const {
 std::string ServoWalls::status(const World& w) const {
   std::ostringstream o;
   o << "servo";
-  for (std::size_t s = 0; s < idx_.size(); ++s) o << " " << w.walls[idx_[s]].name << "=" << wall_stress(w, idx_[s]);
+  for (std::size_t s = 0; s < idx_.size(); ++s) o << " " << w.wall(idx_[s]).name << "=" << wall_stress(w, idx_[s]);
   return o.str();
 }
 

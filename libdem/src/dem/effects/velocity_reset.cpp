@@ -11,9 +11,9 @@ OptionErrors VelocityReset::check(const Options& o) {
 
 void VelocityReset::before_step(World& w) {
   if (w.step_count % o_.every != 0) return;
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
-    w.p.v[k].setZero();
-    w.p.omega[k].setZero();
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
+    w.particles().v[k].setZero();
+    w.particles().omega[k].setZero();
   }
 }
 

@@ -12,13 +12,13 @@ OptionErrors ViscousDamping::check(const Options& o) {
 }
 
 void ViscousDamping::damping(World& w) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.p.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.particles().size());
   const double c = o_.coefficient;
 #pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    w.p.f[k] -= (c * w.p.mass[k]) * w.p.v[k];
-    const Vec3 wb = w.p.q[k].conjugate() * w.p.omega[k];
-    w.p.t[k] -= c * (w.p.q[k] * w.p.inertia[k].cwiseProduct(wb));
+    w.particles().f[k] -= (c * w.particles().mass[k]) * w.particles().v[k];
+    const Vec3 wb = w.particles().q[k].conjugate() * w.particles().omega[k];
+    w.particles().t[k] -= c * (w.particles().q[k] * w.particles().inertia[k].cwiseProduct(wb));
   }
 }
 

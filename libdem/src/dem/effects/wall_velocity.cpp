@@ -18,7 +18,7 @@ void WallVelocity::attach(World& w) { idx_ = find_walls(w, o_.walls, name(), fal
 
 void WallVelocity::before_step(World& w) {
   for (std::size_t s = 0; s < idx_.size(); ++s)
-    w.walls[idx_[s]].velocity = o_.velocity.size() == 1 ? o_.velocity[0] : o_.velocity[s];
+    w.wall(idx_[s]).velocity = o_.velocity.size() == 1 ? o_.velocity[0] : o_.velocity[s];
 }
 
 namespace {

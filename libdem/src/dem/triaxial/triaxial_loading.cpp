@@ -16,7 +16,7 @@ namespace grains::dem {
 std::array<int, 6> triaxial_box_walls(const World& w) {
   if (!w.box) throw std::invalid_argument("triaxial needs a box ([[walls]] type = \"box\")");
   for (int k : w.box->wall)
-    if (k < 0 || k >= static_cast<int>(w.walls.size()) || w.walls[k].kind != Wall::Kind::Plane)
+    if (k < 0 || k >= static_cast<int>(w.walls().size()) || w.wall(k).kind != Wall::Kind::Plane)
       throw std::invalid_argument("triaxial: the box walls are not all planes");
   return w.box->wall;
 }
@@ -46,29 +46,29 @@ void TriaxialLoading::attach(World& w) {
   idx_ = triaxial_box_walls(w);
   vmax_ = servo_speed_cap(w, o_.max_velocity);
   // The reference state of the stage; a resumed run overwrites it in load().
-  h0_ = w.walls[idx_[5]].point.z() - w.walls[idx_[4]].point.z();
-  v0_ = w.box->volume(w.walls);
+  h0_ = w.wall(idx_[5]).point.z() - w.wall(idx_[4]).point.z();
+  v0_ = w.box->volume(w.walls());
 }
 
 double TriaxialLoading::axial_strain(const World& w) const {
-  const double h = w.walls[idx_[5]].point.z() - w.walls[idx_[4]].point.z();
+  const double h = w.wall(idx_[5]).point.z() - w.wall(idx_[4]).point.z();
   return h > 0 && h0_ > 0 ? std::log(h0_ / h) : 0;
 }
 
 double TriaxialLoading::servo_velocity(const World& w, int b, double target) const {
   const int k = idx_[b];
-  const Wall& W = w.walls[k];
-  const double area = w.box->area(w.walls, b);
+  const Wall& W = w.wall(k);
+  const double area = w.box->area(w.walls(), b);
   const double sigma = -W.force.dot(W.normal) / area;
   return servo_speed(W, o_.gain, target, sigma, area, w.opt.dt, vmax_);
 }
 
 void TriaxialLoading::before_step(World& w) {
   const double dt = w.opt.dt;
-  const Vec3 lo = w.box->lo(w.walls), hi = w.box->hi(w.walls);
+  const Vec3 lo = w.box->lo(w.walls()), hi = w.box->hi(w.walls());
   const Vec3 len = hi - lo;
   for (int b = 0; b < 4; ++b) {
-    Wall& W = w.walls[idx_[b]];
+    Wall& W = w.wall(idx_[b]);
     if (o_.mode == Mode::Undrained) {
       // Constant volume: each lateral length grows by exp(rate dt / 2) per step while the
       // height shrinks by exp(-rate dt); each wall moves half of its axis' change outwards.
@@ -80,7 +80,7 @@ void TriaxialLoading::before_step(World& w) {
     }
   }
   for (int b = 4; b < 6; ++b) {
-    Wall& W = w.walls[idx_[b]];
+    Wall& W = w.wall(idx_[b]);
     if (o_.mode == Mode::Isotropic) {
       W.velocity = servo_velocity(w, b, o_.confining) * W.normal;
     } else {

@@ -33,8 +33,8 @@ TriaxialSample measure_triaxial(const World& w, double h0, double v0, double str
   TriaxialSample s;
   s.time = w.time;
   s.step = w.step_count;
-  const double h = w.walls[b[5]].point.z() - w.walls[b[4]].point.z();
-  const double v = w.box->volume(w.walls);
+  const double h = w.wall(b[5]).point.z() - w.wall(b[4]).point.z();
+  const double v = w.box->volume(w.walls());
   s.axial_strain = h > 0 && h0 > 0 ? std::log(h0 / h) : 0;
   s.volumetric_strain = v > 0 && v0 > 0 ? std::log(v0 / v) : 0;
   s.void_ratio = w.void_ratio();
@@ -48,9 +48,9 @@ TriaxialSample measure_triaxial(const World& w, double h0, double v0, double str
   invariants(s.contact_stress, s.p, s.q);
   double fsum = 0;
   int n = 0;
-  for (std::size_t k = 0; k < w.pairs.size(); ++k)
-    if (w.pairs.touching[k]) {
-      fsum += w.pairs.fn[k];
+  for (std::size_t k = 0; k < w.pairs().size(); ++k)
+    if (w.pairs().touching[k]) {
+      fsum += w.pairs().fn[k];
       ++n;
     }
   s.contacts = n;
@@ -73,8 +73,8 @@ TriaxialMeasure::~TriaxialMeasure() = default;
 
 void TriaxialMeasure::attach(World& w) {
   const std::array<int, 6> b = triaxial_box_walls(w);
-  h0_ = w.walls[b[5]].point.z() - w.walls[b[4]].point.z();
-  v0_ = w.box->volume(w.walls);
+  h0_ = w.wall(b[5]).point.z() - w.wall(b[4]).point.z();
+  v0_ = w.box->volume(w.walls());
   last_h_ = h0_;
   last_t_ = w.time;
   rate_ = 0;
@@ -83,13 +83,13 @@ void TriaxialMeasure::attach(World& w) {
   rows_ = 0;
   // Grain size and density for the inertial number: mean equivalent diameter, mass / volume.
   double d = 0, m = 0, vol = 0;
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
     const ShapeEntry& e = w.shape_of(k);
     d += 2 * e.equivalent_radius();
-    m += w.p.mass[k];
+    m += w.particles().mass[k];
     vol += e.volume();
   }
-  d_ = w.p.size() ? d / static_cast<double>(w.p.size()) : 0;
+  d_ = w.particles().size() ? d / static_cast<double>(w.particles().size()) : 0;
   rho_ = vol > 0 ? m / vol : 0;
   samples_.clear();
   started_ = false;
@@ -116,7 +116,7 @@ std::string TriaxialMeasure::csv_row(const TriaxialSample& s) {
 
 void TriaxialMeasure::record(const World& w) {
   const std::array<int, 6> b = triaxial_box_walls(w);
-  const double h = w.walls[b[5]].point.z() - w.walls[b[4]].point.z();
+  const double h = w.wall(b[5]).point.z() - w.wall(b[4]).point.z();
   // The axial strain rate actually applied since the previous row (true strain).
   if (w.time > last_t_ && h > 0 && last_h_ > 0) rate_ = std::log(last_h_ / h) / (w.time - last_t_);
   last_h_ = h;
