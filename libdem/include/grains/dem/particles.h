@@ -97,33 +97,10 @@ class World;
 struct Particles;
 struct CheckpointIO;
 
-// A particle column whose values anyone may change (positions, velocities, forces); its
-// length changes only with the store's, through World (add_particle, initialise).
-template <class T>
-class Column {
- public:
-  T& operator[](std::size_t k) { return v_[k]; }
-  const T& operator[](std::size_t k) const { return v_[k]; }
-  std::size_t size() const { return v_.size(); }
-  bool empty() const { return v_.empty(); }
-  T* data() { return v_.data(); }
-  const T* data() const { return v_.data(); }
-  auto begin() { return v_.begin(); }
-  auto end() { return v_.end(); }
-  auto begin() const { return v_.begin(); }
-  auto end() const { return v_.end(); }
-  const std::vector<T>& vector() const { return v_; }
-
- private:
-  friend struct Particles;
-  friend class World;
-  friend struct CheckpointIO;
-  std::vector<T> v_;
-};
-
 // A particle column only the engine writes: what World derives from the shapes and
 // materials (masses, radii, the rotation cache, ...) or keeps as the grain's identity and
-// orientation. Anyone reads it; World writes it through mut().
+// orientation. Anyone reads it; World writes it through mut(); its length changes only with
+// the store's, through World (add_particle, initialise).
 template <class T>
 class EngineColumn {
  public:
@@ -135,12 +112,29 @@ class EngineColumn {
   auto end() const { return v_.end(); }
   const std::vector<T>& vector() const { return v_; }
 
+ protected:
+  std::vector<T> v_;
+
  private:
   friend struct Particles;
   friend class World;
   friend struct CheckpointIO;
   std::vector<T>& mut() { return v_; }
-  std::vector<T> v_;
+};
+
+// A particle column whose values anyone may change (positions, velocities, forces), of the
+// store's length like any other.
+template <class T>
+class Column : public EngineColumn<T> {
+ public:
+  using EngineColumn<T>::operator[];
+  using EngineColumn<T>::data;
+  using EngineColumn<T>::begin;
+  using EngineColumn<T>::end;
+  T& operator[](std::size_t k) { return this->v_[k]; }
+  T* data() { return this->v_.data(); }
+  auto begin() { return this->v_.begin(); }
+  auto end() { return this->v_.end(); }
 };
 
 // Hot columns: positions are of the MASS CENTRE. Angular velocity and torque are world
