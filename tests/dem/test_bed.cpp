@@ -42,7 +42,7 @@ stop = { steps = 1 }
 TEST(Bed, SurfaceIsTheMedianColumnTopAndIgnoresAStrayGrain) {
   dem::Scene s = dem::load_scene_text(kBed, "bed.toml");
   const dem::World& w = s.sim.world;
-  ASSERT_EQ(w.p.size(), 49u);
+  ASSERT_EQ(w.particles().size(), 49u);
   const dem::BedMeasure b = dem::bed_measure(w);
   EXPECT_EQ(b.columns, 4);
   EXPECT_NEAR(b.floor, 0, 1e-15);

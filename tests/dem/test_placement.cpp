@@ -32,13 +32,13 @@ TEST(DemPlacement, LatticeFillsSitesXFastest) {
   o.velocity = Vec3(0, 0, -1);
   std::mt19937_64 rng(1);
   Placer().place(w, spheres(5, 0.1), o, rng);
-  ASSERT_EQ(w.p.size(), 5u);
-  EXPECT_TRUE(w.p.x[0].isApprox(Vec3(0.25, 0.5, 1)));
-  EXPECT_TRUE(w.p.x[1].isApprox(Vec3(0.75, 0.5, 1)));
-  EXPECT_TRUE(w.p.x[2].isApprox(Vec3(0.25, 1.5, 1)));
-  EXPECT_TRUE(w.p.x[4].isApprox(Vec3(0.25, 0.5, 3)));
-  EXPECT_EQ(w.p.v[3], Vec3(0, 0, -1));
-  EXPECT_EQ(w.shapes.size(), 1u);  // identical shapes share one entry
+  ASSERT_EQ(w.particles().size(), 5u);
+  EXPECT_TRUE(w.particles().x[0].isApprox(Vec3(0.25, 0.5, 1)));
+  EXPECT_TRUE(w.particles().x[1].isApprox(Vec3(0.75, 0.5, 1)));
+  EXPECT_TRUE(w.particles().x[2].isApprox(Vec3(0.25, 1.5, 1)));
+  EXPECT_TRUE(w.particles().x[4].isApprox(Vec3(0.25, 0.5, 3)));
+  EXPECT_EQ(w.particles().v[3], Vec3(0, 0, -1));
+  EXPECT_EQ(w.shapes().size(), 1u);  // identical shapes share one entry
 }
 
 TEST(DemPlacement, RandomBlocksDoNotOverlapAndRepeatWithTheSeed) {
@@ -51,15 +51,15 @@ TEST(DemPlacement, RandomBlocksDoNotOverlapAndRepeatWithTheSeed) {
     return w;
   };
   const World w = place();
-  ASSERT_EQ(w.p.size(), 40u);
+  ASSERT_EQ(w.particles().size(), 40u);
   for (std::size_t i = 0; i < 40; ++i) {
     const double ri = i < 20 ? 0.05 : 0.03;
-    for (int c = 0; c < 3; ++c) EXPECT_TRUE(w.p.x[i][c] >= ri && w.p.x[i][c] <= 1 - ri);
+    for (int c = 0; c < 3; ++c) EXPECT_TRUE(w.particles().x[i][c] >= ri && w.particles().x[i][c] <= 1 - ri);
     for (std::size_t j = i + 1; j < 40; ++j)
-      EXPECT_GE((w.p.x[i] - w.p.x[j]).norm(), ri + (j < 20 ? 0.05 : 0.03)) << i << " " << j;
+      EXPECT_GE((w.particles().x[i] - w.particles().x[j]).norm(), ri + (j < 20 ? 0.05 : 0.03)) << i << " " << j;
   }
   const World again = place();
-  for (std::size_t i = 0; i < 40; ++i) EXPECT_EQ(w.p.x[i], again.p.x[i]);
+  for (std::size_t i = 0; i < 40; ++i) EXPECT_EQ(w.particles().x[i], again.particles().x[i]);
 }
 
 TEST(DemPlacement, NamesTheOptionThatCannotBeMet) {

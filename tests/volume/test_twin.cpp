@@ -73,14 +73,14 @@ TEST(Twin, FromSyntheticVolumeRelaxedAndVoidRatioKept) {
 
   dem::Scene scene = dem::load_scene_text(twin_scene(lib, 0, 3000), "twin.toml");
   dem::World& w = scene.sim.world;
-  ASSERT_EQ(w.p.size(), sp.grains.size());
+  ASSERT_EQ(w.particles().size(), sp.grains.size());
   ASSERT_FALSE(scene.warnings.empty());
   EXPECT_NE(scene.warnings.back().find("placed at their poses"), std::string::npos) << scene.warnings.back();
   const dem::OverlapReport before = dem::largest_overlap(w);
   const double e_twin = w.void_ratio();
   // The volume's void ratio in the same box (the specimen's extent): its pore voxels over its
   // grain voxels, of the voxels whose centres lie in the box.
-  const Vec3 lo = w.box->lo(w.walls), hi = w.box->hi(w.walls);
+  const Vec3 lo = w.box->lo(w.walls()), hi = w.box->hi(w.walls());
   std::int64_t pore = 0, solid = 0;
   const LabelVolume& v = sp.volume;
   for (std::int64_t k = 0; k < v.dims[2]; ++k)
@@ -93,10 +93,10 @@ TEST(Twin, FromSyntheticVolumeRelaxedAndVoidRatioKept) {
   const double e_volume = double(pore) / double(solid);
   EXPECT_LT(std::abs(e_twin - e_volume) / e_volume, 0.06) << e_twin << " vs the volume's " << e_volume;
   // Every grain where the volume has it: its mass centre within 2 % of d_eq of the truth's.
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
     const SyntheticGrain& t = sp.grains[*r.library.particles[k].label - 1];
     const Vec3 xt = t.centre + t.orientation * mass_properties(t.shape).mass_centre;
-    EXPECT_LT((w.p.x[k] - xt).norm(), 0.02 * 16 * so.voxel_size) << "grain " << k;
+    EXPECT_LT((w.particles().x[k] - xt).norm(), 0.02 * 16 * so.voxel_size) << "grain " << k;
   }
   // Fitting overlaps the touching grains (a few percent of d_eq): something to relax.
   EXPECT_GT(before.relative, 0.002) << before.text();
@@ -108,10 +108,10 @@ TEST(Twin, FromSyntheticVolumeRelaxedAndVoidRatioKept) {
   EXPECT_LE(after.relative, 0.002) << after.text() << " (initially " << before.text() << ")";
   EXPECT_NEAR(w.void_ratio(), e_twin, 1e-12);  // the walls stay
   // The grains moved apart, not away: nothing moved by more than the initial overlap.
-  for (std::size_t k = 0; k < w.p.size(); ++k) {
-    const SyntheticGrain& t = sp.grains[*r.library.particles[w.p.id[k]].label - 1];
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
+    const SyntheticGrain& t = sp.grains[*r.library.particles[w.particles().id[k]].label - 1];
     const Vec3 xt = t.centre + t.orientation * mass_properties(t.shape).mass_centre;
-    EXPECT_LT((w.p.x[k] - xt).norm(), 0.02 * 16 * so.voxel_size + before.depth) << "grain " << w.p.id[k];
+    EXPECT_LT((w.particles().x[k] - xt).norm(), 0.02 * 16 * so.voxel_size + before.depth) << "grain " << w.particles().id[k];
   }
 }
 
@@ -172,7 +172,7 @@ TEST(Twin, LibraryWithoutPosesRefused) {
   text = twin_scene(file, 0, 10);
   text.replace(text.find("placement = \"poses\""), 19, "placement = \"poses\"\nscale = 0.1");
   const dem::Scene scaled = dem::load_scene_text(text, "twin.toml");
-  EXPECT_LT((scaled.sim.world.p.x[0] - Vec3(0.5, 0, 0)).norm(), 1e-12);
+  EXPECT_LT((scaled.sim.world.particles().x[0] - Vec3(0.5, 0, 0)).norm(), 1e-12);
   EXPECT_NEAR(scaled.sim.world.shape_of(0).equivalent_radius(), 0.001, 1e-12);
   // The relaxation's options are checked like every effect's.
   e = error_of(text.replace(text.find("tolerance = 0.002"), 17, "tolerance = 0"));

@@ -13,11 +13,11 @@ BedMeasure bed_measure(const World& w) {
   BedMeasure b;
   Vec3 lo = w.domain_lo, hi = w.domain_hi;
   if (w.box) {
-    lo = w.box->lo(w.walls);
-    hi = w.box->hi(w.walls);
+    lo = w.box->lo(w.walls());
+    hi = w.box->hi(w.walls());
   }
   b.floor = b.surface = lo.z();
-  const std::size_t n = w.p.size();
+  const std::size_t n = w.particles().size();
   if (n == 0 || !((hi - lo).minCoeff() > 0)) return b;
   double mean_d = 0;
   for (std::size_t k = 0; k < n; ++k) mean_d += 2 * w.shape_of(k).equivalent_radius();
@@ -28,7 +28,7 @@ BedMeasure bed_measure(const World& w) {
   std::vector<double> top(static_cast<std::size_t>(nx) * ny, lo.z());
   const Vec3 up = Vec3::UnitZ();
   for (std::size_t k = 0; k < n; ++k) {
-    const Vec3& x = w.p.x[k];
+    const Vec3& x = w.particles().x[k];
     const int i = std::clamp(static_cast<int>(std::floor((x.x() - lo.x()) / (hi.x() - lo.x()) * nx)), 0, nx - 1);
     const int j = std::clamp(static_cast<int>(std::floor((x.y() - lo.y()) / (hi.y() - lo.y()) * ny)), 0, ny - 1);
     double& t = top[static_cast<std::size_t>(j) * nx + i];
@@ -41,7 +41,7 @@ BedMeasure bed_measure(const World& w) {
   double solid = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const double r = w.shape_of(k).equivalent_radius();
-    const double t = std::clamp((b.surface - w.p.x[k].z()) / r, -1.0, 1.0);
+    const double t = std::clamp((b.surface - w.particles().x[k].z()) / r, -1.0, 1.0);
     // The volume of a sphere's cap below a plane at height t r above its centre, as a fraction.
     solid += w.shape_of(k).volume() * (1 + t) * (1 + t) * (2 - t) / 4;
   }

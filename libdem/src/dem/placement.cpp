@@ -53,9 +53,8 @@ void Placer::place(World& w, const std::vector<PolySuperellipsoid>& shapes, cons
   std::vector<double> rad(shapes.size());
   std::vector<std::uint32_t> ids(shapes.size());
   for (std::size_t k = 0; k < shapes.size(); ++k) {
-    ids[k] = w.shapes.add(shapes[k]);
-    w.shapes[ids[k]].set_scale(o.initial_scale);
-    rad[k] = w.shapes[ids[k]].bounding_radius();
+    ids[k] = w.add_shape(shapes[k], o.initial_scale);
+    rad[k] = w.shapes()[ids[k]].bounding_radius();
   }
   if (!lattice)
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rad[a] > rad[b]; });
@@ -72,7 +71,7 @@ void Placer::place(World& w, const std::vector<PolySuperellipsoid>& shapes, cons
   // container's bounding box: the parts of it outside the container stay empty).
   const Wall* container = nullptr;
   if (!o.inside.empty()) {
-    for (const Wall& W : w.walls)
+    for (const Wall& W : w.walls())
       if (W.kind == Wall::Kind::Mesh && W.mesh && W.name == o.inside) container = &W;
     if (!container) throw PlacementError("inside", "no mesh wall named '" + o.inside + "'");
     if (const std::size_t open = container->mesh->open_edges())
@@ -83,8 +82,8 @@ void Placer::place(World& w, const std::vector<PolySuperellipsoid>& shapes, cons
   auto reject = [&](const Vec3& x, double r) -> int {
     if (container && !container->mesh->contains(container->to_mesh(x))) return -2;
     if (o.overlap) return -1;  // grains may start in the facets too
-    for (std::size_t m = 0; m < w.walls.size(); ++m) {
-      const Wall& W = w.walls[m];
+    for (std::size_t m = 0; m < w.walls().size(); ++m) {
+      const Wall& W = w.wall(m);
       if (W.kind == Wall::Kind::Mesh && W.mesh && !W.mesh->ball_clear(W.to_mesh(x), r)) return static_cast<int>(m);
     }
     return -1;
@@ -94,7 +93,7 @@ void Placer::place(World& w, const std::vector<PolySuperellipsoid>& shapes, cons
   int facet_wall = -1;                     // the mesh wall of the last facet rejection
   auto why = [&] {
     std::string s;
-    if (on_facets) s += std::to_string(on_facets) + " touched mesh wall '" + w.walls[facet_wall].name + "'";
+    if (on_facets) s += std::to_string(on_facets) + " touched mesh wall '" + w.wall(facet_wall).name + "'";
     if (outside) s += (s.empty() ? "" : ", ") + std::to_string(outside) + " lay outside mesh wall '" + o.inside + "'";
     return s;
   };
@@ -148,9 +147,9 @@ void Placer::place(World& w, const std::vector<PolySuperellipsoid>& shapes, cons
     // Orientation is world <- principal; without a random one the shape axes are the
     // world's, so the principal frame is undone.
     const Quat qp = o.random_orientation ? contact::validation::random_rotation(rng)
-                                         : Quat(w.shapes[ids[k]].principal_to_shape);
-    const std::size_t idx = w.p.add(ids[k], o.material, pos, qp);
-    w.p.v[idx] = o.velocity;
+                                         : Quat(w.shapes()[ids[k]].principal_to_shape);
+    const std::size_t idx = w.add_particle(ids[k], o.material, pos, qp);
+    w.particles().v[idx] = o.velocity;
   }
 }
 

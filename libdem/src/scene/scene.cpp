@@ -730,15 +730,15 @@ void read_walls(Tab& t, World& w, double solid_volume, const std::optional<std::
       W.normal = Vec3::Zero();
       W.normal[axis] = k % 2 == 0 ? 1 : -1;
       W.point = k % 2 == 0 ? lo : hi;
-      b.wall[k] = static_cast<int>(w.walls.size());
-      w.walls.push_back(W);
+      b.wall[k] = static_cast<int>(w.walls().size());
+      w.add_wall(W);
     }
     w.box = b;
   } else if (type == "mesh") {
     // A facet wall from STL (mesh_wall.h): world = translate + scale * file coordinates.
     Wall W;
     W.kind = Wall::Kind::Mesh;
-    W.name = t.str("name", "mesh" + std::to_string(w.walls.size()));
+    W.name = t.str("name", "mesh" + std::to_string(w.walls().size()));
     const std::filesystem::path file = t.file("file");
     const double scale = t.positive("scale", 1.0);
     W.point = t.vec3("translate", Vec3::Zero());
@@ -766,17 +766,17 @@ void read_walls(Tab& t, World& w, double solid_volume, const std::optional<std::
     W.centre = t.has("centre") ? Vec3(t.vec3("centre") - W.point) : Vec3(0.5 * (mesh->lo() + mesh->hi()));
     // Not a plane: the normal is unused (series.csv reports the position along z).
     W.normal = Vec3::UnitZ();
-    w.walls.push_back(W);
+    w.add_wall(W);
   } else {
     Wall W;
-    W.name = t.str("name", "plane" + std::to_string(w.walls.size()));
+    W.name = t.str("name", "plane" + std::to_string(w.walls().size()));
     W.point = t.vec3("point");
     const Vec3 n = t.vec3("normal");
     if (!(n.norm() > 0)) t.bad("normal", "must not be zero");
     W.normal = n.normalized();
     W.velocity = t.vec3("velocity", Vec3::Zero());
     W.material = material();
-    w.walls.push_back(W);
+    w.add_wall(W);
   }
   t.finish();
 }
@@ -940,8 +940,8 @@ Scene load_scene_text(const std::string& text, const std::string& name, const st
   for (Tab& wt : top.tables("walls")) read_walls(wt, w, solid, extent);
   Vec3 region_lo = w.domain_lo, region_hi = w.domain_hi;
   if (w.box) {
-    region_lo = w.box->lo(w.walls);
-    region_hi = w.box->hi(w.walls);
+    region_lo = w.box->lo(w.walls());
+    region_hi = w.box->hi(w.walls());
   }
   Placer placer;
   for (const Pending& pb : blocks) place_particles(pb, w, rng, placer, region_lo, region_hi);

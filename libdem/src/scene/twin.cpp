@@ -56,18 +56,17 @@ std::pair<Vec3, Vec3> twin_extent(const std::vector<TwinGrain>& grains) {
 }
 
 std::size_t place_twin(World& w, const std::vector<TwinGrain>& grains, std::uint32_t material, double initial_scale) {
-  const std::size_t first = w.p.size();
+  const std::size_t first = w.particles().size();
   for (const TwinGrain& g : grains) {
-    const std::uint32_t id = w.shapes.add(g.shape);
-    ShapeEntry& e = w.shapes[id];
+    const std::uint32_t id = w.add_shape(g.shape, initial_scale);
+    const ShapeEntry& e = w.shapes()[id];
     // The mass centre sits where the full-size shape has it; scaling (expansion from shrunk
     // grains) is about it, so the grains grow back into their scanned places.
     const Mat3 R = g.orientation.toRotationMatrix();
     const Vec3 x = g.centre + R * e.unit.mass_centre;
-    e.set_scale(initial_scale);
     // Particle orientation is world <- principal = (world <- shape) (shape <- principal).
     const Quat q(Mat3(R * e.principal_to_shape));
-    w.p.add(id, material, x, q.normalized());
+    w.add_particle(id, material, x, q.normalized());
   }
   return first;
 }

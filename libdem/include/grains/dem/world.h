@@ -78,23 +78,52 @@ struct PairStore {
   std::vector<contact::SupportCache> cache;
   // Non-sphere pairs, only with WorldOptions::carry_steps > 1 (CarriedContact).
   std::vector<CarriedContact> carry;
+
+  // THE list of the columns (ColumnInfo, particles.h): f(info, column of each store given),
+  // in the order checkpoints write them.
+  template <class F, class... S>
+  static void columns(F&& f, S&... s) {
+    f(ColumnInfo{"i", 1, ColumnInfo::Always, true}, s.i...);
+    f(ColumnInfo{"j", 1, ColumnInfo::Always, true}, s.j...);
+    f(ColumnInfo{"normal", 1}, s.normal...);
+    f(ColumnInfo{"spring", 1, ColumnInfo::Friction}, s.spring...);
+    f(ColumnInfo{"touching", 1}, s.touching...);
+    f(ColumnInfo{"force", 1}, s.force...);
+    f(ColumnInfo{"torque_i", 1}, s.torque_i...);
+    f(ColumnInfo{"torque_j", 1}, s.torque_j...);
+    f(ColumnInfo{"point", 1}, s.point...);
+    f(ColumnInfo{"depth", 1}, s.depth...);
+    f(ColumnInfo{"fn", 1}, s.fn...);
+    f(ColumnInfo{"gap", 5}, s.gap...);
+    f(ColumnInfo{"cache", 6, ColumnInfo::SupportCache}, s.cache...);
+    f(ColumnInfo{"carry", 8, ColumnInfo::Carry}, s.carry...);
+  }
+  template <class F>
+  void for_each_column(F&& f) { columns(f, *this); }
+  template <class F>
+  void for_each_column(F&& f) const { columns(f, *this); }
+
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n, bool with_spring, bool with_cache = false, bool with_carry = false);
-  // Copies pair `from`'s contact state (everything but i, j) into slot `to`: the one place that
-  // lists the state, so the neighbour rebuild and the spatial sort cannot drift apart.
+  // Copies pair `from`'s contact state (every column but i, j) into slot `to`; an optional
+  // column only where both stores have it.
   void copy_state(std::size_t to, const PairStore& src, std::size_t from) {
-    normal[to] = src.normal[from];
-    if (!spring.empty() && !src.spring.empty()) spring[to] = src.spring[from];
-    touching[to] = src.touching[from];
-    force[to] = src.force[from];
-    torque_i[to] = src.torque_i[from];
-    torque_j[to] = src.torque_j[from];
-    point[to] = src.point[from];
-    depth[to] = src.depth[from];
-    fn[to] = src.fn[from];
-    gap[to] = src.gap[from];
-    if (!cache.empty() && !src.cache.empty()) cache[to] = src.cache[from];
-    if (!carry.empty() && !src.carry.empty()) carry[to] = src.carry[from];
+    columns(
+        [&](const ColumnInfo& c, auto& mine, const auto& theirs) {
+          if (!c.key && !mine.empty() && !theirs.empty()) mine[to] = theirs[from];
+        },
+        *this, src);
+  }
+  // Pair k's grains swap roles (i <-> j): what depends on which one is i follows. Every
+  // column above that is not symmetric in i and j is named here.
+  void swap_roles(std::size_t k) {
+    std::swap(i[k], j[k]);
+    normal[k] = -normal[k];
+    if (!spring.empty()) spring[k] = -spring[k];
+    force[k] = -force[k];
+    std::swap(torque_i[k], torque_j[k]);
+    if (!cache.empty()) std::swap(cache[k].a, cache[k].b);
+    if (!carry.empty()) std::swap(carry[k].a, carry[k].b);
   }
 };
 
@@ -109,6 +138,25 @@ struct PlaneContacts {
   // Non-sphere worlds with contact::Options::reuse_tol > 0: each pair's last exact support
   // evaluation (contact::plane_contact_point), reused while the grain barely turns.
   std::vector<contact::PlaneCache> cache;
+
+  // THE list of the columns (ColumnInfo, particles.h), in the order checkpoints write them.
+  template <class F, class... S>
+  static void columns(F&& f, S&... s) {
+    f(ColumnInfo{"force", 1}, s.force...);
+    f(ColumnInfo{"point", 1}, s.point...);
+    f(ColumnInfo{"fn", 1}, s.fn...);
+    f(ColumnInfo{"kn", 1}, s.kn...);
+    f(ColumnInfo{"spring", 1, ColumnInfo::Friction}, s.spring...);
+    f(ColumnInfo{"touching", 1}, s.touching...);
+    f(ColumnInfo{"cache", 7, ColumnInfo::SupportCache}, s.cache...);
+  }
+  template <class F>
+  void for_each_column(F&& f) { columns(f, *this); }
+  template <class F>
+  void for_each_column(F&& f) const { columns(f, *this); }
+  // Every column n rows of their first values (an optional one: only where asked for, else
+  // empty).
+  void reset(std::size_t n, bool with_spring, bool with_cache);
 };
 
 enum class BroadPhaseKind { Grid, SweepAndPrune };
@@ -179,39 +227,61 @@ struct StepStats {
 
 // The effects of the current stage, one list per phase (built once per stage).
 struct PhaseLists {
-  std::array<std::vector<Effect*>, kPhaseCount> list;
+  std::array<std::vector<Effect*>, kPhaseCount> list;  // by phase_index()
   void build(const std::vector<Effect*>& effects);
+  const std::vector<Effect*>& of(Phase phase) const { return list[phase_index(phase)]; }
 };
 
+// The stores (particles, shapes, walls, contacts) are World's: everyone reads them through
+// the accessors below; effects and setup change the values that are theirs to change (the
+// particles' positions, velocities, forces and torques, a wall's motion, the materials
+// followed by materials_changed()), and every change of a store's size or order, or of what
+// a cache derives from, goes through a World method that keeps the rest consistent.
 class World {
  public:
-  ShapeTable shapes;
-  Particles p;
-  MaterialTable materials;
+  MaterialTable materials;  // after a change: materials_changed()
   ContactLawOptions law;
-  std::vector<Wall> walls;
   std::optional<Box> box;
   Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Ones();  // potential-energy reference: domain_lo
   WorldOptions opt;
   double time = 0;
   std::int64_t step_count = 0;
 
-  PairStore pairs;
-  PlaneContacts plane_contacts;
-  MeshContacts mesh_contacts;  // facet walls (mesh_wall.cpp)
   Profile profile;
   StepStats stats;
   CarryStats carry;
   // Effects of the running stage (set by the stage runner): told when particles are re-ordered.
   std::vector<Effect*> active_effects;
 
+  // The stores. Particles' columns: x, v, omega, f, t writable (Column), the others read-only
+  // (EngineColumn); neither can be resized from outside.
+  const Particles& particles() const { return p; }
+  Particles& particles() { return p; }
+  const ShapeTable& shapes() const { return shapes_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  // A wall, to change its motion (velocity, angular velocity, pose) or read its load.
+  Wall& wall(std::size_t k) { return walls_[k]; }
+  const Wall& wall(std::size_t k) const { return walls_[k]; }
+  const PairStore& pairs() const { return pairs_; }
+  const PlaneContacts& plane_contacts() const { return plane_contacts_; }
+  const MeshContacts& mesh_contacts() const { return mesh_contacts_; }
+
+  // Setup, before initialise(): what the world is made of. add_shape deduplicates
+  // (ShapeTable::add) and sets the shape's scale; add_particle appends a grain at rest.
+  std::uint32_t add_shape(const PolySuperellipsoid& s, double scale = 1);
+  std::size_t add_particle(std::uint32_t shape, std::uint32_t material, const Vec3& pos, const Quat& q);
+  std::size_t add_wall(const Wall& w);
+
   // Call after adding particles/walls/materials (and after changing shape scales):
   // masses, inertias, radii, rotation caches, pair tables, neighbour list, initial forces.
   void initialise();
   // Materials were edited (a stage's overrides): pair table, friction state, masses.
   void materials_changed();
-  // Recomputes masses, inertias and bounding radii from the shape table (radius expansion).
+  // Recomputes masses, inertias and bounding radii from the shape table.
   void refresh_mass();
+  // Every shape to `scale` x its base size (radius expansion), with all that depends on
+  // the size: masses, inertias, bounding radii, and the caches it voids (shapes_rescaled).
+  void rescale_shapes(double scale);
   // One step (see the top of this file).
   void step(const PhaseLists& fx);
 
@@ -222,17 +292,17 @@ class World {
   // Inline and built in place: every narrow-phase call makes two (as a call that first
   // wrote PosedShape's defaults it was 3 % of a shearing poly-superellipsoid step).
   PosedShape posed(std::size_t k) const {
-    const ShapeEntry& e = shapes[p.shape[k]];
+    const ShapeEntry& e = shapes_[p.shape[k]];
     return PosedShape(e.shape, e.mass_centre(), p.x[k], p.rot[k]);
   }
-  const ShapeEntry& shape_of(std::size_t k) const { return shapes[p.shape[k]]; }
+  const ShapeEntry& shape_of(std::size_t k) const { return shapes_[p.shape[k]]; }
   // The depth the last step gave the touching contact of particle k with plane wall `wall`:
   // its stored point lies midway between the grain's deepest point and the plane.
   double plane_contact_depth(std::size_t wall, std::size_t k) const {
-    const Wall& W = walls[wall];
-    return 2 * (W.point - plane_contacts.point[wall * p.size() + k]).dot(W.normal);
+    const Wall& W = walls_[wall];
+    return 2 * (W.point - plane_contacts_.point[wall * p.size() + k]).dot(W.normal);
   }
-  bool has_friction() const { return !pairs.spring.empty() || !plane_contacts.spring.empty(); }
+  bool has_friction() const { return !pairs_.spring.empty() || !plane_contacts_.spring.empty(); }
 
   // sqrt(m_min / k_max): the time scale of the stiffest, lightest contact. A linear
   // undamped spring-mass is stable below 2x this; a safe dt is a fraction of it.
@@ -261,14 +331,7 @@ class World {
   std::ptrdiff_t par_min_pairs() const { return all_spheres_ ? kParallelMinSpherePairs : kParallelMinPairs; }
 
   // Every proven gap between pairs is void (shapes changed size or pose outside the drift).
-  void forget_gaps() { std::fill(pairs.gap.begin(), pairs.gap.end(), 0.0); }
-  // Shapes changed size (radius expansion): proven gaps and cached support points are void.
-  void shapes_rescaled() {
-    forget_gaps();
-    for (contact::SupportCache& c : pairs.cache) c.clear();
-    for (contact::PlaneCache& c : plane_contacts.cache) c.clear();
-    for (CarriedContact& c : pairs.carry) c = CarriedContact{};  // points of the old size
-  }
+  void forget_gaps() { std::fill(pairs_.gap.begin(), pairs_.gap.end(), 0.0); }
   // Whether pairs carry their contacts between exact solves.
   bool uses_carry() const { return !all_spheres_ && opt.carry_steps > 1; }
   // Whether pairs keep support caches: non-sphere worlds with reuse on.
@@ -279,6 +342,13 @@ class World {
   double skin() const { return skin_; }
 
  private:
+  // Shapes changed size (rescale_shapes): proven gaps and cached support points are void.
+  void shapes_rescaled() {
+    forget_gaps();
+    for (contact::SupportCache& c : pairs_.cache) c.clear();
+    for (contact::PlaneCache& c : plane_contacts_.cache) c.clear();
+    for (CarriedContact& c : pairs_.carry) c = CarriedContact{};  // points of the old size
+  }
   // The largest squared displacement and radius growth since the last neighbour rebuild,
   // for need_rebuild(); `valid` false when no rebuild was made for these particles yet.
   struct MotionBound {
@@ -293,6 +363,8 @@ class World {
   // p.sphere and p.axes from the shape table (initialise, resume): neither changes with scale.
   void refresh_shape_columns();
   bool need_rebuild(const MotionBound& m) const;
+  // Whether some wall's material pair has friction (the plane contacts then keep springs).
+  bool wall_friction() const;
   void spatial_sort();
   void contact_phase();
   void plane_phase();       // the particles' pair sums (as reduce()) and their plane-wall contacts
@@ -304,6 +376,12 @@ class World {
   void build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
   void build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
 
+  ShapeTable shapes_;
+  Particles p;
+  std::vector<Wall> walls_;
+  PairStore pairs_;
+  PlaneContacts plane_contacts_;
+  MeshContacts mesh_contacts_;  // facet walls (mesh_wall.cpp)
   double skin_ = 0;
   // Contiguous cost-balanced thread ranges of the pair loop (src/dem/balance.h), remade at
   // each neighbour rebuild and every kResplitSteps steps from the pairs' contacts.

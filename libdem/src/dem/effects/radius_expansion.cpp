@@ -20,26 +20,21 @@ OptionErrors RadiusExpansion::check(const Options& o) {
 }
 
 void RadiusExpansion::attach(World& w) {
-  const double s0 = w.shapes.size() ? w.shapes[0].scale : 1;
+  const double s0 = w.shapes().size() ? w.shapes()[0].scale : 1;
   rate_ = o_.rate > 0 ? o_.rate : std::abs(o_.target_scale - s0) / o_.duration;
 }
 
 void RadiusExpansion::before_step(World& w) {
-  if (w.shapes.size() == 0) return;
-  const double s = w.shapes[0].scale, t = o_.target_scale;
+  if (w.shapes().size() == 0) return;
+  const double s = w.shapes()[0].scale, t = o_.target_scale;
   if (s == t) return;
   const double step = rate_ * w.opt.dt;
   const double next = s < t ? std::min(t, s + step) : std::max(t, s - step);
-  auto& entries = w.shapes.entries;
-  const std::ptrdiff_t ns = static_cast<std::ptrdiff_t>(entries.size());
-#pragma omp parallel for schedule(static) if (ns > w.par_min())
-  for (std::ptrdiff_t k = 0; k < ns; ++k) entries[k].set_scale(next);
-  w.refresh_mass();
-  w.shapes_rescaled();
+  w.rescale_shapes(next);
 }
 
 bool RadiusExpansion::converged(const World& w) const {
-  return w.shapes.size() == 0 || w.shapes[0].scale == o_.target_scale;
+  return w.shapes().size() == 0 || w.shapes()[0].scale == o_.target_scale;
 }
 
 void RadiusExpansion::save(std::ostream& os) const { os.write(reinterpret_cast<const char*>(&rate_), sizeof rate_); }

@@ -24,7 +24,7 @@ std::string OverlapReport::text() const {
 
 OverlapReport largest_overlap(const World& w) {
   OverlapReport r;
-  const std::size_t n = w.p.size();
+  const std::size_t n = w.particles().size();
   auto diameter = [&](std::size_t k) { return 2 * w.shape_of(k).equivalent_radius(); };
   auto consider = [&](double depth, double d, std::int64_t a, std::int64_t b, const std::string* wall) {
     if (!(depth > 0) || !(d > 0) || depth / d <= r.relative) return;
@@ -34,28 +34,28 @@ OverlapReport largest_overlap(const World& w) {
     r.b = b;
     r.wall = wall ? *wall : std::string();
   };
-  for (std::size_t k = 0; k < w.pairs.size(); ++k) {
-    if (!w.pairs.touching[k]) continue;
-    const std::uint32_t i = w.pairs.i[k], j = w.pairs.j[k];
-    consider(w.pairs.depth[k], std::min(diameter(i), diameter(j)), w.p.id[i], w.p.id[j], nullptr);
+  for (std::size_t k = 0; k < w.pairs().size(); ++k) {
+    if (!w.pairs().touching[k]) continue;
+    const std::uint32_t i = w.pairs().i[k], j = w.pairs().j[k];
+    consider(w.pairs().depth[k], std::min(diameter(i), diameter(j)), w.particles().id[i], w.particles().id[j], nullptr);
   }
-  for (std::size_t m = 0; m < w.walls.size(); ++m) {
-    const Wall& W = w.walls[m];
+  for (std::size_t m = 0; m < w.walls().size(); ++m) {
+    const Wall& W = w.wall(m);
     if (W.kind == Wall::Kind::Mesh) continue;
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t idx = m * n + k;
-      if (idx >= w.plane_contacts.touching.size() || !w.plane_contacts.touching[idx]) continue;
-      consider(w.plane_contact_depth(m, k), diameter(k), w.p.id[k], -1, &W.name);
+      if (idx >= w.plane_contacts().touching.size() || !w.plane_contacts().touching[idx]) continue;
+      consider(w.plane_contact_depth(m, k), diameter(k), w.particles().id[k], -1, &W.name);
     }
   }
   // Mesh walls: their contact slots, in the order of the mesh walls among the walls.
   std::size_t mesh = 0;
-  for (const Wall& W : w.walls) {
+  for (const Wall& W : w.walls()) {
     if (W.kind != Wall::Kind::Mesh) continue;
-    if (mesh < w.mesh_contacts.size())
+    if (mesh < w.mesh_contacts().size())
       for (std::size_t k = 0; k < n; ++k)
-        for (int c = 0; c < w.mesh_contacts.count[mesh * n + k]; ++c)
-          consider(w.mesh_contacts.cur[(mesh * n + k) * MeshContacts::kSlots + c].depth, diameter(k), w.p.id[k], -1,
+        for (int c = 0; c < w.mesh_contacts().count[mesh * n + k]; ++c)
+          consider(w.mesh_contacts().cur[(mesh * n + k) * MeshContacts::kSlots + c].depth, diameter(k), w.particles().id[k], -1,
                    &W.name);
     ++mesh;
   }
@@ -77,27 +77,27 @@ void RelaxOverlaps::before_step(World& w) {
   if (!have_initial_) initial_ = largest_overlap(w);
   have_initial_ = true;
   // Every step from rest: the grains move by dt^2/2 F/m (no inertia carries them on).
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.p.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.particles().size());
 #pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    w.p.v[k].setZero();
-    w.p.w[k].setZero();
+    w.particles().v[k].setZero();
+    w.particles().omega[k].setZero();
   }
 }
 
 void RelaxOverlaps::damping(World& w) {
   // From rest a grain moves by dt^2/2 F/m and turns by about dt^2/2 |T| / I_min: both capped
   // at max_step x its equivalent radius (the turn at the grain's bounding radius).
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.p.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.particles().size());
   const double h = 0.5 * w.opt.dt * w.opt.dt;
 #pragma omp parallel for schedule(static) if (n > w.par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    if (w.p.fixed[k]) continue;
+    if (w.particles().fixed[k]) continue;
     const double step = o_.max_step * w.shape_of(k).equivalent_radius();
-    const double f = w.p.f[k].norm(), fmax = step * w.p.mass[k] / h;
-    if (f > fmax) w.p.f[k] *= fmax / f;
-    const double t = w.p.t[k].norm(), tmax = step * w.p.inertia[k].minCoeff() / (h * std::max(w.p.radius[k], 1e-300));
-    if (t > tmax) w.p.t[k] *= tmax / t;
+    const double f = w.particles().f[k].norm(), fmax = step * w.particles().mass[k] / h;
+    if (f > fmax) w.particles().f[k] *= fmax / f;
+    const double t = w.particles().t[k].norm(), tmax = step * w.particles().inertia[k].minCoeff() / (h * std::max(w.particles().radius[k], 1e-300));
+    if (t > tmax) w.particles().t[k] *= tmax / t;
   }
 }
 

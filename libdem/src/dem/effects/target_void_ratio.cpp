@@ -86,7 +86,7 @@ class TargetVoidRatio final : public Effect {
     mats_.clear();
     for (const std::string& m : o_.materials) mats_.push_back(w.materials.find(m));
     if (mats_.empty())
-      for (std::uint32_t m : w.p.material)
+      for (std::uint32_t m : w.particles().material)
         if (std::find(mats_.begin(), mats_.end(), static_cast<int>(m)) == mats_.end()) mats_.push_back(static_cast<int>(m));
     double mu = 0;
     for (int m : mats_) mu = std::max(mu, w.materials.materials[m].friction);
@@ -198,13 +198,13 @@ class TargetVoidRatio final : public Effect {
       if (e != this && !e->converged(w)) return false;
     double fn = 0;
     std::size_t c = 0;
-    for (std::size_t k = 0; k < w.pairs.size(); ++k)
-      if (w.pairs.touching[k]) fn += w.pairs.fn[k], ++c;
+    for (std::size_t k = 0; k < w.pairs().size(); ++k)
+      if (w.pairs().touching[k]) fn += w.pairs().fn[k], ++c;
     if (c == 0 || !(fn > 0)) return false;
     double net = 0;
     std::size_t n = 0;
-    for (std::size_t k = 0; k < w.p.size(); ++k)
-      if (!w.p.fixed[k]) net += w.p.f[k].norm(), ++n;
+    for (std::size_t k = 0; k < w.particles().size(); ++k)
+      if (!w.particles().fixed[k]) net += w.particles().f[k].norm(), ++n;
     return n > 0 && (net / static_cast<double>(n)) / (fn / static_cast<double>(c)) < o_.unbalanced;
   }
 
