@@ -333,6 +333,7 @@ double SurfaceDistance::operator()(const Vec3& p, double* accuracy, Vec3* closes
     double upper, plane;
     if (project_fast(m.s, p, size, u0, x, upper, plane) && plane >= 0) {
       if (accuracy) *accuracy = upper - plane;
+      if (closest) *closest = x;
       return upper;
     }
   }
@@ -351,6 +352,7 @@ double SurfaceDistance::operator()(const Vec3& p, double* accuracy, Vec3* closes
   // than this distance itself, which is its accuracy.
   if (best < 0 && -best <= 1e-9 * size) {
     if (accuracy) *accuracy = std::max(acc, -best);
+    if (closest) *closest = x;
     return best;
   }
   if (best < 0) {
