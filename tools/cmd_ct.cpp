@@ -109,22 +109,25 @@ void run(const CtArgs& a) {
     throw Exit(BadInput, e.what());
   }
 
-  volume::LabelVolume v;
-  try {
-    v = volume::read_volume(a.input, ro);
-  } catch (const volume::VolumeError& e) {
-    throw Exit(BadInput, e.what());
-  }
-
   dem::ProgressBar::Options po;
   po.label = "ct";
   po.unit = "grains";
   po.terminal = a.quiet ? 0 : -1;
   std::unique_ptr<dem::ProgressBar> bar;
-  volume::CtResult r = volume::ct_library(v, co, [&](std::size_t done, std::size_t total) {
-    if (!bar) bar = std::make_unique<dem::ProgressBar>(total, po);
-    bar->update(done);
-  });
+  // Streamed: the volume is read twice a slice at a time, never held whole (docs/ct.md).
+  volume::LabelVolume v;
+  volume::CtResult r;
+  try {
+    r = volume::ct_library_streamed(
+        a.input, ro, co,
+        [&](std::size_t done, std::size_t total) {
+          if (!bar) bar = std::make_unique<dem::ProgressBar>(total, po);
+          bar->update(done);
+        },
+        &v);
+  } catch (const volume::VolumeError& e) {
+    throw Exit(BadInput, e.what());
+  }
   if (bar) bar->finish();
 
   for (const auto& f : r.failures) std::cerr << "grains ct: label " << f.label << ": " << f.message << "\n";
@@ -150,6 +153,7 @@ void run(const CtArgs& a) {
                     {"small_labels", r.small_labels},
                     {"cut_labels", r.cut_labels},
                     {"failed", r.failures.size()},
+                    {"peak_slices_held", r.peak_slices},
                     {"seconds", r.seconds}};
   std::cout << a.input << ": " << v.dims[0] << "x" << v.dims[1] << "x" << v.dims[2] << " voxels of "
             << v.spacing.x() << " x " << v.spacing.y() << " x " << v.spacing.z() << ", " << r.labels << " labels: "

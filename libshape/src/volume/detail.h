@@ -12,11 +12,11 @@ namespace grains::volume::detail {
 ByteOrder host_order();
 [[noreturn]] void fail(const std::string& path, const std::string& what);
 
-// Decodes `count` samples of `type` in `order` from `bytes` into v.labels[first, first + count)
-// (already sized). A negative signed sample is an error naming the file, its byte offset
-// (data_offset + its position) and value.
+// Decodes `count` samples of `type` in `order` from `bytes` into out[0, count). A negative
+// signed sample is an error naming the file, its byte offset (data_offset + its position),
+// its voxel index (first + its position) and value.
 void decode_samples(const unsigned char* bytes, std::int64_t count, SampleType type, ByteOrder order,
-                    LabelVolume& v, std::int64_t data_offset, std::int64_t first = 0);
+                    std::uint32_t* out, const std::string& path, std::int64_t data_offset, std::int64_t first);
 // Encodes v.labels as `type` in `order`; throws VolumeError naming the first label that
 // does not fit.
 std::string encode_samples(const LabelVolume& v, SampleType type, ByteOrder order, const std::string& path);
@@ -32,8 +32,9 @@ void commit(const std::filesystem::path& tmp, const std::filesystem::path& targe
 // Writes bytes to path atomically.
 void write_bytes_atomically(const std::string& path, const std::string& bytes);
 
-LabelVolume read_tiff(const std::string& path);
-LabelVolume read_tiff_folder(const std::string& dir);
+// The TIFF readers check their header (detail::finish with `o`) before returning.
+std::unique_ptr<SliceReader> open_tiff(const std::string& path, const ReadOptions& o);
+std::unique_ptr<SliceReader> open_tiff_folder(const std::string& dir, const ReadOptions& o);
 void write_tiff(const LabelVolume& v, const std::string& path, const WriteOptions& o);
 void write_tiff_folder(const LabelVolume& v, const std::string& dir, const WriteOptions& o);
 LabelVolume read_vti(const std::string& path);

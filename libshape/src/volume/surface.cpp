@@ -19,60 +19,77 @@
 
 namespace grains::volume {
 
-std::vector<LabelBox> label_boxes(const LabelVolume& v, std::uint32_t background) {
-  // Labels are usually dense (1..N) but need not be: a map from label to slot keeps memory at
-  // the number of grains.
-  std::map<std::uint32_t, std::size_t> slot;
-  std::vector<LabelBox> boxes;
+LabelBoxScanner::LabelBoxScanner(const std::array<std::int64_t, 3>& dims, std::uint32_t background)
+    : dims_(dims), background_(background), last_(background) {}
+
+void LabelBoxScanner::add_slice(std::int64_t k, const std::uint32_t* slice) {
   // Moments are accumulated about the first voxel seen, then shifted to lo (precision far from
   // the origin of a large image).
-  std::vector<Vec3> ref;
-  const auto& d = v.dims;
-  std::uint32_t last = background;
-  std::size_t last_slot = 0;
-  for (std::int64_t k = 0; k < d[2]; ++k)
-    for (std::int64_t j = 0; j < d[1]; ++j)
-      for (std::int64_t i = 0; i < d[0]; ++i) {
-        const std::uint32_t l = v.labels[static_cast<std::size_t>(v.index(i, j, k))];
-        if (l == background) continue;
-        std::size_t s;
-        if (l == last) {
-          s = last_slot;
-        } else {
-          auto [it, fresh] = slot.try_emplace(l, boxes.size());
-          if (fresh) {
-            LabelBox b;
-            b.label = l;
-            b.lo = {i, j, k};
-            b.hi = {i, j, k};
-            boxes.push_back(b);
-            ref.emplace_back(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
-          }
-          s = it->second;
-          last = l, last_slot = s;
+  const auto& d = dims_;
+  for (std::int64_t j = 0; j < d[1]; ++j)
+    for (std::int64_t i = 0; i < d[0]; ++i) {
+      const std::uint32_t l = slice[static_cast<std::size_t>(i + d[0] * j)];
+      if (l == background_) continue;
+      std::size_t s;
+      if (l == last_) {
+        s = last_slot_;
+      } else {
+        auto [it, fresh] = slot_.try_emplace(l, boxes_.size());
+        if (fresh) {
+          LabelBox b;
+          b.label = l;
+          b.lo = {i, j, k};
+          b.hi = {i, j, k};
+          boxes_.push_back(b);
+          ref_.emplace_back(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
         }
-        LabelBox& b = boxes[s];
-        const std::int64_t idx[3] = {i, j, k};
-        for (int a = 0; a < 3; ++a) b.lo[a] = std::min(b.lo[a], idx[a]), b.hi[a] = std::max(b.hi[a], idx[a]);
-        const Vec3 x = Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)) - ref[s];
-        ++b.voxels;
-        b.first += x;
-        b.second += x * x.transpose();
+        s = it->second;
+        last_ = l, last_slot_ = s;
       }
-  for (std::size_t s = 0; s < boxes.size(); ++s) {
-    LabelBox& b = boxes[s];
-    const Vec3 shift = ref[s] - Vec3(static_cast<double>(b.lo[0]), static_cast<double>(b.lo[1]), static_cast<double>(b.lo[2]));
+      LabelBox& b = boxes_[s];
+      const std::int64_t idx[3] = {i, j, k};
+      for (int a = 0; a < 3; ++a) b.lo[a] = std::min(b.lo[a], idx[a]), b.hi[a] = std::max(b.hi[a], idx[a]);
+      const Vec3 x = Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)) - ref_[s];
+      ++b.voxels;
+      b.first += x;
+      b.second += x * x.transpose();
+    }
+}
+
+std::vector<LabelBox> LabelBoxScanner::finish() {
+  const auto& d = dims_;
+  for (std::size_t s = 0; s < boxes_.size(); ++s) {
+    LabelBox& b = boxes_[s];
+    const Vec3 shift = ref_[s] - Vec3(static_cast<double>(b.lo[0]), static_cast<double>(b.lo[1]), static_cast<double>(b.lo[2]));
     // sum (x + t)(x + t)^T = S2 + S1 t^T + t S1^T + n t t^T
     b.second += b.first * shift.transpose() + shift * b.first.transpose() + static_cast<double>(b.voxels) * shift * shift.transpose();
     b.first += static_cast<double>(b.voxels) * shift;
     for (int a = 0; a < 3; ++a) b.cut_by_border = b.cut_by_border || b.lo[a] == 0 || b.hi[a] == d[a] - 1;
   }
-  std::sort(boxes.begin(), boxes.end(), [](const LabelBox& a, const LabelBox& b) { return a.label < b.label; });
-  return boxes;
+  std::vector<LabelBox> out = std::move(boxes_);
+  boxes_.clear();
+  ref_.clear();
+  slot_.clear();
+  std::sort(out.begin(), out.end(), [](const LabelBox& a, const LabelBox& b) { return a.label < b.label; });
+  return out;
 }
 
+std::vector<LabelBox> label_boxes(const LabelVolume& v, std::uint32_t background) {
+  LabelBoxScanner scan(v.dims, background);
+  const std::int64_t n = v.dims[0] * v.dims[1];
+  for (std::int64_t k = 0; k < v.dims[2]; ++k) scan.add_slice(k, v.labels.data() + k * n);
+  return scan.finish();
+}
+
+int surface_pad(const SurfaceOptions& o) { return 2 + static_cast<int>(std::ceil(3 * std::max(0.0, o.sigma))); }
+
 GrainSurface grain_surface(const LabelVolume& v, const LabelBox& box, const SurfaceOptions& o) {
-  const int pad = 2 + static_cast<int>(std::ceil(3 * std::max(0.0, o.sigma)));
+  const std::int64_t n = v.dims[0] * v.dims[1];
+  return grain_surface(v, [&](std::int64_t k) { return v.labels.data() + k * n; }, box, o);
+}
+
+GrainSurface grain_surface(const LabelVolume& v, const SliceSource& slice, const LabelBox& box, const SurfaceOptions& o) {
+  const int pad = surface_pad(o);
   std::array<std::int64_t, 3> n{}, lo{};
   for (int a = 0; a < 3; ++a) {
     lo[a] = box.lo[a] - pad;
@@ -80,11 +97,13 @@ GrainSurface grain_surface(const LabelVolume& v, const LabelBox& box, const Surf
   }
   // The padded box may leave the image: voxels outside count as not this grain.
   std::vector<float> mask(static_cast<std::size_t>(n[0] * n[1] * n[2]), 0.f);
-  for (std::int64_t k = std::max<std::int64_t>(0, lo[2]); k < std::min(v.dims[2], lo[2] + n[2]); ++k)
+  for (std::int64_t k = std::max<std::int64_t>(0, lo[2]); k < std::min(v.dims[2], lo[2] + n[2]); ++k) {
+    const std::uint32_t* sk = slice(k);
     for (std::int64_t j = std::max<std::int64_t>(0, lo[1]); j < std::min(v.dims[1], lo[1] + n[1]); ++j)
       for (std::int64_t i = std::max<std::int64_t>(0, lo[0]); i < std::min(v.dims[0], lo[0] + n[0]); ++i)
-        if (v.at(i, j, k) == box.label)
+        if (sk[static_cast<std::size_t>(i + v.dims[0] * j)] == box.label)
           mask[static_cast<std::size_t>((i - lo[0]) + n[0] * ((j - lo[1]) + n[1] * (k - lo[2])))] = 1.f;
+  }
   detail::gaussian_blur(mask, n, o.sigma);
 
   vtkNew<vtkImageData> img;

@@ -79,21 +79,18 @@ PageInfo page_info(TIFF* t, const std::string& where) {
   return p;
 }
 
-// Reads the current page into slice z of v (dims already set).
-void read_page(TIFF* t, const PageInfo& p, LabelVolume& v, std::int64_t z, const std::string& where) {
+// Reads the current page into out (width x height labels, x fastest).
+void read_page(TIFF* t, const PageInfo& p, std::uint32_t* out, const std::string& where) {
   const tmsize_t line = TIFFScanlineSize(t);
   const int nb = bytes_of(p.type);
   if (line < static_cast<tmsize_t>(p.width) * nb) fail(where, with_libtiff("scanline size " + std::to_string(line) + " too small"));
   std::vector<unsigned char> buf(static_cast<std::size_t>(line));
-  LabelVolume row;
-  row.path = where;
-  row.labels.assign(p.width, 0);
   for (std::uint32_t y = 0; y < p.height; ++y) {
     if (TIFFReadScanline(t, buf.data(), y, 0) < 0)
       fail(where, with_libtiff("row " + std::to_string(y) + " cannot be read (truncated or damaged file)"));
     // libtiff hands samples in the host's byte order.
-    decode_samples(buf.data(), p.width, p.type, host_order(), row, static_cast<std::int64_t>(y) * line);
-    std::copy(row.labels.begin(), row.labels.end(), v.labels.begin() + v.index(0, y, z));
+    const std::int64_t x0 = static_cast<std::int64_t>(y) * p.width;
+    decode_samples(buf.data(), p.width, p.type, host_order(), out + x0, where, static_cast<std::int64_t>(y) * line, x0);
   }
 }
 
@@ -218,68 +215,102 @@ bool natural_less(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-LabelVolume read_tiff(const std::string& path) {
-  TiffPtr t = open_read(path);
-  LabelVolume v;
-  v.path = path;
-  const std::int64_t pages = TIFFNumberOfDirectories(t.get());
-  if (pages < 1 || !g_tiff_message.empty()) fail(path, with_libtiff("page chain damaged or empty (truncated?)"));
-  const PageInfo first = page_info(t.get(), path + ": page 0");
-  v.file_type = first.type;
-  const std::int64_t declared = read_geometry(t.get(), v);
-  if (declared > 0 && declared != pages)
-    fail(path, "tag ImageDescription: images=" + std::to_string(declared) + " but the file holds " +
-                   std::to_string(pages) + " pages (truncated?)");
-  v.dims = {first.width, first.height, pages};
-  v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
-  for (std::int64_t z = 0; z < pages; ++z) {
-    const std::string where = path + ": page " + std::to_string(z);
-    if (z > 0 && !TIFFSetDirectory(t.get(), static_cast<tdir_t>(z))) fail(where, with_libtiff("cannot be read"));
-    const PageInfo p = page_info(t.get(), where);
-    if (p.width != first.width || p.height != first.height)
-      fail(where, "size " + std::to_string(p.width) + "x" + std::to_string(p.height) + " differs from page 0's " +
-                      std::to_string(first.width) + "x" + std::to_string(first.height));
-    if (p.type != first.type)
-      fail(where, std::string("sample type ") + to_string(p.type) + " differs from page 0's " + to_string(first.type));
-    read_page(t.get(), p, v, z, where);
-  }
-  return v;
-}
+namespace {
 
-LabelVolume read_tiff_folder(const std::string& dir) {
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ext == ".tif" || ext == ".tiff") files.push_back(e.path().string());
+// A multi-page TIFF, one page a slice.
+class TiffSliceReader : public SliceReader {
+ public:
+  TiffSliceReader(const std::string& path, const ReadOptions& o) : t_(open_read(path)) {
+    header_.path = path;
+    const std::int64_t pages = TIFFNumberOfDirectories(t_.get());
+    if (pages < 1 || !g_tiff_message.empty()) fail(path, with_libtiff("page chain damaged or empty (truncated?)"));
+    first_ = page_info(t_.get(), path + ": page 0");
+    header_.file_type = first_.type;
+    const std::int64_t declared = read_geometry(t_.get(), header_);
+    if (declared > 0 && declared != pages)
+      fail(path, "tag ImageDescription: images=" + std::to_string(declared) + " but the file holds " +
+                     std::to_string(pages) + " pages (truncated?)");
+    header_.dims = {first_.width, first_.height, pages};
+    finish(header_, o);
   }
-  if (files.empty()) fail(dir, "folder holds no .tif/.tiff slices");
-  std::sort(files.begin(), files.end(), natural_less);
-  LabelVolume v;
-  v.path = dir;
-  PageInfo first;
-  for (std::size_t z = 0; z < files.size(); ++z) {
-    TiffPtr t = open_read(files[z]);
+  void read_slice(std::uint32_t* out) override {
+    const std::string where = header_.path + ": page " + std::to_string(z_);
+    if (z_ >= header_.dims[2]) fail(where, "read past the last page");
+    if (z_ > 0 && !TIFFReadDirectory(t_.get())) fail(where, with_libtiff("cannot be read"));
+    const PageInfo p = page_info(t_.get(), where);
+    if (p.width != first_.width || p.height != first_.height)
+      fail(where, "size " + std::to_string(p.width) + "x" + std::to_string(p.height) + " differs from page 0's " +
+                      std::to_string(first_.width) + "x" + std::to_string(first_.height));
+    if (p.type != first_.type)
+      fail(where, std::string("sample type ") + to_string(p.type) + " differs from page 0's " + to_string(first_.type));
+    read_page(t_.get(), p, out, where);
+    ++z_;
+  }
+
+ private:
+  TiffPtr t_;
+  PageInfo first_;
+  std::int64_t z_ = 0;
+};
+
+// A folder of single-page TIFF slices in natural name order.
+class TiffFolderSliceReader : public SliceReader {
+ public:
+  TiffFolderSliceReader(const std::string& dir, const ReadOptions& o) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (!e.is_regular_file()) continue;
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (ext == ".tif" || ext == ".tiff") files_.push_back(e.path().string());
+    }
+    if (files_.empty()) fail(dir, "folder holds no .tif/.tiff slices");
+    std::sort(files_.begin(), files_.end(), natural_less);
+    header_.path = dir;
+    TiffPtr t = open_first(0);
+    header_.file_type = first_.type;
+    read_geometry(t.get(), header_);
+    header_.dims = {first_.width, first_.height, static_cast<std::int64_t>(files_.size())};
+    finish(header_, o);
+  }
+  void read_slice(std::uint32_t* out) override {
+    if (z_ >= header_.dims[2]) fail(header_.path, "read past the last slice");
+    const std::string& f = files_[static_cast<std::size_t>(z_)];
+    TiffPtr t = open_first(z_);
+    const PageInfo p = page_info(t.get(), f);
+    if (p.width != first_.width || p.height != first_.height)
+      fail(f, "size " + std::to_string(p.width) + "x" + std::to_string(p.height) + " differs from the first slice's " +
+                  std::to_string(first_.width) + "x" + std::to_string(first_.height) + " (" + files_[0] + ")");
+    if (p.type != first_.type)
+      fail(f, std::string("sample type ") + to_string(p.type) + " differs from the first slice's " + to_string(first_.type));
+    read_page(t.get(), p, out, f);
+    ++z_;
+  }
+
+ private:
+  // Opens slice z's file, which must hold one page; slice 0 also sets first_.
+  TiffPtr open_first(std::int64_t z) {
+    const std::string& f = files_[static_cast<std::size_t>(z)];
+    TiffPtr t = open_read(f);
     const std::int64_t pages = TIFFNumberOfDirectories(t.get());
     if (pages != 1 || !g_tiff_message.empty())
-      fail(files[z], "has " + std::to_string(pages) + " pages; a folder of slices wants one page per file");
-    const PageInfo p = page_info(t.get(), files[z]);
-    if (z == 0) {
-      first = p;
-      v.file_type = p.type;
-      read_geometry(t.get(), v);
-      v.dims = {p.width, p.height, static_cast<std::int64_t>(files.size())};
-      v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
-    } else if (p.width != first.width || p.height != first.height) {
-      fail(files[z], "size " + std::to_string(p.width) + "x" + std::to_string(p.height) + " differs from the first slice's " +
-                         std::to_string(first.width) + "x" + std::to_string(first.height) + " (" + files[0] + ")");
-    } else if (p.type != first.type) {
-      fail(files[z], std::string("sample type ") + to_string(p.type) + " differs from the first slice's " + to_string(first.type));
-    }
-    read_page(t.get(), p, v, static_cast<std::int64_t>(z), files[z]);
+      fail(f, "has " + std::to_string(pages) + " pages; a folder of slices wants one page per file");
+    if (z == 0) first_ = page_info(t.get(), f);
+    return t;
   }
-  return v;
+
+  std::vector<std::string> files_;
+  PageInfo first_;
+  std::int64_t z_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<SliceReader> open_tiff(const std::string& path, const ReadOptions& o) {
+  return std::make_unique<TiffSliceReader>(path, o);
+}
+
+std::unique_ptr<SliceReader> open_tiff_folder(const std::string& dir, const ReadOptions& o) {
+  return std::make_unique<TiffFolderSliceReader>(dir, o);
 }
 
 void write_tiff(const LabelVolume& v, const std::string& path, const WriteOptions& o) {

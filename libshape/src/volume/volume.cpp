@@ -120,30 +120,117 @@ void check_size(const std::string& path, std::int64_t have, std::int64_t offset,
                    " (wrong dimensions or type?)");
 }
 
-// Reads the samples from `offset` to the end of the file (whose size must match) into v.labels,
-// a chunk at a time.
-void read_samples(const std::string& path, std::int64_t offset, LabelVolume& v, SampleType type, ByteOrder order) {
-  check_size(path, file_size(path), offset, v, type);
-  v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
-  in.seekg(offset);
-  const int nb = bytes_of(type);
-  std::vector<unsigned char> buf(static_cast<std::size_t>(std::min(kChunkSamples, v.voxels()) * nb));
-  for (std::int64_t first = 0; first < v.voxels(); first += kChunkSamples) {
-    const std::int64_t count = std::min(kChunkSamples, v.voxels() - first);
-    in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(count * nb));
-    if (in.gcount() != count * nb)
-      fail(path, "truncated while reading: samples stop at byte " + std::to_string(offset + first * nb + in.gcount()));
-    detail::decode_samples(buf.data(), count, type, order, v, offset + first * nb, first);
+// Where and how the samples of a raw or NRRD file lie.
+struct SampleLayout {
+  std::string data_path;
+  std::int64_t offset = 0;
+  SampleType type = SampleType::U8;
+  ByteOrder order = ByteOrder::Little;
+  bool gzip = false;
+};
+
+// The samples from `offset` (to the end of the file, whose size must match; or a gzip/zlib
+// stream that must hold exactly the samples), one slice at a time.
+class SampleSliceReader : public SliceReader {
+ public:
+  SampleSliceReader(LabelVolume header, SampleLayout l) : l_(std::move(l)) {
+    header_ = std::move(header);
+    const std::string& path = l_.data_path;
+    if (!l_.gzip) {
+      check_size(path, file_size(path), l_.offset, header_, l_.type);
+    } else if (l_.offset > file_size(path)) {
+      fail(path, "truncated: no gzip data after the header");
+    }
+    in_.open(path, std::ios::binary);
+    if (!in_) fail(path, std::string("cannot open: ") + std::strerror(errno));
+    in_.seekg(l_.offset);
+    nb_ = bytes_of(l_.type);
+    slice_ = header_.dims[0] * header_.dims[1];
+    want_ = header_.voxels() * nb_;
+    buf_.resize(static_cast<std::size_t>(slice_ * nb_));
+    if (l_.gzip) {
+      src_.resize(1 << 20);
+      if (inflateInit2(&zs_, 15 + 32) != Z_OK) fail(path, "zlib cannot start");  // 32: gzip or zlib header
+      zlib_open_ = true;
+    }
   }
-}
+  ~SampleSliceReader() override {
+    if (zlib_open_) inflateEnd(&zs_);
+  }
+
+  void read_slice(std::uint32_t* out) override {
+    const std::string& path = l_.data_path;
+    const std::int64_t bytes = slice_ * nb_;
+    if (produced_ + bytes > want_) fail(header_.path, "read past the last slice");
+    if (!l_.gzip) {
+      in_.read(reinterpret_cast<char*>(buf_.data()), static_cast<std::streamsize>(bytes));
+      if (in_.gcount() != bytes)
+        fail(path, "truncated while reading: samples stop at byte " +
+                       std::to_string(l_.offset + produced_ + in_.gcount()));
+      detail::decode_samples(buf_.data(), slice_, l_.type, l_.order, out, header_.path, l_.offset + produced_,
+                             produced_ / nb_);
+      produced_ += bytes;
+      return;
+    }
+    zs_.next_out = buf_.data();
+    zs_.avail_out = static_cast<uInt>(bytes);
+    while (zs_.avail_out > 0) {
+      if (zs_.avail_in == 0 && !eof_) refill();
+      rc_ = inflate(&zs_, Z_NO_FLUSH);
+      if (rc_ == Z_DATA_ERROR || rc_ == Z_NEED_DICT || rc_ == Z_MEM_ERROR) corrupt();
+      if (rc_ == Z_STREAM_END) break;
+      if (rc_ == Z_BUF_ERROR && zs_.avail_in == 0 && eof_) break;  // input ended before the samples
+    }
+    const std::int64_t got = bytes - zs_.avail_out;
+    if (got < bytes)
+      fail(path, "truncated gzip data: " + std::to_string(produced_ + got) + " of " + std::to_string(want_) +
+                     " bytes of samples decompressed from the data starting at offset " + std::to_string(l_.offset));
+    detail::decode_samples(buf_.data(), slice_, l_.type, l_.order, out, header_.path, produced_, produced_ / nb_);
+    produced_ += bytes;
+    if (produced_ == want_) check_end();
+  }
+
+ private:
+  void refill() {
+    in_.read(reinterpret_cast<char*>(src_.data()), static_cast<std::streamsize>(src_.size()));
+    zs_.next_in = src_.data();
+    zs_.avail_in = static_cast<uInt>(in_.gcount());
+    eof_ = in_.gcount() == 0 || !in_;
+  }
+  [[noreturn]] void corrupt() {
+    fail(l_.data_path, "gzip data corrupt at compressed byte " +
+                           std::to_string(l_.offset + static_cast<std::int64_t>(zs_.total_in)) +
+                           (zs_.msg ? " (" + std::string(zs_.msg) + ")" : ""));
+  }
+  // Every sample is in: the stream must end here.
+  void check_end() {
+    if (rc_ == Z_STREAM_END) return;
+    if (zs_.avail_in == 0 && !eof_) refill();
+    unsigned char extra;
+    zs_.next_out = &extra;
+    zs_.avail_out = 1;
+    rc_ = inflate(&zs_, Z_NO_FLUSH);
+    if (rc_ == Z_DATA_ERROR) corrupt();
+    if (rc_ != Z_STREAM_END && zs_.avail_out == 0)
+      fail(l_.data_path, "size mismatch: the gzip data holds more than the " + std::to_string(want_) +
+                             " bytes the header's sizes and type give");
+  }
+
+  SampleLayout l_;
+  std::ifstream in_;
+  int nb_ = 1;
+  std::int64_t slice_ = 0, want_ = 0, produced_ = 0;  // bytes of samples decoded so far
+  std::vector<unsigned char> buf_, src_;
+  z_stream zs_{};
+  bool zlib_open_ = false, eof_ = false;
+  int rc_ = Z_OK;
+};
 
 // ---- raw ----------------------------------------------------------------------------------
 
 constexpr const char* kRawMagic = "grains-raw 1";
 
-LabelVolume read_raw(const std::string& path, const ReadOptions& o) {
+LabelVolume read_raw(const std::string& path, const ReadOptions& o, SampleLayout& layout) {
   const std::string bytes = read_head(path, 65536);
   LabelVolume v;
   v.path = path;
@@ -199,7 +286,7 @@ LabelVolume read_raw(const std::string& path, const ReadOptions& o) {
     if (offset < 0) fail(path, "raw offset " + std::to_string(offset) + " is negative");
   }
   v.file_type = type;
-  read_samples(path, offset, v, type, order);
+  layout = {path, offset, type, order, false};
   return v;
 }
 
@@ -220,75 +307,7 @@ void write_raw(const LabelVolume& v, const std::string& path, const WriteOptions
 
 // ---- NRRD ---------------------------------------------------------------------------------
 
-// Inflates the gzip (or zlib) stream that starts at `offset` into v.labels, a chunk at a time.
-void inflate_samples(const std::string& path, std::int64_t offset, LabelVolume& v, SampleType type, ByteOrder order) {
-  v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
-  in.seekg(offset);
-  const int nb = bytes_of(type);
-  const std::int64_t want = v.voxels() * nb;
-  std::vector<unsigned char> src(1 << 20);
-  std::vector<unsigned char> out(static_cast<std::size_t>(std::min(kChunkSamples, v.voxels()) * nb));
-  z_stream zs{};
-  if (inflateInit2(&zs, 15 + 32) != Z_OK) fail(path, "zlib cannot start");  // 32: gzip or zlib header
-  std::int64_t produced = 0;  // bytes of samples decoded so far
-  int rc = Z_OK;
-  bool eof = false;
-  auto finish = [&](const std::string& what) {
-    const std::string msg = zs.msg ? zs.msg : "";
-    const auto consumed = zs.total_in;
-    inflateEnd(&zs);
-    if (what == "corrupt")
-      fail(path, "gzip data corrupt at compressed byte " + std::to_string(offset + static_cast<std::int64_t>(consumed)) +
-                     (msg.empty() ? "" : " (" + msg + ")"));
-    if (what == "truncated")
-      fail(path, "truncated gzip data: " + std::to_string(produced) + " of " + std::to_string(want) +
-                     " bytes of samples decompressed from the data starting at offset " + std::to_string(offset));
-    if (what == "long")
-      fail(path, "size mismatch: the gzip data holds more than the " + std::to_string(want) +
-                     " bytes the header's sizes and type give");
-  };
-  while (produced < want) {
-    const std::int64_t chunk = std::min<std::int64_t>(static_cast<std::int64_t>(out.size()), want - produced);
-    zs.next_out = out.data();
-    zs.avail_out = static_cast<uInt>(chunk);
-    while (zs.avail_out > 0) {
-      if (zs.avail_in == 0 && !eof) {
-        in.read(reinterpret_cast<char*>(src.data()), static_cast<std::streamsize>(src.size()));
-        zs.next_in = src.data();
-        zs.avail_in = static_cast<uInt>(in.gcount());
-        eof = in.gcount() == 0 || !in;
-      }
-      rc = inflate(&zs, Z_NO_FLUSH);
-      if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT || rc == Z_MEM_ERROR) finish("corrupt");
-      if (rc == Z_STREAM_END) break;
-      if (rc == Z_BUF_ERROR && zs.avail_in == 0 && eof) break;  // input ended before the samples
-    }
-    const std::int64_t got = chunk - zs.avail_out;
-    const std::int64_t samples = got / nb;
-    if (samples > 0) detail::decode_samples(out.data(), samples, type, order, v, produced, produced / nb);
-    produced += got;
-    if (got < chunk) finish("truncated");
-  }
-  // Every sample is in: the stream must end here.
-  if (rc != Z_STREAM_END) {
-    if (zs.avail_in == 0 && !eof) {
-      in.read(reinterpret_cast<char*>(src.data()), static_cast<std::streamsize>(src.size()));
-      zs.next_in = src.data();
-      zs.avail_in = static_cast<uInt>(in.gcount());
-    }
-    unsigned char extra;
-    zs.next_out = &extra;
-    zs.avail_out = 1;
-    rc = inflate(&zs, Z_NO_FLUSH);
-    if (rc == Z_DATA_ERROR) finish("corrupt");
-    if (rc != Z_STREAM_END && zs.avail_out == 0) finish("long");
-  }
-  inflateEnd(&zs);
-}
-
-LabelVolume read_nrrd(const std::string& path, const ReadOptions&) {
+LabelVolume read_nrrd(const std::string& path, const ReadOptions&, SampleLayout& layout) {
   // The header ends at the first empty line; 1 MiB is far more than any header needs.
   const std::string bytes = read_head(path, 1 << 20);
   if (bytes.rfind("NRRD000", 0) != 0 || bytes.size() < 8 || bytes[7] < '1' || bytes[7] > '5')
@@ -388,12 +407,7 @@ LabelVolume read_nrrd(const std::string& path, const ReadOptions&) {
     fail(path, "NRRD header does not end with an empty line (no data follows)");
   }
   offset += byte_skip;
-  if (encoding == "raw") {
-    read_samples(data_path, offset, v, type, order);
-  } else {
-    if (offset > file_size(data_path)) fail(data_path, "truncated: no gzip data after the header");
-    inflate_samples(data_path, offset, v, type, order);
-  }
+  layout = {data_path, offset, type, order, encoding != "raw"};
   return v;
 }
 
@@ -441,8 +455,8 @@ ByteOrder host_order() { return host_little() ? ByteOrder::Little : ByteOrder::B
 
 void fail(const std::string& path, const std::string& what) { throw VolumeError(path + ": " + what); }
 
-void decode_samples(const unsigned char* b, std::int64_t count, SampleType type, ByteOrder order, LabelVolume& v,
-                    std::int64_t data_offset, std::int64_t first) {
+void decode_samples(const unsigned char* b, std::int64_t count, SampleType type, ByteOrder order, std::uint32_t* out,
+                    const std::string& path, std::int64_t data_offset, std::int64_t first) {
   const int n = bytes_of(type);
   const bool swap = (order == ByteOrder::Little) != host_little();
   const bool is_signed = type == SampleType::I8 || type == SampleType::I16 || type == SampleType::I32;
@@ -460,9 +474,9 @@ void decode_samples(const unsigned char* b, std::int64_t count, SampleType type,
       case SampleType::I32: { std::int32_t x; std::memcpy(&x, s, 4); val = x; break; }
     }
     if (is_signed && val < 0)
-      fail(v.path, "byte offset " + std::to_string(data_offset + i * n) + " (voxel " + std::to_string(first + i) +
+      fail(path, "byte offset " + std::to_string(data_offset + i * n) + " (voxel " + std::to_string(first + i) +
                        "): label " + std::to_string(val) + " is negative");
-    v.labels[static_cast<std::size_t>(first + i)] = static_cast<std::uint32_t>(val);
+    out[i] = static_cast<std::uint32_t>(val);
   }
 }
 
@@ -606,22 +620,65 @@ std::optional<SampleType> parse_sample_type(const std::string& s0) {
   return std::nullopt;
 }
 
-LabelVolume read_volume(const std::string& path, const ReadOptions& o) {
+namespace {
+
+// VTK reads a .vti whole; its slices are handed out from memory.
+class WholeSliceReader : public SliceReader {
+ public:
+  explicit WholeSliceReader(LabelVolume v) { header_ = std::move(v); }
+  void read_slice(std::uint32_t* out) override {
+    const std::int64_t n = header_.dims[0] * header_.dims[1];
+    if (z_ >= header_.dims[2]) fail(header_.path, "read past the last slice");
+    std::copy_n(header_.labels.begin() + z_ * n, n, out);
+    ++z_;
+  }
+  LabelVolume take() { return std::move(header_); }
+
+ private:
+  std::int64_t z_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<SliceReader> open_volume(const std::string& path, const ReadOptions& o) {
   std::error_code ec;
   if (!fs::exists(path, ec)) fail(path, "no such file or directory");
-  LabelVolume v;
+  std::unique_ptr<SliceReader> r;
+  SampleLayout layout;
+  // The header is checked (and the options applied) before any sample is read.
+  auto checked = [&](LabelVolume v) {
+    v.path = path;
+    detail::finish(v, o);
+    return v;
+  };
   switch (format_of(path)) {
-    case VolumeFormat::Raw: v = read_raw(path, o); break;
-    case VolumeFormat::Nrrd: v = read_nrrd(path, o); break;
-    case VolumeFormat::Vti: v = detail::read_vti(path); break;
-    case VolumeFormat::Tiff: v = detail::read_tiff(path); break;
-    case VolumeFormat::TiffFolder: v = detail::read_tiff_folder(path); break;
+    case VolumeFormat::Raw: {
+      LabelVolume h = checked(read_raw(path, o, layout));
+      r = std::make_unique<SampleSliceReader>(std::move(h), layout);
+      break;
+    }
+    case VolumeFormat::Nrrd: {
+      LabelVolume h = checked(read_nrrd(path, o, layout));
+      r = std::make_unique<SampleSliceReader>(std::move(h), layout);
+      break;
+    }
+    case VolumeFormat::Vti: r = std::make_unique<WholeSliceReader>(checked(detail::read_vti(path))); break;
+    case VolumeFormat::Tiff: r = detail::open_tiff(path, o); break;
+    case VolumeFormat::TiffFolder: r = detail::open_tiff_folder(path, o); break;
     case VolumeFormat::Unknown:
       fail(path, "unknown volume format \"" + fs::path(path).extension().string() +
                      "\" (known: .raw .nrrd .nhdr .vti .tif .tiff, or a folder of .tif slices)");
   }
-  v.path = path;
-  detail::finish(v, o);
+  return r;
+}
+
+LabelVolume read_volume(const std::string& path, const ReadOptions& o) {
+  std::unique_ptr<SliceReader> r = open_volume(path, o);
+  if (auto* whole = dynamic_cast<WholeSliceReader*>(r.get())) return whole->take();
+  LabelVolume v = r->header();
+  v.labels.assign(static_cast<std::size_t>(v.voxels()), 0);
+  const std::int64_t n = v.dims[0] * v.dims[1];
+  for (std::int64_t z = 0; z < v.dims[2]; ++z) r->read_slice(v.labels.data() + z * n);
   return v;
 }
 

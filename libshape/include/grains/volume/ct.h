@@ -37,6 +37,8 @@ struct CtResult {
   std::vector<std::uint32_t> cut_labels, small_labels;
   std::vector<CtFailure> failures;  // fits or surfaces that failed (the others go on)
   double seconds = 0;
+  // ct_library_streamed: the most z slices held at once (the whole path holds dims[2]).
+  std::int64_t peak_slices = 0;
 };
 
 // `progress(done, total)` is called once with done = 0, then after each grain (from worker
@@ -44,7 +46,20 @@ struct CtResult {
 CtResult ct_library(const LabelVolume& v, const CtOptions& options,
                     const std::function<void(std::size_t, std::size_t)>& progress = {});
 
+// The same library from a volume file without holding it whole: a first pass over its slices
+// collects every label's box and moments (LabelBoxScanner); a second pass keeps only the slices
+// that grains not yet handed out still need, and hands each grain to a worker as soon as its
+// padded box is in. Memory: about the largest grain's padded z extent plus the z span of the
+// grains in flight, times one slice. Throws VolumeError for an unreadable file (before any fit
+// when the damage is found by the first pass); `header` (if given) receives the volume's.
+CtResult ct_library_streamed(const std::string& path, const ReadOptions& read, const CtOptions& options,
+                             const std::function<void(std::size_t, std::size_t)>& progress = {},
+                             LabelVolume* header = nullptr);
+
 // One grain: surface, scan checks, fit, descriptors; throws what the steps throw.
 library::Particle ct_particle(const LabelVolume& v, const LabelBox& box, const CtOptions& options);
+// The same from the volume's geometry and the slices of the grain's padded box (grain_surface).
+library::Particle ct_particle(const LabelVolume& geometry, const SliceSource& slice, const LabelBox& box,
+                              const CtOptions& options);
 
 }  // namespace grains::volume

@@ -5,6 +5,8 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +28,25 @@ struct LabelBox {
 // Every label other than `background`, sorted by label.
 std::vector<LabelBox> label_boxes(const LabelVolume& v, std::uint32_t background = 0);
 
+// label_boxes fed one z slice at a time, for a volume not held whole: the same boxes.
+class LabelBoxScanner {
+ public:
+  LabelBoxScanner(const std::array<std::int64_t, 3>& dims, std::uint32_t background);
+  // Slice k (nx * ny labels, x fastest); slices come in order k = 0, 1, ..., nz - 1.
+  void add_slice(std::int64_t k, const std::uint32_t* slice);
+  std::vector<LabelBox> finish();
+
+ private:
+  std::array<std::int64_t, 3> dims_;
+  std::uint32_t background_, last_;
+  std::size_t last_slot_ = 0;
+  // Labels are usually dense (1..N) but need not be: a map from label to slot keeps memory at
+  // the number of grains.
+  std::map<std::uint32_t, std::size_t> slot_;
+  std::vector<LabelBox> boxes_;
+  std::vector<Vec3> ref_;
+};
+
 struct SurfaceOptions {
   // Gaussian smoothing of the grain's 0/1 mask before the 1/2 isosurface, in voxels: what
   // turns the staircase into a sub-voxel surface (the Sand Atlas' area uses 0.75 too).
@@ -40,6 +61,13 @@ struct SurfaceOptions {
   std::size_t max_vertices = 5000;
 };
 
+// Voxels the surface reads around a grain's box on every side (the smoothing's reach and the
+// contour's margin): the padded box is what a grain needs of the volume.
+int surface_pad(const SurfaceOptions& options);
+
+// The labels of z slice k (nx * ny, x fastest), for a volume not held whole.
+using SliceSource = std::function<const std::uint32_t*(std::int64_t k)>;
+
 struct GrainSurface {
   std::vector<Vec3> vertices;  // physical (specimen-frame) coordinates
   std::vector<std::array<int, 3>> triangles;
@@ -49,6 +77,10 @@ struct GrainSurface {
 // contoured at 1/2 by VTK's flying edges, decimated above max_vertices, wound outward, then
 // (preserve_volume) offset to the voxel volume. Throws VolumeError if it is empty.
 GrainSurface grain_surface(const LabelVolume& v, const LabelBox& box, const SurfaceOptions& options = {});
+// The same from `geometry` (dims, spacing, origin, path; its labels unused) and the slices of
+// the padded box (k from max(0, lo - pad) to min(nz - 1, hi + pad)) handed by `slice`.
+GrainSurface grain_surface(const LabelVolume& geometry, const SliceSource& slice, const LabelBox& box,
+                           const SurfaceOptions& options = {});
 
 // Voxel-based descriptors with the Sand Atlas' definitions (checked against its tables):
 // volume = voxel count x voxel volume; equivalent diameter (6V/pi)^(1/3); inertia-ellipsoid

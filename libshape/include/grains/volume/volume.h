@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -70,6 +71,25 @@ struct ReadOptions {
 
 // Reads any supported format (by format_of). Negative labels and spacings <= 0 are errors.
 LabelVolume read_volume(const std::string& path, const ReadOptions& options = {});
+
+// A volume read one z slice at a time, for volumes too large to hold whole (grains ct): it
+// holds one slice's decoding buffers. raw, NRRD (raw or gzip) and TIFF stream from the file;
+// VTI is read whole by VTK and then handed out a slice at a time. read_volume is this reader's
+// slices stacked, so both give the same labels and the same errors.
+class SliceReader {
+ public:
+  virtual ~SliceReader() = default;
+  // dims, spacing, origin (the options applied), path and file_type; `labels` stays empty.
+  const LabelVolume& header() const { return header_; }
+  // Decodes the next slice (z = 0, 1, ...) into out[0 .. nx*ny), x fastest. Throws VolumeError
+  // for damaged data, naming the file and where, as read_volume does.
+  virtual void read_slice(std::uint32_t* out) = 0;
+
+ protected:
+  LabelVolume header_;
+};
+// Opens `path` (any supported format) for reading slice by slice; the header is checked here.
+std::unique_ptr<SliceReader> open_volume(const std::string& path, const ReadOptions& options = {});
 
 struct WriteOptions {
   SampleType type = SampleType::U16;  // must hold the largest label

@@ -1,0 +1,105 @@
+// grains ct's streamed path (ct_library_streamed: the file read twice a slice at a time, a
+// grain handed out as soon as its padded box is in) against the whole-volume path
+// (read_volume + ct_library): the same library, byte for byte, from every streamed format,
+// while holding fewer slices than the volume has.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "grains/library/library.h"
+#include "grains/volume/ct.h"
+#include "grains/volume/synthetic.h"
+
+namespace fs = std::filesystem;
+using namespace grains;
+using namespace grains::volume;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::path(GRAINS_BINARY_DIR) / "test_scratch" / "volume_stream";
+  fs::create_directories(d);
+  return d / name;
+}
+
+// Drops the fit's clock readings (time_s, solve_time_s): everything else must match.
+void drop_times(nlohmann::json& j) {
+  if (j.is_object()) {
+    j.erase("time_s");
+    j.erase("solve_time_s");
+  }
+  if (j.is_structured())
+    for (auto& x : j) drop_times(x);
+}
+
+// The library and the failures as one text, paths replaced by a placeholder (the library
+// names its source file).
+std::string text(const CtResult& r, const std::string& path) {
+  nlohmann::json j = library::to_json(r.library);
+  drop_times(j);
+  std::string s = j.dump(1);
+  for (const auto& f : r.failures) s.append("\nlabel ").append(std::to_string(f.label)).append(": ").append(f.message);
+  for (std::size_t p; (p = s.find(path)) != std::string::npos;) s.replace(p, path.size(), "VOLUME");
+  return s;
+}
+
+}  // namespace
+
+TEST(CtStreamed, SameLibraryAsWholeVolumeFromEveryFormat) {
+  SpecimenOptions so;
+  so.dims = {36, 36, 150};
+  so.voxels_per_diameter = 12;
+  so.grains = 5;
+  so.touching = 0.5;
+  so.allow_cut = true;  // grains at z = 0 and nz - 1 clip their padded boxes
+  so.voxelise.seed = 4;
+  const SyntheticSpecimen sp = make_specimen(so);
+  ASSERT_GE(sp.grains.size(), 4u);
+  CtOptions co;
+  co.threads = 2;
+  co.include_cut = true;
+  co.fit.starts = 1;
+
+  const fs::path raw = scratch("s.raw"), tif = scratch("s.tif"), nrrd = scratch("s.nrrd");
+  WriteOptions w;
+  write_volume(sp.volume, raw.string(), VolumeFormat::Raw, w);
+  write_volume(sp.volume, tif.string(), VolumeFormat::Tiff, w);
+  w.gzip = true;
+  write_volume(sp.volume, nrrd.string(), VolumeFormat::Nrrd, w);
+
+  const CtResult whole = ct_library(read_volume(raw.string()), co);
+  ASSERT_GE(whole.library.particles.size(), 3u);
+  const std::string expect = text(whole, raw.string());
+
+  LabelVolume header;
+  const CtResult s = ct_library_streamed(raw.string(), {}, co, {}, &header);
+  EXPECT_EQ(header.dims, sp.volume.dims);
+  EXPECT_TRUE(header.labels.empty());
+  EXPECT_EQ(text(s, raw.string()), expect);
+  EXPECT_EQ(s.labels, whole.labels);
+  EXPECT_EQ(s.cut_labels, whole.cut_labels);
+  EXPECT_EQ(s.small_labels, whole.small_labels);
+  // Bounded: the window never held the whole volume (grains are about 22 padded slices tall).
+  EXPECT_GT(s.peak_slices, 0);
+  EXPECT_LT(s.peak_slices, sp.volume.dims[2] * 2 / 3);
+  RecordProperty("peak_slices", std::to_string(s.peak_slices));
+
+  // One worker and TIFF pages: the same library.
+  co.threads = 1;
+  EXPECT_EQ(text(ct_library_streamed(tif.string(), {}, co), tif.string()), expect);
+  // gzip NRRD, read a slice at a time, stacks to the specimen; streamed, its boxes are the same.
+  EXPECT_EQ(read_volume(nrrd.string()).labels, sp.volume.labels);
+  co.min_voxels = 1 << 30;  // every label small: both passes' reading, no fit
+  const CtResult g = ct_library_streamed(nrrd.string(), {}, co);
+  EXPECT_EQ(g.labels, whole.labels);
+  EXPECT_TRUE(g.library.particles.empty());
+
+  // A damaged file fails in the first pass, before any fit, with the reader's message.
+  fs::resize_file(raw, fs::file_size(raw) - 100);
+  try {
+    ct_library_streamed(raw.string(), {}, co);
+    FAIL() << "a truncated volume was accepted";
+  } catch (const VolumeError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.raw: truncated"), std::string::npos) << e.what();
+  }
+}
