@@ -1,9 +1,11 @@
 // grains ct's streamed path (ct_library_streamed: the file read twice a slice at a time, a
 // grain handed out as soon as its padded box is in) against the whole-volume path
-// (read_volume + ct_library): the same library, byte for byte, from every streamed format,
+// (read_volume + ct_library): the same library (numbers to 1e-12) from every streamed format,
 // while holding fewer slices than the volume has.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "grains/library/library.h"
@@ -22,25 +24,42 @@ fs::path scratch(const std::string& name) {
   return d / name;
 }
 
-// Drops the fit's clock readings (time_s, solve_time_s): everything else must match.
-void drop_times(nlohmann::json& j) {
-  if (j.is_object()) {
-    j.erase("time_s");
-    j.erase("solve_time_s");
+// Where two results differ ("" if nowhere): the same keys, strings and counts, numbers to
+// 1e-12 relative. Not bit for bit: the CGAL hull of the same points may triangulate coplanar
+// facets differently with the thread's random state (morphology/cgal_geometry.cpp), which
+// moves hull volumes and what follows from them in the last bits, in either path alike. The
+// fit's clock readings (time_s, solve_time_s) are skipped.
+std::string differ(const nlohmann::json& a, const nlohmann::json& b, const std::string& where) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    if (std::abs(x - y) <= 1e-12 * std::max({1.0, std::abs(x), std::abs(y)})) return "";
+    return where + ": " + a.dump() + " vs " + b.dump();
   }
-  if (j.is_structured())
-    for (auto& x : j) drop_times(x);
+  if (a.type() != b.type() || a.size() != b.size()) return where + ": " + a.dump().substr(0, 200) + " vs " + b.dump().substr(0, 200);
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (it.key() == "time_s" || it.key() == "solve_time_s") continue;
+      if (!b.contains(it.key())) return where + "." + it.key() + ": missing";
+      if (auto d = differ(it.value(), b.at(it.key()), where + "." + it.key()); !d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array()) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (auto d = differ(a[i], b[i], where + "[" + std::to_string(i) + "]"); !d.empty()) return d;
+    return "";
+  }
+  return a == b ? "" : where + ": " + a.dump().substr(0, 200) + " vs " + b.dump().substr(0, 200);
 }
 
-// The library and the failures as one text, paths replaced by a placeholder (the library
-// names its source file).
-std::string text(const CtResult& r, const std::string& path) {
-  nlohmann::json j = library::to_json(r.library);
-  drop_times(j);
-  std::string s = j.dump(1);
-  for (const auto& f : r.failures) s.append("\nlabel ").append(std::to_string(f.label)).append(": ").append(f.message);
+// The library and the failures, the volume's path replaced by a placeholder (the library names
+// its source file).
+nlohmann::json result(const CtResult& r, const std::string& path) {
+  std::string s = library::to_json(r.library).dump();
   for (std::size_t p; (p = s.find(path)) != std::string::npos;) s.replace(p, path.size(), "VOLUME");
-  return s;
+  nlohmann::json j = nlohmann::json::parse(s);
+  for (const auto& f : r.failures) j["failures"].push_back({f.label, f.message});
+  return j;
 }
 
 }  // namespace
@@ -59,6 +78,7 @@ TEST(CtStreamed, SameLibraryAsWholeVolumeFromEveryFormat) {
   co.threads = 2;
   co.include_cut = true;
   co.fit.starts = 1;
+  co.fit.max_points = 300;  // a stride subsample: a quicker fit, the same in both paths
 
   const fs::path raw = scratch("s.raw"), tif = scratch("s.tif"), nrrd = scratch("s.nrrd");
   WriteOptions w;
@@ -69,13 +89,13 @@ TEST(CtStreamed, SameLibraryAsWholeVolumeFromEveryFormat) {
 
   const CtResult whole = ct_library(read_volume(raw.string()), co);
   ASSERT_GE(whole.library.particles.size(), 3u);
-  const std::string expect = text(whole, raw.string());
+  const nlohmann::json expect = result(whole, raw.string());
 
   LabelVolume header;
   const CtResult s = ct_library_streamed(raw.string(), {}, co, {}, &header);
   EXPECT_EQ(header.dims, sp.volume.dims);
   EXPECT_TRUE(header.labels.empty());
-  EXPECT_EQ(text(s, raw.string()), expect);
+  EXPECT_EQ(differ(result(s, raw.string()), expect, "raw"), "");
   EXPECT_EQ(s.labels, whole.labels);
   EXPECT_EQ(s.cut_labels, whole.cut_labels);
   EXPECT_EQ(s.small_labels, whole.small_labels);
@@ -86,7 +106,7 @@ TEST(CtStreamed, SameLibraryAsWholeVolumeFromEveryFormat) {
 
   // One worker and TIFF pages: the same library.
   co.threads = 1;
-  EXPECT_EQ(text(ct_library_streamed(tif.string(), {}, co), tif.string()), expect);
+  EXPECT_EQ(differ(result(ct_library_streamed(tif.string(), {}, co), tif.string()), expect, "tif"), "");
   // gzip NRRD, read a slice at a time, stacks to the specimen; streamed, its boxes are the same.
   EXPECT_EQ(read_volume(nrrd.string()).labels, sp.volume.labels);
   co.min_voxels = 1 << 30;  // every label small: both passes' reading, no fit
