@@ -20,9 +20,13 @@ import sys
 import time
 
 import numpy as np
-from scipy.optimize import least_squares
-from scipy.spatial import ConvexHull, cKDTree
-from scipy.spatial.transform import Rotation
+
+try:
+    from scipy.optimize import least_squares
+    from scipy.spatial import ConvexHull, cKDTree
+    from scipy.spatial.transform import Rotation
+except ImportError as e:  # a bench-only dependency: `make deps` does not install it
+    sys.exit(f"fit_independent.py: needs SciPy ({e}); on Debian 12: apt-get install python3-scipy")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCANS = os.path.join(os.environ.get("SHARED", os.path.join(HERE, "..", "..", "shared")), "data", "scans")
