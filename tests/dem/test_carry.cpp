@@ -43,7 +43,12 @@ struct CarriedDepthCheck : Observer {
       const double d = w.pairs().depth[k];
       const double size = a.shape->max_radius() + b.shape->max_radius();
       ++checked;
-      if (d > h + 1e-12 * size) ++above, worst_above = std::max(worst_above, (d - h) / h);
+      // A contact solved this step (its stretch just began: left == stretch - 1) has the
+      // detector's depth, which may pass the support overlap by the solver's rounding; one
+      // taken from carried points may not pass it beyond the points' own rounding.
+      const bool solved = w.pairs().carry.empty() || w.pairs().carry[k].left == w.pairs().carry[k].stretch - 1;
+      const double slack = 1e-12 * size + (solved ? 1e-9 * h : 0.0);
+      if (d > h + slack) ++above, worst_above = std::max(worst_above, (d - h) / h);
       worst_below = std::max(worst_below, (h - d) / size);
     }
   }

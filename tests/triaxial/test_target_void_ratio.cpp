@@ -72,10 +72,13 @@ TEST_P(Reaches, TheRequestedVoidRatioAtTheConfiningStress) {
 
 // Two targets per group inside the range the friction spans for the specimen (0.5 down to
 // 0: spheres 1.0 / 0.86 with a collapse from 0.99 to 0.91 in between, ellipsoids
-// 0.95 / 0.72, superellipsoids 0.94 / 0.61, poly 0.96 / 0.63).
+// 0.95 / 0.72, superellipsoids 0.94 / 0.61, poly 0.96 / 0.63). The 100 spheres are
+// metastable: with the default steps a friction step may set off a collapse through the
+// band (whether it does moves with the last bits of the sums), so their cases take smaller
+// steps, as the failure message advises.
 INSTANTIATE_TEST_SUITE_P(
     TargetVoidRatio, Reaches,
-    ::testing::Values(Case{"spheres", 100, 0.90, ""},
+    ::testing::Values(Case{"spheres", 100, 0.90, "void_ratio = 0.90, factor = 0.9, relax = 0.3"},
                       Case{"ellipsoids", 50, 0.80, ""},
                       Case{"ellipsoids", 50, 0.88, "relative_density = 0.333333333333, e_min = 0.72, e_max = 0.96"},
                       Case{"superellipsoids", 50, 0.70, ""}, Case{"superellipsoids", 50, 0.85, ""},
@@ -100,7 +103,7 @@ struct StopAt : End {
 // where the uninterrupted one does (the lowered friction and the effect's state come back).
 TEST(TargetVoidRatio, ResumedFromACheckpointEndsAsTheUninterruptedRun) {
   const std::string scene = scene_of("spheres");
-  const auto o = overrides(100, "void_ratio = 0.88");
+  const auto o = overrides(100, "void_ratio = 0.88, factor = 0.85, relax = 0.4");
   Scene a = load_scene(scene, o);
   End whole;
   a.sim.run(&whole);

@@ -12,6 +12,7 @@
 #include <omp.h>
 
 #include "grains/dem/world.h"
+#include "dem/domain.h"
 
 namespace grains::dem {
 
@@ -19,6 +20,10 @@ namespace {
 inline std::uint64_t key(std::uint32_t i, std::uint32_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | j;
 }
+// A pair's place in the list: by its lower and higher local index, whichever grain is i.
+// The list is kept in this order (memory order: neighbours in space stay neighbours in the
+// contact loop), while each pair's roles follow the grains' ids (World::orient).
+inline std::uint64_t slot_key(std::uint32_t i, std::uint32_t j) { return i < j ? key(i, j) : key(j, i); }
 }  // namespace
 
 bool World::need_rebuild(const MotionBound& m) const {
@@ -154,23 +159,30 @@ void World::build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uin
   }
 }
 
-void World::spatial_sort() {
-  const std::size_t n = p.size();
-  if (n < 2) return;
-  Vec3 lo = p.x[0];
+std::vector<std::uint64_t> World::spatial_keys(const std::vector<Vec3>& x, const std::vector<double>& radius,
+                                               std::size_t n) const {
+  std::vector<std::uint64_t> keys(n);
+  if (n == 0) return keys;
+  Vec3 lo = x[0];
   double rmax = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    lo = lo.cwiseMin(p.x[k]);
-    rmax = std::max(rmax, p.radius[k]);
+    lo = lo.cwiseMin(x[k]);
+    rmax = std::max(rmax, radius[k]);
   }
   const double cell = std::max(2 * rmax + skin_, 1e-300);
-  std::vector<std::uint64_t> keys(n);
   for (std::size_t k = 0; k < n; ++k) {
     // Cells in z-y-x order: neighbours in memory are neighbours in space (along x at least).
-    const auto c = ((p.x[k] - lo) / cell).cast<long>();
+    const auto c = ((x[k] - lo) / cell).cast<long>();
     keys[k] = (static_cast<std::uint64_t>(c.z()) << 42) | (static_cast<std::uint64_t>(c.y()) << 21) |
               static_cast<std::uint64_t>(c.x());
   }
+  return keys;
+}
+
+void World::spatial_sort() {
+  const std::size_t n = p.size();
+  if (n < 2) return;
+  const std::vector<std::uint64_t> keys = spatial_keys(p.x.vector(), p.radius.vector(), n);
   std::vector<std::uint32_t> perm(n);
   std::iota(perm.begin(), perm.end(), 0u);
   std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
@@ -200,15 +212,14 @@ void World::spatial_sort() {
       for (std::size_t k = 0; k < n; ++k) out[w * n + k] = col[w * n + perm[k]];
     col.swap(out);
   });
-  // Pair state: renumber, keep i < j (the state follows the grains' roles), re-sort.
+  // Pair state: renumber (the roles stay with the grains' ids), re-sort by slot.
   const std::size_t np = pairs_.size();
   std::vector<std::uint64_t> keys2(np);
   std::vector<std::uint32_t> order(np);
   for (std::size_t k = 0; k < np; ++k) {
     pairs_.i[k] = inv[pairs_.i[k]];
     pairs_.j[k] = inv[pairs_.j[k]];
-    if (pairs_.i[k] > pairs_.j[k]) pairs_.swap_roles(k);
-    keys2[k] = key(pairs_.i[k], pairs_.j[k]);
+    keys2[k] = slot_key(pairs_.i[k], pairs_.j[k]);
     order[k] = static_cast<std::uint32_t>(k);
   }
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys2[a] < keys2[b]; });
@@ -226,6 +237,10 @@ void World::spatial_sort() {
 }
 
 void World::rebuild_neighbours() {
+  if (dd_) {
+    dd_->rebuild(*this);  // migration, ghosts, then the list (domain.cpp)
+    return;
+  }
   if (x_at_build_.size() == p.size() && opt.sort_every > 0 && ++rebuilds_since_sort_ >= opt.sort_every) {
     rebuilds_since_sort_ = 0;
     spatial_sort();
@@ -240,16 +255,28 @@ void World::rebuild_neighbours() {
   next.resize(ni.size(), fric, uses_support_cache(), uses_carry());
   next.i = std::move(ni);
   next.j = std::move(nj);
-  // Carry the state of pairs that stay candidates (both lists sorted by (i, j)).
+  // Each pair's roles by the grains' ids (World::orient), then the state of pairs that stay
+  // candidates carried over (both lists in slot order).
+  for (std::size_t k = 0; k < next.size(); ++k)
+    if (p.id[next.i[k]] > p.id[next.j[k]]) std::swap(next.i[k], next.j[k]);
   std::size_t o = 0;
   const std::size_t no = pairs_.size();
   for (std::size_t k = 0; k < next.size(); ++k) {
-    const std::uint64_t kk = key(next.i[k], next.j[k]);
-    while (o < no && key(pairs_.i[o], pairs_.j[o]) < kk) ++o;
-    if (o < no && key(pairs_.i[o], pairs_.j[o]) == kk) next.copy_state(k, pairs_, o);
+    const std::uint64_t kk = slot_key(next.i[k], next.j[k]);
+    while (o < no && slot_key(pairs_.i[o], pairs_.j[o]) < kk) ++o;
+    if (o < no && slot_key(pairs_.i[o], pairs_.j[o]) == kk) next.copy_state(k, pairs_, o);
   }
   pairs_ = std::move(next);
-  // Per-particle list of its pairs, in pair order: the reduction sums in this fixed order.
+  index_pairs();
+  x_at_build_ = p.x.vector();
+  radius_at_build_ = p.radius.vector();
+  ++stats.rebuilds;
+}
+
+void World::index_pairs() {
+  // Per-particle list of its pairs, by the other grain's id: the reduction sums each grain's
+  // contacts in this order, which is the same whatever the grains' places in memory (the
+  // spatial sort, the thread split, the ranks of a decomposed run).
   const std::size_t n = p.size();
   off_.assign(n + 1, 0);
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
@@ -263,9 +290,13 @@ void World::rebuild_neighbours() {
     ref_[fill[pairs_.i[k]]++] = static_cast<std::uint32_t>(2 * k);
     ref_[fill[pairs_.j[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
   }
-  x_at_build_ = p.x.vector();
-  radius_at_build_ = p.radius.vector();
-  ++stats.rebuilds;
+  auto partner_id = [&](std::uint32_t r) {
+    const std::uint32_t c = r >> 1;
+    return p.id[(r & 1u) ? pairs_.i[c] : pairs_.j[c]];
+  };
+  for (std::size_t k = 0; k < n; ++k)
+    std::sort(ref_.begin() + off_[k], ref_.begin() + off_[k + 1],
+              [&](std::uint32_t a, std::uint32_t b) { return partner_id(a) < partner_id(b); });
 }
 
 }  // namespace grains::dem

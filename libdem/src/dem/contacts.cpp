@@ -90,7 +90,8 @@ void World::contact_phase() {
   const bool tdamp = law.tangential_damping;
   const bool rolling = materials.any_rolling;
   const double dt = opt.dt;
-  const bool track_gaps = !all_spheres_;  // sphere-only worlds never set a gap
+  const bool track_gaps = !all_spheres_;
+  const std::uint32_t own = static_cast<std::uint32_t>(owned());  // sphere-only worlds never set a gap
   long long calls = 0, supp = 0, touching = 0, reused = 0, carried = 0, checks = 0, over = 0, apart = 0;
   double max_angle = carry.max_angle, max_depth_error = carry.max_depth_error;
   double max_depth_abs_error = carry.max_depth_abs_error, depth_sum = 0;
@@ -128,6 +129,9 @@ void World::contact_phase() {
   if (parallel) thread_range(pair_bounds_, np, omp_get_thread_num(), omp_get_num_threads(), &k_begin, &k_end);
   for (std::ptrdiff_t k = k_begin; k < k_end; ++k) {
     const std::uint32_t i = pairs_.i[k], j = pairs_.j[k];
+    // A pair with grains on two ranks is computed on both: the counters count it on its
+    // grain i's rank only, so that they add up over the ranks.
+    const long long mine = i < own ? 1 : 0;
     const Vec3 d = p.x[j] - p.x[i];
     const double rr = p.radius[i] + p.radius[j];
     const double dist2 = d.squaredNorm();
@@ -178,13 +182,13 @@ void World::contact_phase() {
         carried_depth = pairs_.normal[k].dot(pa - pb);
         if (cc.left > 0 && carried_depth > 0) {
           --cc.left;
-          ++carried;
+          carried += mine;
           n = pairs_.normal[k];
           depth = carried_depth;
           cp = 0.5 * (pa + pb);
           carried_now = true;
         } else if (cc.left > 0) {
-          ++apart;  // the carried overlap vanished mid-stretch: solved now, carried again from 1 step
+          apart += mine;  // the carried overlap vanished mid-stretch: solved now, carried again from 1 step
           cc.stretch = 1;
         }
       }
@@ -195,12 +199,12 @@ void World::contact_phase() {
         const contact::Result res =
             pairs_.touching[k] ? contact::collide_unfiltered(posed(i), posed(j), opt.detector, &warm, cache, &A.bound, &B.bound)
                               : contact::collide(posed(i), posed(j), opt.detector, &warm, &A.bound, &B.bound);
-        ++calls;
-        supp += res.support_calls;
-        reused += res.reused;
+        calls += mine;
+        supp += mine * res.support_calls;
+        reused += mine * res.reused;
         pairs_.normal[k] = warm;
         if (!res.touching || !(res.depth > 0)) {
-          if (carry_on && carried_depth > 0) ++apart;  // the carry said overlap, the solve says apart
+          if (carry_on && carried_depth > 0) apart += mine;  // the carry said overlap, the solve says apart
           if (pairs_.touching[k]) clear();
           // Separated results carry minus a lower bound of the distance (prefilter: bounding
           // spheres or box axes; solver: a separating axis' gap); a relative 1e-9 is left
@@ -221,12 +225,12 @@ void World::contact_phase() {
             const double angle = std::acos(std::min(1.0, carried_normal.dot(n)));
             const double dabs = std::abs(carried_depth - depth), derr = dabs / depth;
             if (cc.stretch > 1) {  // a carried stretch ends here: what the carry cost
-              ++checks;
-              over += !(angle <= carry_tol && derr <= carry_tol);
+              checks += mine;
+              over += mine * !(angle <= carry_tol && derr <= carry_tol);
               max_angle = std::max(max_angle, angle);
               max_depth_error = std::max(max_depth_error, derr);
               max_depth_abs_error = std::max(max_depth_abs_error, dabs);
-              depth_sum += depth;
+              depth_sum += mine ? depth : 0.0;
             }
             cc.stretch = next_stretch(cc.stretch, angle, derr, carry_tol, carry_max);
           } else {
@@ -238,7 +242,7 @@ void World::contact_phase() {
         }
       }
     }
-    ++touching;
+    touching += mine;
     const PairParams& pp = materials.pair(p.material[i], p.material[j]);
     const Vec3 ri = cp - p.x[i], rj = cp - p.x[j];
     const Vec3 vrel = (p.v[j] + p.omega[j].cross(rj)) - (p.v[i] + p.omega[i].cross(ri));
@@ -299,7 +303,7 @@ inline void World::pair_sum(std::ptrdiff_t k) {
 }
 
 void World::reduce() {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(owned());
 #pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) pair_sum(k);
 }
@@ -325,20 +329,17 @@ void World::plane_phase() {
   // instructions in a two-thread carried step). One thread also when only one is allowed
   // (the full triaxial runs: 5000 grains on one core).
   const bool parallel = static_cast<std::ptrdiff_t>(n) > par_min() && omp_get_max_threads() > 1;
-  for (Wall& W : walls_) {
-    W.force.setZero();
-    W.stiffness_sum = 0;
-    W.contacts = 0;
-  }
   if (parallel) {
     if (wall_touch_.size() < static_cast<std::size_t>(omp_get_max_threads()))
       wall_touch_.resize(static_cast<std::size_t>(omp_get_max_threads()));
     for (auto& list : wall_touch_) list.clear();
   }
   // The particle's pair sum (reduce) first, then its wall contacts: one pass and one fork
-  // for both, the same additions in the same order as the two passes were.
+  // for both, the same additions in the same order as the two passes were. This rank's
+  // grains only (a ghost's contacts are its owner's).
+  const std::ptrdiff_t own = static_cast<std::ptrdiff_t>(owned());
 #pragma omp parallel for schedule(static) reduction(+ : touching) if (parallel)
-  for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
+  for (std::ptrdiff_t kk = 0; kk < own; ++kk) {
     const std::size_t k = static_cast<std::size_t>(kk);
     pair_sum(kk);
     std::vector<std::uint32_t>* touched = parallel ? &wall_touch_[static_cast<std::size_t>(omp_get_thread_num())] : nullptr;
@@ -397,10 +398,9 @@ void World::plane_phase() {
       plane_contacts_.fn[idx] = out.fn;
       plane_contacts_.kn[idx] = out.kn;
       if (!parallel) {
-        Wall& Ws = walls_[w];
-        Ws.force -= out.force;
-        Ws.stiffness_sum += out.kn;
-        ++Ws.contacts;
+        wall_force_sum_[w].add(-out.force);
+        wall_stiffness_sum_[w].add(out.kn);
+        ++wall_contact_count_[w];
       } else {
         touched->push_back(static_cast<std::uint32_t>(idx));
       }
@@ -410,12 +410,20 @@ void World::plane_phase() {
   if (!parallel) return;
   for (const auto& list : wall_touch_)
     for (const std::uint32_t idx : list) {
-      Wall& W = walls_[idx / n];
-      W.force -= plane_contacts_.force[idx];
-      W.stiffness_sum += plane_contacts_.kn[idx];
-      ++W.contacts;
+      const std::size_t w = idx / n;
+      wall_force_sum_[w].add(-plane_contacts_.force[idx]);
+      wall_stiffness_sum_[w].add(plane_contacts_.kn[idx]);
+      ++wall_contact_count_[w];
     }
 }
+
+void World::clear_wall_sums() {
+  const std::size_t nw = walls_.size();
+  wall_force_sum_.assign(nw, ExactSum3{});
+  wall_stiffness_sum_.assign(nw, ExactSum{});
+  wall_contact_count_.assign(nw, 0);
+}
+
 
 }  // namespace grains::dem
 

@@ -1,4 +1,7 @@
 // Measurements for the time series: energies, coordination, void ratio, contact stress.
+// Every sum is exact (ExactSum) and over this rank's own grains, then over the ranks
+// (World::total): a measurement does not depend on the grains' order in memory or on how
+// many ranks share them. A pair is counted by the rank that owns its grain i.
 #include <cmath>
 
 #include "grains/dem/world.h"
@@ -6,18 +9,18 @@
 namespace grains::dem {
 
 double World::kinetic_translational() const {
-  double e = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) e += 0.5 * p.mass[k] * p.v[k].squaredNorm();
-  return e;
+  ExactSum e;
+  for (std::size_t k = 0; k < owned(); ++k) e.add(0.5 * p.mass[k] * p.v[k].squaredNorm());
+  return total(e);
 }
 
 double World::kinetic_rotational() const {
-  double e = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
+  ExactSum e;
+  for (std::size_t k = 0; k < owned(); ++k) {
     const Vec3 wb = p.q[k].conjugate() * p.omega[k];
-    e += 0.5 * wb.dot(p.inertia[k].cwiseProduct(wb));
+    e.add(0.5 * wb.dot(p.inertia[k].cwiseProduct(wb)));
   }
-  return e;
+  return total(e);
 }
 
 double World::elastic_energy() const {
@@ -27,37 +30,38 @@ double World::elastic_energy() const {
     if (spring && !hertz && pp.kt > 0) e += 0.5 * spring->squaredNorm() / pp.kt;
     return e;
   };
-  double e = 0;
+  ExactSum e;
+  const std::size_t own = owned();
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    if (!pairs_.touching[k]) continue;
+    if (!pairs_.touching[k] || pairs_.i[k] >= own) continue;
     const PairParams& pp = materials.pair(p.material[pairs_.i[k]], p.material[pairs_.j[k]]);
-    e += energy(pp, pairs_.depth[k], pairs_.fn[k], pairs_.spring.empty() ? nullptr : &pairs_.spring[k]);
+    e.add(energy(pp, pairs_.depth[k], pairs_.fn[k], pairs_.spring.empty() ? nullptr : &pairs_.spring[k]));
   }
   const std::size_t n = p.size();
-  for (std::size_t w = 0; w < walls_.size(); ++w)
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t idx = w * n + k;
-      if (idx >= plane_contacts_.touching.size() || !plane_contacts_.touching[idx]) continue;
-      const PairParams& pp = materials.pair(p.material[k], walls_[w].material);
-      const double depth = hertz ? 0.0 : plane_contacts_.fn[idx] / pp.kn;
-      e += hertz ? 0.0 : energy(pp, depth, plane_contacts_.fn[idx],
-                                plane_contacts_.spring.empty() ? nullptr : &plane_contacts_.spring[idx]);
-    }
+  if (!hertz)
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      for (std::size_t k = 0; k < own; ++k) {
+        const std::size_t idx = w * n + k;
+        if (idx >= plane_contacts_.touching.size() || !plane_contacts_.touching[idx]) continue;
+        const PairParams& pp = materials.pair(p.material[k], walls_[w].material);
+        e.add(energy(pp, plane_contacts_.fn[idx] / pp.kn, plane_contacts_.fn[idx],
+                     plane_contacts_.spring.empty() ? nullptr : &plane_contacts_.spring[idx]));
+      }
   // Facet walls: the spring of each contact is kept whether or not friction is on.
   for (std::size_t m = 0; m < mesh_contacts_.size(); ++m)
-    for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t k = 0; k < own; ++k)
       for (int s = 0; s < mesh_contacts_.count[m * n + k]; ++s) {
         const MeshContacts::Slot& c = mesh_contacts_.cur[(m * n + k) * MeshContacts::kSlots + s];
         const PairParams& pp = materials.pair(p.material[k], walls_[mesh_contacts_.wall[m]].material);
-        e += hertz ? 0.4 * c.fn * c.depth : energy(pp, c.fn / pp.kn, c.fn, pp.friction > 0 ? &c.spring : nullptr);
+        e.add(hertz ? 0.4 * c.fn * c.depth : energy(pp, c.fn / pp.kn, c.fn, pp.friction > 0 ? &c.spring : nullptr));
       }
-  return e;
+  return total(e);
 }
 
 double World::solid_volume() const {
-  double v = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) v += shapes_[p.shape[k]].volume();
-  return v;
+  ExactSum v;
+  for (std::size_t k = 0; k < owned(); ++k) v.add(shapes_[p.shape[k]].volume());
+  return total(v);
 }
 
 std::vector<int> World::coordination() const {
@@ -73,14 +77,17 @@ std::vector<int> World::coordination() const {
       if (w * n + k < plane_contacts_.touching.size() && plane_contacts_.touching[w * n + k]) ++z[k];
   for (std::size_t m = 0; m < mesh_contacts_.size(); ++m)
     for (std::size_t k = 0; k < n; ++k) z[k] += mesh_contacts_.count[m * n + k];
+  z.resize(owned());  // a ghost's count is its own rank's (its pairs with ghosts are not here)
   return z;
 }
 
 double World::mean_coordination() const {
-  if (p.size() == 0) return 0;
-  std::size_t c = 0;
-  for (std::size_t k = 0; k < pairs_.size(); ++k) c += pairs_.touching[k];
-  return 2.0 * static_cast<double>(c) / static_cast<double>(p.size());
+  const std::int64_t grains = total(static_cast<std::int64_t>(owned()));
+  if (grains == 0) return 0;
+  std::int64_t c = 0;
+  const std::size_t own = owned();
+  for (std::size_t k = 0; k < pairs_.size(); ++k) c += pairs_.touching[k] && pairs_.i[k] < own;
+  return 2.0 * static_cast<double>(total(c)) / static_cast<double>(grains);
 }
 
 double World::void_ratio() const {
@@ -96,26 +103,30 @@ double World::void_ratio() const {
 }
 
 Mat3 World::contact_stress(double volume) const {
-  Mat3 s = Mat3::Zero();
+  ExactSum3 col[3];  // column c of the tensor: force * l[c]
+  auto add = [&](const Vec3& f, const Vec3& l) {
+    for (int c = 0; c < 3; ++c) col[c].add(f * l[c]);
+  };
+  const std::size_t own = owned();
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    if (!pairs_.touching[k]) continue;
-    const Vec3 l = p.x[pairs_.j[k]] - p.x[pairs_.i[k]];
-    s += pairs_.force[k] * l.transpose();
+    if (!pairs_.touching[k] || pairs_.i[k] >= own) continue;
+    add(pairs_.force[k], p.x[pairs_.j[k]] - p.x[pairs_.i[k]]);
   }
   const std::size_t n = p.size();
   for (std::size_t w = 0; w < walls_.size(); ++w)
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t k = 0; k < own; ++k) {
       const std::size_t idx = w * n + k;
       if (idx >= plane_contacts_.touching.size() || !plane_contacts_.touching[idx]) continue;
-      const Vec3 l = p.x[k] - plane_contacts_.point[idx];
-      s += plane_contacts_.force[idx] * l.transpose();
+      add(plane_contacts_.force[idx], p.x[k] - plane_contacts_.point[idx]);
     }
   for (std::size_t m = 0; m < mesh_contacts_.size(); ++m)
-    for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t k = 0; k < own; ++k)
       for (int c = 0; c < mesh_contacts_.count[m * n + k]; ++c) {
         const MeshContacts::Slot& o = mesh_contacts_.cur[(m * n + k) * MeshContacts::kSlots + c];
-        s += o.force * (p.x[k] - o.point).transpose();
+        add(o.force, p.x[k] - o.point);
       }
+  Mat3 s;
+  for (int c = 0; c < 3; ++c) s.col(c) = total(col[c]);
   return volume > 0 ? Mat3(s / volume) : s;
 }
 

@@ -358,7 +358,7 @@ void World::mesh_phase() {
       return false;
     }();
 #pragma omp parallel for schedule(dynamic, 64) reduction(+ : touching, dropped, supp) if (static_cast<std::ptrdiff_t>(n) > par_min())
-    for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(n); ++kk) {
+    for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(owned()); ++kk) {  // a ghost's: its owner's
       const std::size_t k = static_cast<std::size_t>(kk), base = mi * n + k;
       MeshContacts::Slot* out = &mesh_contacts_.cur[base * S];
       const MeshContacts::Slot* old = &mesh_contacts_.prev[base * S];
@@ -458,19 +458,16 @@ void World::mesh_phase() {
   stats.wall_contacts += touching;
   stats.support_calls += supp;
   mesh_contacts_.dropped += dropped;
-  // Per-wall sums in particle order: deterministic.
+  // Per-wall sums (exact: World::finish_wall_sums).
   for (std::size_t mi = 0; mi < nm; ++mi) {
-    Wall& W = walls_[mesh_contacts_.wall[mi]];
-    W.force.setZero();
-    W.stiffness_sum = 0;
-    W.contacts = 0;
-    for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t w = static_cast<std::size_t>(mesh_contacts_.wall[mi]);
+    for (std::size_t k = 0; k < owned(); ++k) {
       const std::size_t base = mi * n + k;
       for (int s = 0; s < mesh_contacts_.count[base]; ++s) {
         const MeshContacts::Slot& o = mesh_contacts_.cur[base * S + s];
-        W.force -= o.force;
-        W.stiffness_sum += o.kn;
-        ++W.contacts;
+        wall_force_sum_[w].add(-o.force);
+        wall_stiffness_sum_[w].add(o.kn);
+        ++wall_contact_count_[w];
       }
     }
   }
@@ -479,18 +476,18 @@ void World::mesh_phase() {
 Vec3 World::mesh_torque(std::size_t wall) const {
   constexpr int S = MeshContacts::kSlots;
   const std::size_t n = p.size();
-  Vec3 T = Vec3::Zero();
+  ExactSum3 T;
   for (std::size_t mi = 0; mi < mesh_contacts_.size(); ++mi) {
     if (static_cast<std::size_t>(mesh_contacts_.wall[mi]) != wall) continue;
     const Wall& W = walls_[wall];
     const Vec3 pivot = W.point + W.centre;
-    for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t k = 0; k < owned(); ++k)
       for (int s = 0; s < mesh_contacts_.count[mi * n + k]; ++s) {
         const MeshContacts::Slot& o = mesh_contacts_.cur[(mi * n + k) * S + s];
-        T -= (o.point - pivot).cross(o.force);  // o.force acts on the grain
+        T.add(-(o.point - pivot).cross(o.force));  // o.force acts on the grain
       }
   }
-  return T;
+  return total(T);
 }
 
 }  // namespace grains::dem

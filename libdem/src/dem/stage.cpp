@@ -92,7 +92,11 @@ void Simulation::run(Observer* obs) {
 
 std::string StabilityGuard::check(const World& w) {
   const Particles& p = w.particles();
-  const std::size_t n = p.size();
+  // This rank's grains (a decomposed run: each rank checks its own, and check_stability
+  // hands every rank the first rank's finding). The kinetic energy is over every rank, so it
+  // is taken first, by every rank alike, whatever this rank finds.
+  const std::size_t n = w.owned(), rows = p.size();
+  const double ke = w.kinetic_translational() + w.kinetic_rotational();
   std::ostringstream o;
   o.precision(6);
   // Non-finite state: one sum over every coordinate (a NaN or inf anywhere makes it so),
@@ -126,7 +130,7 @@ std::string StabilityGuard::check(const World& w) {
   for (std::size_t wall = 0; wall < w.walls().size(); ++wall) {
     if (w.wall(wall).kind != Wall::Kind::Plane) continue;
     for (std::size_t k = 0; k < n; ++k) {
-      if (!w.plane_contacts().touching[wall * n + k]) continue;
+      if (!w.plane_contacts().touching[wall * rows + k]) continue;
       const double d = w.plane_contact_depth(wall, k);
       if (d > overlap_fraction * size_of(k)) {
         o << "grain " << p.id[k] << " overlaps wall '" << w.wall(wall).name << "' by " << d << " m, " << d / size_of(k)
@@ -138,7 +142,7 @@ std::string StabilityGuard::check(const World& w) {
   const MeshContacts& mc = w.mesh_contacts();
   for (std::size_t m = 0; m < mc.size(); ++m)
     for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t e = m * n + k;
+      const std::size_t e = m * rows + k;
       for (int c = 0; c < mc.count[e]; ++c) {
         const double d = mc.cur[e * MeshContacts::kSlots + c].depth;
         if (d > overlap_fraction * size_of(k)) {
@@ -148,7 +152,6 @@ std::string StabilityGuard::check(const World& w) {
         }
       }
     }
-  const double ke = w.kinetic_translational() + w.kinetic_rotational();
   growing = last_kinetic > 0 && ke >= 2 * last_kinetic ? growing + 1 : 0;
   if (growing >= growth_checks) {
     // Growth from next to nothing is physical (grains expanding into contact, a bed set in
@@ -172,7 +175,18 @@ std::string StabilityGuard::check(const World& w) {
 }
 
 void Simulation::check_stability(int k) {
-  const std::string bad = guard.check(world);
+  std::string bad = guard.check(world);
+  if (Comm* c = world.comm(); c && c->size() > 1) {
+    // Every rank stops alike, with the first rank's finding.
+    std::vector<std::vector<char>> all;
+    c->allgather(std::vector<char>(bad.begin(), bad.end()), all);
+    bad.clear();
+    for (const auto& a : all)
+      if (!a.empty()) {
+        bad.assign(a.begin(), a.end());
+        break;
+      }
+  }
   if (bad.empty()) return;
   const double tc = world.critical_dt();
   std::ostringstream o;

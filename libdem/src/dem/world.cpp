@@ -1,6 +1,7 @@
 // World::step and the integrator. The broad phase lives in broad_phase.cpp, the contact
 // kernels in contacts.cpp, measurements in measure.cpp.
 #include "grains/dem/world.h"
+#include "dem/domain.h"
 
 #include <algorithm>
 #include <cmath>
@@ -192,7 +193,7 @@ inline void kick_one(Particles& p, std::ptrdiff_t k, double h, Mat3* R) {
 }  // namespace
 
 void World::kick(double h) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(owned());  // ghosts: their owners' (exchange_ghosts)
 #pragma omp parallel for schedule(static) if (n > par_min())
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     if (p.inv_mass[k] != 0) kick_one(p, k, h, nullptr);
@@ -248,8 +249,9 @@ World::MotionBound World::kick_drift(double h) {
   // another particle, so fusing them is bit-identical to two loops, reads the particle's
   // columns once, forks the threads once, and forms the orientation matrix once. The
   // neighbour list's motion bound (need_rebuild) is taken in the same pass: maxima, so the
-  // same for any order and thread count.
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  // same for any order and thread count. This rank's grains only: the ghosts' new state
+  // comes from their owners.
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(owned());
   MotionBound bound;
   bound.valid = x_at_build_.size() == p.size() && radius_at_build_.size() == p.size();
   const bool bounded = bound.valid;
@@ -327,6 +329,13 @@ World::MotionBound World::kick_drift(double h) {
   }
   bound.d2 = d2;
   bound.grow = grow;
+  if (dd_) {
+    double m[3] = {d2, grow, bounded ? 0.0 : 1.0};
+    comm_->max(m, 3);
+    bound.d2 = m[0];
+    bound.grow = m[1];
+    bound.valid = m[2] == 0.0;
+  }
   // The rotation cache (p.rot) was refreshed in the loop above for every particle that
   // turned (the same product refresh_rotation_cache() forms, on the quaternion just written):
   // one parallel pass fewer per step, and the quaternion's matrix formed once, not twice.
@@ -372,8 +381,10 @@ void World::compute_forces(const PhaseLists& fx) {
   }
   {
     Timer t(profile, Profile::Reduce);
+    clear_wall_sums();
     plane_phase();  // with the pair sums (reduce) when there are plane walls
     mesh_phase();
+    finish_wall_sums();
   }
   {
     Timer t(profile, Profile::ForceFx);
@@ -395,6 +406,7 @@ void World::step(const PhaseLists& fx) {
   {
     Timer t(profile, Profile::KickDrift);
     moved = kick_drift(h);
+    if (dd_) dd_->exchange_ghosts(*this);  // the ghosts' drift, from their owners
   }
   time += h;
   {
@@ -416,6 +428,93 @@ void World::step(const PhaseLists& fx) {
     Timer t(profile, Profile::AfterStepFx);
     run_effects(*this, fx.of(AfterStep), &Effect::after_step);
   }
+}
+
+namespace {
+// An exact sum's limbs and its non-finite terms (counts of NaN, +inf, -inf) over the ranks.
+constexpr int kSumWords = ExactSum::kLimbs + 3;
+void pack_sum(const ExactSum& s, std::int64_t* out) {
+  ExactSum a = s;
+  a.normalise();
+  std::copy_n(a.limbs(), ExactSum::kLimbs, out);
+  const double x = s.special();
+  out[ExactSum::kLimbs] = std::isnan(x);
+  out[ExactSum::kLimbs + 1] = x == INFINITY;
+  out[ExactSum::kLimbs + 2] = x == -INFINITY;
+}
+double unpack_sum(std::int64_t* in) {
+  ExactSum a;
+  std::copy_n(in, ExactSum::kLimbs, a.limbs());
+  a.normalise();
+  const bool nan = in[ExactSum::kLimbs] > 0, pos = in[ExactSum::kLimbs + 1] > 0, neg = in[ExactSum::kLimbs + 2] > 0;
+  if (nan || (pos && neg)) a.set_special(NAN);
+  else if (pos) a.set_special(INFINITY);
+  else if (neg) a.set_special(-INFINITY);
+  return a.value();
+}
+}  // namespace
+
+void World::finish_wall_sums() {
+  const std::size_t nw = walls_.size();
+  if (comm_ && comm_->size() > 1 && nw > 0) {
+    // Every wall's sums over the ranks in one exchange: 4 exact sums and a count per wall.
+    constexpr int per = 4 * kSumWords + 1;
+    std::vector<std::int64_t>& w = wall_words_;
+    w.assign(nw * per, 0);
+    for (std::size_t k = 0; k < nw; ++k) {
+      std::int64_t* o = w.data() + k * per;
+      for (int c = 0; c < 3; ++c) pack_sum(wall_force_sum_[k].c[c], o + c * kSumWords);
+      pack_sum(wall_stiffness_sum_[k], o + 3 * kSumWords);
+      o[4 * kSumWords] = wall_contact_count_[k];
+    }
+    comm_->sum(w.data(), static_cast<int>(w.size()));
+    for (std::size_t k = 0; k < nw; ++k) {
+      std::int64_t* o = w.data() + k * per;
+      Wall& W = walls_[k];
+      for (int c = 0; c < 3; ++c) W.force[c] = unpack_sum(o + c * kSumWords);
+      W.stiffness_sum = unpack_sum(o + 3 * kSumWords);
+      W.contacts = static_cast<int>(o[4 * kSumWords]);
+    }
+    return;
+  }
+  for (std::size_t k = 0; k < nw; ++k) {
+    Wall& W = walls_[k];
+    W.force = wall_force_sum_[k].value();
+    W.stiffness_sum = wall_stiffness_sum_[k].value();
+    W.contacts = static_cast<int>(wall_contact_count_[k]);
+  }
+}
+
+double World::total(const ExactSum& s) const {
+  if (!comm_ || comm_->size() == 1) return s.value();
+  std::array<std::int64_t, kSumWords> w;
+  pack_sum(s, w.data());
+  comm_->sum(w.data(), kSumWords);
+  return unpack_sum(w.data());
+}
+
+Vec3 World::total(const ExactSum3& s) const {
+  if (!comm_ || comm_->size() == 1) return s.value();
+  std::array<std::int64_t, 3 * kSumWords> w;
+  for (int c = 0; c < 3; ++c) pack_sum(s.c[c], w.data() + c * kSumWords);
+  comm_->sum(w.data(), 3 * kSumWords);
+  Vec3 v;
+  for (int c = 0; c < 3; ++c) v[c] = unpack_sum(w.data() + c * kSumWords);
+  return v;
+}
+
+std::int64_t World::total(std::int64_t v) const {
+  if (comm_ && comm_->size() > 1) comm_->sum(&v, 1);
+  return v;
+}
+
+double World::max_over_ranks(double v) const {
+  max_over_ranks(&v, 1);
+  return v;
+}
+
+void World::max_over_ranks(double* v, int n) const {
+  if (comm_ && comm_->size() > 1) comm_->max(v, n);
 }
 
 double World::critical_dt() const {

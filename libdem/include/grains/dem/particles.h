@@ -96,6 +96,8 @@ T column_fill() {
 class World;
 struct Particles;
 struct CheckpointIO;
+struct GrainRows;
+struct Decomposition;
 
 // A particle column only the engine writes: what World derives from the shapes and
 // materials (masses, radii, the rotation cache, ...) or keeps as the grain's identity and
@@ -119,6 +121,8 @@ class EngineColumn {
   friend struct Particles;
   friend class World;
   friend struct CheckpointIO;
+  friend struct Decomposition;
+  friend struct GrainRows;
   std::vector<T>& mut() { return v_; }
 };
 
@@ -169,6 +173,8 @@ struct Particles {
  private:
   friend class World;
   friend struct CheckpointIO;
+  friend struct GrainRows;
+  friend struct Decomposition;
   // THE list of the columns: f(info, column of each store given, as its std::vector) for
   // every column, in the order checkpoints write them.
   template <class F, class... S>

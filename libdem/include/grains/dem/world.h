@@ -19,6 +19,7 @@
 
 #include <array>
 #include <chrono>
+#include <memory>
 #include <algorithm>
 #include <cstdint>
 #include <optional>
@@ -26,13 +27,18 @@
 #include <vector>
 
 #include "grains/contact/contact.h"
+#include "grains/dem/comm.h"
 #include "grains/dem/contact_law.h"
 #include "grains/dem/effect.h"
+#include "grains/dem/exact_sum.h"
 #include "grains/dem/mesh_wall.h"
 #include "grains/dem/particles.h"
 #include "grains/dem/walls.h"
 
 namespace grains::dem {
+
+struct Decomposition;
+struct GrainRows;
 
 // Below these sizes a loop runs on one thread: a parallel region costs more than it saves
 // (and much more on an oversubscribed machine). A non-spherical contact costs ~1 us, so
@@ -47,7 +53,10 @@ inline constexpr std::ptrdiff_t kParallelMinSpheres = 2000;
 inline constexpr std::ptrdiff_t kParallelMinSpherePairs = 6000;
 
 // Particle-particle candidate pairs (the neighbour list) with their persistent contact
-// state. Sorted by (i, j), i < j. `spring` exists only when some pair has friction.
+// state. A pair's roles follow the grains' ids: i is the grain of the lower id (so a pair is
+// computed the same way wherever the grains sit in memory, or on which rank); the list is
+// in memory order, by the pair's lower and higher particle index. `spring` exists only when
+// some pair has friction.
 // A touching pair's contact carried between exact solves (WorldOptions::carry_steps): the two
 // surface points of its last exact solve as body-fixed points (each grain's shape axes, about
 // its mass centre), how many more steps it may take its contact from them (0: solved next
@@ -266,6 +275,34 @@ class World {
   const PlaneContacts& plane_contacts() const { return plane_contacts_; }
   const MeshContacts& mesh_contacts() const { return mesh_contacts_; }
 
+  // This rank's grains are rows [0, owned()); the rows after them are ghosts, copies of
+  // other ranks' grains near this rank's domain (a decomposed run: grains/dem/domain.h).
+  // One rank: no ghosts. Measurements and loads are over every rank's own grains.
+  std::size_t owned() const { return p.size() - ghosts_; }
+  // Over every rank, the same value on each (one rank: the value itself): exact sums.
+  double total(const ExactSum& s) const;
+  Vec3 total(const ExactSum3& s) const;
+  std::int64_t total(std::int64_t v) const;
+  double max_over_ranks(double v) const;
+  void max_over_ranks(double* v, int n) const;  // element-wise, in place
+  // The ranks sharing this world (null: one).
+  Comm* comm() const { return comm_; }
+  // Shares the world among the ranks of `comm` (libdem/src/dem/domain.h): every rank holds the
+  // same whole world (as initialise() or a checkpoint left it) and keeps its own grains and
+  // their neighbours' copies; from then on each step exchanges them and each neighbour
+  // rebuild migrates grains between ranks. Results stay those of one rank, bit for bit.
+  void distribute(Comm& comm);
+  bool distributed() const { return dd_ != nullptr; }
+  // The whole world, every rank's own grains in id order, on rank 0 (elsewhere: empty); one
+  // rank: the world itself in id order. Collective: every rank calls it.
+  World gathered() const;
+  // A decomposed run's own counters (this rank's), for the summary.
+  struct DomainShare {
+    std::int64_t grains = 0, ghosts = 0, migrated = 0, ghost_rows_sent = 0, balances = 0;
+    double exchange_seconds = 0;
+  };
+  DomainShare domain_share() const;
+
   // Setup, before initialise(): what the world is made of. add_shape deduplicates
   // (ShapeTable::add) and sets the shape's scale; add_particle appends a grain at rest.
   std::uint32_t add_shape(const PolySuperellipsoid& s, double scale = 1);
@@ -372,10 +409,18 @@ class World {
   void mesh_phase();        // mesh_wall.cpp: particle-facet contacts, after plane_phase
   void permute_mesh_contacts(const std::vector<std::uint32_t>& perm);
   void reduce();  // the pair sums alone (no plane walls)
+  // The walls' loads from this step's contacts (plane_phase, mesh_phase add to the sums):
+  // exact sums, so a load does not depend on the order of the grains, the threads or ranks.
+  void clear_wall_sums();
+  void finish_wall_sums();
+  // off_ and ref_ from the pair list (the neighbour rebuild).
+  void index_pairs();
   void pair_sum(std::ptrdiff_t k);  // p.f[k], p.t[k] <- particle k's pair forces, in pair order
   void build_grid_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
   void build_sap_pairs(std::vector<std::uint32_t>& oi, std::vector<std::uint32_t>& oj) const;
 
+  Comm* comm_ = nullptr;
+  std::size_t ghosts_ = 0;
   ShapeTable shapes_;
   Particles p;
   std::vector<Wall> walls_;
@@ -391,6 +436,10 @@ class World {
   // Per thread, the (wall, particle) entries of the plane contacts touching this step, in
   // loop order: the per-wall sums in particle order read these, not every entry.
   std::vector<std::vector<std::uint32_t>> wall_touch_;
+  std::vector<ExactSum3> wall_force_sum_;  // per wall: the force on it
+  std::vector<ExactSum> wall_stiffness_sum_;
+  std::vector<std::int64_t> wall_contact_count_;
+  std::vector<std::int64_t> wall_words_;  // their exchange between ranks
   std::vector<Vec3> x_at_build_;
   std::vector<Vec3> wall_at_build_;
   std::vector<double> radius_at_build_;
@@ -400,6 +449,16 @@ class World {
   int rebuilds_since_sort_ = 0;
   bool all_spheres_ = false;
   friend struct CheckpointIO;
+  friend struct Decomposition;
+  friend struct GrainRows;
+  // Decomposition's hooks: the rows `rows` of the whole world (the first n_own this rank's),
+  // with their pairs; the neighbour list over the rows, each pair's state looked up by its
+  // grains' ids in `pool` (lookup: index in pool or -1); the spatial sort's cell keys.
+  void keep_rows(const std::vector<std::uint32_t>& rows, std::size_t n_own);
+  template <class Lookup>
+  void build_pairs(Lookup lookup, const PairStore& pool);
+  std::vector<std::uint64_t> spatial_keys(const std::vector<Vec3>& x, const std::vector<double>& radius, std::size_t n) const;
+  std::shared_ptr<Decomposition> dd_;
 };
 
 }  // namespace grains::dem

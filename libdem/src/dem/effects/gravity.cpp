@@ -15,9 +15,9 @@ void Gravity::force(World& w) {
 }
 
 double Gravity::potential_energy(const World& w) const {
-  double e = 0;
-  for (std::size_t k = 0; k < w.particles().size(); ++k) e -= w.particles().mass[k] * o_.g.dot(w.particles().x[k] - w.domain_lo);
-  return e;
+  ExactSum e;
+  for (std::size_t k = 0; k < w.owned(); ++k) e.add(-w.particles().mass[k] * o_.g.dot(w.particles().x[k] - w.domain_lo));
+  return w.total(e);
 }
 
 namespace {

@@ -1,11 +1,13 @@
 // relax_overlaps: quasi-static removal of placement overlaps (grains/dem/relax.h).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <istream>
 #include <ostream>
 #include <sstream>
 
 #include "grains/dem/relax.h"
+
 #include "grains/dem/world.h"
 
 namespace grains::dem {
@@ -24,7 +26,8 @@ std::string OverlapReport::text() const {
 
 OverlapReport largest_overlap(const World& w) {
   OverlapReport r;
-  const std::size_t n = w.particles().size();
+  // This rank's grains' wall contacts (rows of n), every pair held here; then over the ranks.
+  const std::size_t n = w.particles().size(), own = w.owned();
   auto diameter = [&](std::size_t k) { return 2 * w.shape_of(k).equivalent_radius(); };
   auto consider = [&](double depth, double d, std::int64_t a, std::int64_t b, const std::string* wall) {
     if (!(depth > 0) || !(d > 0) || depth / d <= r.relative) return;
@@ -42,7 +45,7 @@ OverlapReport largest_overlap(const World& w) {
   for (std::size_t m = 0; m < w.walls().size(); ++m) {
     const Wall& W = w.wall(m);
     if (W.kind == Wall::Kind::Mesh) continue;
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t k = 0; k < own; ++k) {
       const std::size_t idx = m * n + k;
       if (idx >= w.plane_contacts().touching.size() || !w.plane_contacts().touching[idx]) continue;
       consider(w.plane_contact_depth(m, k), diameter(k), w.particles().id[k], -1, &W.name);
@@ -53,11 +56,27 @@ OverlapReport largest_overlap(const World& w) {
   for (const Wall& W : w.walls()) {
     if (W.kind != Wall::Kind::Mesh) continue;
     if (mesh < w.mesh_contacts().size())
-      for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t k = 0; k < own; ++k)
         for (int c = 0; c < w.mesh_contacts().count[mesh * n + k]; ++c)
           consider(w.mesh_contacts().cur[(mesh * n + k) * MeshContacts::kSlots + c].depth, diameter(k), w.particles().id[k], -1,
                    &W.name);
     ++mesh;
+  }
+  if (Comm* c = w.comm(); c && c->size() > 1) {
+    // The deepest over the ranks (ties: the lowest rank's), the same report on every rank.
+    std::vector<char> mine;
+    auto put = [&](const void* v, std::size_t len) { mine.insert(mine.end(), static_cast<const char*>(v), static_cast<const char*>(v) + len); };
+    put(&r.relative, 8), put(&r.depth, 8), put(&r.a, 8), put(&r.b, 8);
+    mine.insert(mine.end(), r.wall.begin(), r.wall.end());
+    std::vector<std::vector<char>> all;
+    c->allgather(mine, all);
+    for (const auto& e : all) {
+      OverlapReport o;
+      std::memcpy(&o.relative, e.data(), 8), std::memcpy(&o.depth, e.data() + 8, 8);
+      std::memcpy(&o.a, e.data() + 16, 8), std::memcpy(&o.b, e.data() + 24, 8);
+      o.wall.assign(e.begin() + 32, e.end());
+      if (&e == &all.front() || o.relative > r.relative) r = o;
+    }
   }
   return r;
 }

@@ -196,15 +196,18 @@ class TargetVoidRatio final : public Effect {
   bool equilibrated(const World& w) const {
     for (const Effect* e : w.active_effects)
       if (e != this && !e->converged(w)) return false;
-    double fn = 0;
-    std::size_t c = 0;
+    // Exact sums over every rank's own grains and pairs (a pair: its grain i's rank).
+    ExactSum fn_sum, net_sum;
+    std::int64_t c = 0, n = 0;
+    const std::size_t own = w.owned();
     for (std::size_t k = 0; k < w.pairs().size(); ++k)
-      if (w.pairs().touching[k]) fn += w.pairs().fn[k], ++c;
+      if (w.pairs().touching[k] && w.pairs().i[k] < own) fn_sum.add(w.pairs().fn[k]), ++c;
+    for (std::size_t k = 0; k < own; ++k)
+      if (!w.particles().fixed[k]) net_sum.add(w.particles().f[k].norm()), ++n;
+    c = w.total(c);
+    n = w.total(n);
+    const double fn = w.total(fn_sum), net = w.total(net_sum);
     if (c == 0 || !(fn > 0)) return false;
-    double net = 0;
-    std::size_t n = 0;
-    for (std::size_t k = 0; k < w.particles().size(); ++k)
-      if (!w.particles().fixed[k]) net += w.particles().f[k].norm(), ++n;
     return n > 0 && (net / static_cast<double>(n)) / (fn / static_cast<double>(c)) < o_.unbalanced;
   }
 

@@ -46,15 +46,17 @@ TriaxialSample measure_triaxial(const World& w, double h0, double v0, double str
   const Mat3 c = w.contact_stress(v);
   s.contact_stress = 0.5 * (c + c.transpose());
   invariants(s.contact_stress, s.p, s.q);
-  double fsum = 0;
-  int n = 0;
+  ExactSum fsum;  // over every rank's pairs (a pair: its grain i's rank)
+  std::int64_t n = 0;
   for (std::size_t k = 0; k < w.pairs().size(); ++k)
-    if (w.pairs().touching[k]) {
-      fsum += w.pairs().fn[k];
+    if (w.pairs().touching[k] && w.pairs().i[k] < w.owned()) {
+      fsum.add(w.pairs().fn[k]);
       ++n;
     }
-  s.contacts = n;
-  s.mean_normal_force = n ? fsum / n : 0;
+  n = w.total(n);
+  const double fn = w.total(fsum);
+  s.contacts = static_cast<int>(n);
+  s.mean_normal_force = n ? fn / static_cast<double>(n) : 0;
   s.coordination_number = w.mean_coordination();
   const double pref = s.p > 0 ? s.p : s.p_wall;
   s.inertial_number = pref > 0 ? std::abs(strain_rate) * mean_diameter * std::sqrt(density / pref) : 0;
@@ -82,15 +84,17 @@ void TriaxialMeasure::attach(World& w) {
   attach_step_ = w.step_count;
   rows_ = 0;
   // Grain size and density for the inertial number: mean equivalent diameter, mass / volume.
-  double d = 0, m = 0, vol = 0;
-  for (std::size_t k = 0; k < w.particles().size(); ++k) {
+  ExactSum d, m, vol;
+  for (std::size_t k = 0; k < w.owned(); ++k) {
     const ShapeEntry& e = w.shape_of(k);
-    d += 2 * e.equivalent_radius();
-    m += w.particles().mass[k];
-    vol += e.volume();
+    d.add(2 * e.equivalent_radius());
+    m.add(w.particles().mass[k]);
+    vol.add(e.volume());
   }
-  d_ = w.particles().size() ? d / static_cast<double>(w.particles().size()) : 0;
-  rho_ = vol > 0 ? m / vol : 0;
+  const std::int64_t grains = w.total(static_cast<std::int64_t>(w.owned()));
+  d_ = grains ? w.total(d) / static_cast<double>(grains) : 0;
+  const double v = w.total(vol), mass = w.total(m);
+  rho_ = v > 0 ? mass / v : 0;
   samples_.clear();
   started_ = false;
   out_.reset();

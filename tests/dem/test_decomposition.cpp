@@ -1,0 +1,123 @@
+// The domain decomposition (libdem/src/dem/domain.h) gives the single process's results bit
+// for bit at any number of ranks: grains falling onto plane and facet walls, with friction,
+// carried contacts and support caches, on 1 rank and on 2, 3 and 4 (ranks as threads:
+// tests/support/thread_comm.h; the same code runs over MPI in tests/mpi).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "grains/dem/mesh_wall.h"
+#include "grains/scene/scene.h"
+#include "support/dem_scratch.h"
+#include "support/thread_comm.h"
+
+namespace fs = std::filesystem;
+using namespace grains;
+using namespace grains::dem;
+
+namespace {
+
+// Every `every` steps: the whole world's state by id (gathered on rank 0), the walls'
+// loads, the energies. Every rank calls the collectives; rank 0 keeps the rows.
+struct Record : Observer {
+  explicit Record(int every_steps = 50) : every(every_steps) {}
+  int every;
+  struct Row {
+    std::vector<std::int64_t> id;
+    std::vector<Vec3> x, v, omega;
+    std::vector<Vec3> wall_force;
+    std::vector<double> wall_stiffness;
+    double kinetic = 0, elastic = 0, coordination = 0, void_ratio = 0;
+    Mat3 stress;
+    bool operator==(const Row&) const = default;
+  };
+  std::vector<Row> rows;
+  std::int64_t migrated = 0, ghosts = 0;
+  void stepped(const World& w, const Stage&, int, std::int64_t k) override {
+    if (k % every) return;
+    Row r;
+    r.kinetic = w.kinetic_translational() + w.kinetic_rotational();
+    r.elastic = w.elastic_energy();
+    r.coordination = w.mean_coordination();
+    r.void_ratio = w.void_ratio();
+    r.stress = w.contact_stress(1.0);
+    const World g = w.gathered();
+    for (std::size_t e = 0; e < g.particles().size(); ++e) {
+      r.id.push_back(g.particles().id[e]);
+      r.x.push_back(g.particles().x[e]);
+      r.v.push_back(g.particles().v[e]);
+      r.omega.push_back(g.particles().omega[e]);
+    }
+    for (const Wall& W : w.walls()) {
+      r.wall_force.push_back(W.force);
+      r.wall_stiffness.push_back(W.stiffness_sum);
+    }
+    const World::DomainShare s = w.domain_share();
+    migrated = s.migrated;  // cumulative
+    ghosts = std::max(ghosts, s.ghosts);
+    rows.push_back(std::move(r));
+  }
+};
+
+std::string falling_scene(const fs::path& dir) {
+  write_stl((dir / "ramp.stl").string(), {{Vec3(0, 0, 0.02), Vec3(0.12, 0, 0.05), Vec3(0.12, 0.12, 0.05)},
+                                          {Vec3(0, 0, 0.02), Vec3(0.12, 0.12, 0.05), Vec3(0, 0.12, 0.02)}});
+  return testdem::dropped_grains_scene(9, 1.0) +
+         "[[walls]]\ntype = \"mesh\"\nname = \"ramp\"\nfile = \"ramp.stl\"\n"
+         "[[effects]]\ntype = \"gravity\"\n[[effects]]\ntype = \"local_damping\"\n"
+         "[[stages]]\nstop = { steps = 6000 }\n";
+}
+
+// The scene run on `ranks` ranks (1: no decomposition); rank 0's record.
+Record run(const std::string& text, const fs::path& dir, int ranks, const std::vector<std::string>& sets = {}) {
+  Record out;
+  auto body = [&](Comm* c) {
+    Scene sc = load_scene_text(text, "dd.toml", dir.string(), sets);
+    if (c) sc.sim.world.distribute(*c);
+    Record r;
+    sc.sim.run(&r);
+    if (!c || c->rank() == 0) out = std::move(r);
+  };
+  if (ranks == 1) body(nullptr);
+  else testdem::run_ranks(ranks, [&](Comm& c) { body(&c); });
+  return out;
+}
+
+void expect_same(const Record& a, const Record& b, const std::string& what) {
+  ASSERT_EQ(a.rows.size(), b.rows.size()) << what;
+  for (std::size_t r = 0; r < a.rows.size(); ++r) {
+    const auto &x = a.rows[r], &y = b.rows[r];
+    ASSERT_EQ(x.id, y.id) << what << " row " << r;
+    ASSERT_EQ(x.x, y.x) << what << " row " << r;
+    ASSERT_EQ(x.v, y.v) << what << " row " << r;
+    ASSERT_EQ(x.omega, y.omega) << what << " row " << r;
+    ASSERT_EQ(x.wall_force, y.wall_force) << what << " row " << r;
+    ASSERT_EQ(x.wall_stiffness, y.wall_stiffness) << what << " row " << r;
+    ASSERT_EQ(x.kinetic, y.kinetic) << what << " row " << r;
+    ASSERT_EQ(x.elastic, y.elastic) << what << " row " << r;
+    ASSERT_EQ(x.coordination, y.coordination) << what << " row " << r;
+    ASSERT_EQ(x.stress, y.stress) << what << " row " << r;
+  }
+}
+
+}  // namespace
+
+TEST(Decomposition, FallingGrainsOnWallsAreBitIdenticalAtAnyRankCount) {
+  const fs::path d = testdem::scratch_dir("decomposition");
+  const std::string text = falling_scene(d);
+  const Record one = run(text, d, 1);
+  ASSERT_FALSE(one.rows.empty());
+  EXPECT_GT(one.rows.back().coordination, 0.5);  // the grains landed and touch
+  for (int ranks : {2, 3, 4}) {
+    const Record many = run(text, d, ranks);
+    expect_same(one, many, std::to_string(ranks) + " ranks");
+    EXPECT_GT(many.ghosts, 0) << ranks;
+    EXPECT_GT(many.migrated, 0) << ranks;  // grains fell through the cuts
+    std::printf("%d ranks: %zu rows compared, %lld migrations, up to %lld ghosts on rank 0\n", ranks, many.rows.size(),
+                static_cast<long long>(many.migrated), static_cast<long long>(many.ghosts));
+  }
+}
