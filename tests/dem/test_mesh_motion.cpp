@@ -336,8 +336,9 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   // pairs' support caches after them, just before the neighbour list's build positions (one
   // per particle): cut both.
   {
-    const auto& gap = first.sim.world.pairs().gap;
-    const auto& cache = first.sim.world.pairs().cache;
+    const World whole = first.sim.world.gathered();  // as the checkpoint holds it: in id order
+    const auto& gap = whole.pairs().gap;
+    const auto& cache = whole.pairs().cache;
     const std::uint64_t n = gap.size(), nc = cache.size(), np = first.sim.world.particles().size();
     const std::size_t cache_bytes = sizeof(grains::contact::SupportCache) * nc;
     std::string block(8 + 8 * n + 8 + cache_bytes + 8, '\0');
@@ -387,12 +388,7 @@ TEST(DemMeshMotion, VersionThreeCheckpointLoadsWithTheIdentityPose) {
   ASSERT_EQ(notes.size(), 1u);
   EXPECT_NE(notes[0].find("carry_steps = 1"), std::string::npos) << notes[0];
   second.sim.run();
-  const World &a = straight.sim.world, &b = second.sim.world;
-  ASSERT_EQ(a.step_count, b.step_count);
-  for (std::size_t k = 0; k < a.particles().size(); ++k) {
-    EXPECT_EQ(a.particles().x[k], b.particles().x[k]) << k;
-    EXPECT_EQ(a.particles().omega[k], b.particles().omega[k]) << k;
-  }
+  grains::testdem::expect_same_state(straight.sim.world, second.sim.world);
   // A newer version than this build knows is refused with its number.
   const std::uint32_t v6 = kCheckpointVersion + 1;
   std::memcpy(bytes.data() + 8, &v6, 4);

@@ -151,8 +151,10 @@ inline std::map<std::string, std::string> folder_files(const std::filesystem::pa
 }
 
 // Two runs ended at the same step with every particle's position, velocity, orientation and
-// angular velocity equal to the bit (what "a resumed run is bit-identical" asks).
-inline void expect_same_state(const dem::World& a, const dem::World& b) {
+// angular velocity equal to the bit (what "a resumed run is bit-identical" asks), grain by
+// grain (by id: a resumed run holds its grains in id order, as its checkpoint does).
+inline void expect_same_state(const dem::World& wa, const dem::World& wb) {
+  const dem::World a = wa.gathered(), b = wb.gathered();
   ASSERT_EQ(a.step_count, b.step_count);
   ASSERT_EQ(a.particles().size(), b.particles().size());
   for (std::size_t k = 0; k < a.particles().size(); ++k) {

@@ -242,8 +242,8 @@ struct CheckpointIO {
     });
   }
 
-  static void write(Out& o, const Simulation& sim, std::uint64_t hash, const std::string& outputs) {
-    const World& w = sim.world;
+  // w: the whole world in id order (World::gathered), whatever the ranks the run is on.
+  static void write(Out& o, const Simulation& sim, const World& w, std::uint64_t hash, const std::string& outputs) {
     o.os.write(kMagic, 8);
     o.pod(kCheckpointVersion);
     o.pod(hash);
@@ -482,17 +482,30 @@ struct CheckpointIO {
 
 void save_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t scene_hash,
                      const std::string& outputs) {
-  std::ostringstream buf;
-  Out o{buf};
-  CheckpointIO::write(o, sim, scene_hash, outputs);
-  std::string bytes = std::move(buf).str();
-  const std::uint64_t sum = checksum64(bytes.data(), bytes.size());
-  bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-  try {
-    write_file_atomically(path, bytes);
-  } catch (const OutputError& e) {
-    throw CheckpointError(e.what());
+  // The whole world with its grains in id order: the same checkpoint from any number of
+  // ranks, and from a run whose grains were sorted in space or not. Rank 0 writes it.
+  const World whole = sim.world.gathered();
+  Comm* comm = sim.world.comm();
+  std::string error;
+  if (!comm || comm->rank() == 0) {
+    std::ostringstream buf;
+    Out o{buf};
+    CheckpointIO::write(o, sim, whole, scene_hash, outputs);
+    std::string bytes = std::move(buf).str();
+    const std::uint64_t sum = checksum64(bytes.data(), bytes.size());
+    bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+    try {
+      write_file_atomically(path, bytes);
+    } catch (const OutputError& e) {
+      error = e.what();
+    }
   }
+  if (comm && comm->size() > 1) {  // every rank fails alike
+    std::vector<char> b(error.begin(), error.end());
+    comm->broadcast(b, 0);
+    error.assign(b.begin(), b.end());
+  }
+  if (!error.empty()) throw CheckpointError(error);
 }
 
 void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t scene_hash,
@@ -519,6 +532,8 @@ void load_checkpoint(const std::string& path, Simulation& sim, std::uint64_t sce
                               " bytes (flipped bits or a truncated or extended file); not resumed");
     }
   }
+  if (sim.world.distributed())
+    throw std::logic_error("load_checkpoint: the world is distributed already (resume first, then World::distribute)");
   In in{bytes.data(), body, path};
   try {
     CheckpointIO::read(in, sim, scene_hash, outputs, notes, numerics);

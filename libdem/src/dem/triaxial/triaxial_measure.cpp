@@ -127,7 +127,13 @@ void TriaxialMeasure::record(const World& w) {
   last_t_ = w.time;
   const TriaxialSample s = measure_triaxial(w, h0_, v0_, rate_, d_, rho_);
   if (o_.keep) samples_.push_back(s);
+  // One file, from rank 0 (every rank measured: the measurements are collective); the other
+  // ranks count its rows alike, for their checkpoints' record.
   if (o_.file.empty()) return;
+  if (w.comm() && w.comm()->rank() != 0) {
+    ++rows_;
+    return;
+  }
   if (!out_) {
     std::filesystem::path path(o_.file);
     if (path.is_relative() && !dir_.empty()) path = std::filesystem::path(dir_) / path;
