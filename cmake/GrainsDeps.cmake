@@ -23,3 +23,6 @@ if(GRAINS_WITH_HEAVY)
   find_package(TIFF REQUIRED)
   find_package(ZLIB REQUIRED)
 endif()
+
+# Optional: MPI for multi-process runs (GRAINS_WITH_MPI, GRAINS_MPI_FOUND, grains_mpi_test()).
+include(${CMAKE_CURRENT_LIST_DIR}/GrainsMPI.cmake)

@@ -1,7 +1,7 @@
 # libdem: the simulator. Depends on libshape, never the reverse. One static library per
 # folder of src/:
 #   module      depends on              third-party
-#   dem         shape contact           OpenMP            the engine: world, contacts, broad
+#   dem         shape contact           OpenMP, MPI (opt) the engine: world, contacts, broad
 #                                                         phase, mesh walls, measure, stages,
 #                                                         effects (no files, no scene format)
 #   scene       dem library             toml++            scene TOML -> World + stages
@@ -17,6 +17,12 @@ include(${PROJECT_SOURCE_DIR}/cmake/GrainsModule.cmake)
 # (grains/dem/effect.h): they are linked as objects (grains_dem_registered), never dropped.
 grains_module(dem        DIR libdem DEPENDS shape contact PUBLIC_LIBS OpenMP::OpenMP_CXX
               SELF_REGISTERING effects triaxial)
+# MPI when found (cmake/GrainsMPI.cmake): only comm.cpp names it; everything else reaches the
+# other ranks through grains/dem/comm.h.
+if(GRAINS_MPI_FOUND)
+  target_link_libraries(grains_dem PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(grains_dem PRIVATE GRAINS_HAVE_MPI=1)
+endif()
 grains_module(scene      DIR libdem DEPENDS dem library PRIVATE_LIBS PkgConfig::TOMLPP)
 grains_module(checkpoint DIR libdem DEPENDS dem)
 if(GRAINS_WITH_HEAVY)

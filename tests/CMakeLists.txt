@@ -5,10 +5,12 @@ set(GRAINS_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "folder holdi
 # shared helpers (random shapes and poses, matchers). Folders whose module needs the heavy
 # dependencies are skipped when GRAINS_WITH_HEAVY is OFF (the sanitizer build): the
 # geometry, and the DEM engine with its scene reader and checkpoints (tests/dem), which need
-# none of them; their outputs (VTK) are tested in tests/demio.
+# none of them; their outputs (VTK) are tested in tests/demio. tests/mpi (grains/dem/comm.h
+# over several ranks, its own main) is built only when MPI is (cmake/GrainsMPI.cmake), and
+# also run under mpirun below.
 include(GoogleTest)
 get_property(mods GLOBAL PROPERTY GRAINS_MODULES)
-set(light_dirs shape contact dem)
+set(light_dirs shape contact dem mpi)
 
 file(GLOB support_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(grains_test_support STATIC ${support_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/empty.cpp)
@@ -27,12 +29,21 @@ foreach(dir IN LISTS test_dirs)
   if(NOT GRAINS_WITH_HEAVY AND NOT name IN_LIST light_dirs)
     continue()
   endif()
+  if(name STREQUAL "mpi" AND NOT GRAINS_MPI_FOUND)
+    continue()
+  endif()
   file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
   if(NOT srcs)
     continue()
   endif()
   add_executable(test_${name} ${srcs})
-  target_link_libraries(test_${name} PRIVATE ${mods} grains_test_support GTest::gtest_main grains_warnings)
+  # tests/mpi has its own main (GoogleTest on every rank).
+  if(name STREQUAL "mpi")
+    set(gtest_lib GTest::gtest)
+  else()
+    set(gtest_lib GTest::gtest_main)
+  endif()
+  target_link_libraries(test_${name} PRIVATE ${mods} grains_test_support ${gtest_lib} grains_warnings)
   if(name STREQUAL "dem")
     # libdem's internal helpers (src/dem/*.h) have unit tests of their own.
     target_include_directories(test_dem PRIVATE ${PROJECT_SOURCE_DIR}/libdem/src)
@@ -47,3 +58,11 @@ foreach(dir IN LISTS test_dirs)
                        # (libgomp's default) then steal the cores the other tests need.
                        ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
+
+# The communicator over 1, 2 and 3 ranks (each test on every rank; a failure on any fails the
+# run).
+if(TARGET test_mpi)
+  foreach(np 1 2 3)
+    grains_mpi_test(NAME mpi_comm_np${np} NP ${np} COMMAND $<TARGET_FILE:test_mpi> TIMEOUT 60 LABELS mpi)
+  endforeach()
+endif()

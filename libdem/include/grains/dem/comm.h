@@ -54,6 +54,10 @@ Comm& process_comm();
 int init_parallel(int* argc, char*** argv);
 // MPI_Finalize when initialised (main's last step; safe to call twice).
 void finalize_parallel();
+// Ends every rank at once (MPI_Abort) with exit code `code` when this process is one of
+// several MPI ranks; returns otherwise. For an error on one rank: its partners may be waiting
+// in a collective it will never join, and MPI_Finalize would wait for them for ever.
+void abort_parallel(int code);
 // Whether this build has MPI.
 bool built_with_mpi();
 // How many ranks the launcher started, from its environment (OMPI_COMM_WORLD_SIZE,
