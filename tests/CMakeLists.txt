@@ -60,9 +60,18 @@ foreach(dir IN LISTS test_dirs)
 endforeach()
 
 # The communicator over 1, 2 and 3 ranks (each test on every rank; a failure on any fails the
-# run).
+# run), and what `grains` does under mpirun: a serial command refuses (exit 2, one line), the
+# program starts and ends cleanly at 2 ranks after its OMP_WAIT_POLICY re-exec (the variable
+# unset, so the re-exec happens under mpirun).
 if(TARGET test_mpi)
   foreach(np 1 2 3)
     grains_mpi_test(NAME mpi_comm_np${np} NP ${np} COMMAND $<TARGET_FILE:test_mpi> TIMEOUT 60 LABELS mpi)
   endforeach()
+endif()
+if(TARGET grains AND GRAINS_MPI_FOUND)
+  grains_mpi_test(NAME mpi_grains_serial_refused NP 2 COMMAND $<TARGET_FILE:grains> props x.ply TIMEOUT 60
+                  PASS_REGULAR_EXPRESSION "grains props: a serial command, started as one of 2 MPI ranks")
+  grains_mpi_test(NAME mpi_grains_starts NP 2 COMMAND $<TARGET_FILE:grains> --version TIMEOUT 60
+                  PASS_REGULAR_EXPRESSION "grains [0-9.]+[^\n]*\n[^\n]*grains [0-9.]+")
+  set_tests_properties(mpi_grains_starts PROPERTIES ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=unset:;GOMP_SPINCOUNT=unset:")
 endif()
