@@ -11,7 +11,7 @@ PACKAGES := build-essential cmake pkg-config libeigen3-dev libceres-dev coinor-l
             libpcl-dev libcgal-dev libcli11-dev libgtest-dev nlohmann-json3-dev \
             libtomlplusplus-dev libomp-dev gnuplot-nox libtiff-dev zlib1g-dev \
             pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib \
-            libx11-dev xvfb xauth libgl1-mesa-dri
+            libx11-dev xvfb xauth libgl1-mesa-dri libopenmpi-dev openmpi-bin
 
 # Only `make fuzz` needs these (clang's libFuzzer); `make test` and `make demo` do not.
 FUZZ_PACKAGES := clang-14 libclang-rt-14-dev
