@@ -31,8 +31,10 @@ endif()
 # lets Open MPI start as root (CI and the dev machines run as root), oversubscribe the few
 # cores CI has, and start quickly and reliably in a container without network: shared
 # memory and loopback only (btl self,vader with the ob1 layer: probing UCX/OFI doubles the
-# start-up), no single-copy (CMA needs ptrace rights containers often deny), and ranks
-# that yield when they wait (oversubscribed ranks that spin starve each other). THREADS
+# start-up), no single-copy (CMA needs ptrace rights containers often deny), ranks that
+# yield when they wait (oversubscribed ranks that spin starve each other) and are bound to
+# no core (mpirun binds rank k to core k: two tests side by side would share core 0, and a
+# rank's OpenMP threads would share its one core). THREADS
 # (default 1) is each rank's OMP_NUM_THREADS; ctest counts n*t processors for the test.
 function(grains_mpi_test)
   cmake_parse_arguments(T "WILL_FAIL" "NAME;NP;THREADS;TIMEOUT;PASS_REGULAR_EXPRESSION"
@@ -65,5 +67,5 @@ function(grains_mpi_test)
 endfunction()
 set(GRAINS_MPI_TEST_ENV
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-    OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_mpi_yield_when_idle=1
+    OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_mpi_yield_when_idle=1 OMPI_MCA_hwloc_base_binding_policy=none
     OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1 OMPI_MCA_btl_vader_single_copy_mechanism=none)
