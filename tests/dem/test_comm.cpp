@@ -124,6 +124,20 @@ TEST(Launcher, RanksFromEachLaunchersVariable) {
   g_env.clear();
 }
 
+TEST(Launcher, RankFromEachLaunchersVariable) {
+  g_env.clear();
+  EXPECT_EQ(launcher_rank_from(fake_env), 0);
+  g_env = {{"OMPI_COMM_WORLD_RANK", "0"}, {"PMI_RANK", "5"}};
+  EXPECT_EQ(launcher_rank_from(fake_env), 0);
+  g_env = {{"OMPI_COMM_WORLD_RANK", "3"}};
+  EXPECT_EQ(launcher_rank_from(fake_env), 3);
+  g_env = {{"PMIX_RANK", "2"}};
+  EXPECT_EQ(launcher_rank_from(fake_env), 2);
+  g_env = {{"SLURM_PROCID", "7"}};
+  EXPECT_EQ(launcher_rank_from(fake_env), 7);
+  g_env.clear();
+}
+
 TEST(Launcher, ReadsTheProcessEnvironment) {
   EnvVar ompi("OMPI_COMM_WORLD_SIZE", "6"), pmi("PMI_SIZE", nullptr), pmix("PMIX_SIZE", nullptr);
   EXPECT_EQ(launcher_ranks(), 6);

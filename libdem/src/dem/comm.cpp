@@ -256,6 +256,15 @@ LauncherSize launcher_size_from(const char* (*lookup)(const char* name)) {
   return {};
 }
 
+int launcher_rank_from(const char* (*lookup)(const char* name)) {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK", "SLURM_PROCID"}) {
+    const char* v = lookup(name);
+    if (v && std::string(v) == "0") return 0;
+    if (int r = positive(v)) return r;
+  }
+  return 0;
+}
+
 bool started_by_mpirun_from(const char* (*lookup)(const char* name)) {
   return positive(lookup("OMPI_COMM_WORLD_SIZE")) > 0 || launcher_size_from(lookup).ranks > 1;
 }
@@ -309,7 +318,7 @@ int init_parallel(int* argc, char*** argv) {
   const LauncherSize launched = launcher_size_from(env);
   std::string why = launcher_refusal(launched.ranks, false, launched.variable);
   if (!why.empty()) {
-    std::cerr << why << "\n";
+    if (launcher_rank_from(env) == 0) std::cerr << why << "\n";
     return 2;
   }
   return 0;

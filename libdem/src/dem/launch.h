@@ -18,6 +18,11 @@ struct LauncherSize {
 };
 LauncherSize launcher_size_from(const char* (*lookup)(const char* name));
 
+// This process's rank as the launcher numbers it (OMPI_COMM_WORLD_RANK, PMI_RANK,
+// PMIX_RANK, SLURM_PROCID): 0 when none says. Only rank 0 prints a refusal that every rank
+// makes, so N ranks print one line, not N.
+int launcher_rank_from(const char* (*lookup)(const char* name));
+
 // Whether the launcher environment says this process was started by mpirun at all (even
 // `mpirun -np 1`): init_parallel() then initialises MPI; a plain start does not, since MPI's
 // singleton start-up is slow and may fail in a sandbox.
