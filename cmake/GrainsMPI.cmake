@@ -69,3 +69,9 @@ set(GRAINS_MPI_TEST_ENV
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
     OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_mpi_yield_when_idle=1 OMPI_MCA_hwloc_base_binding_policy=none
     OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1 OMPI_MCA_btl_vader_single_copy_mechanism=none)
+if(GRAINS_SANITIZE)
+  # Open MPI's own allocations outlive MPI_Finalize: cmake/lsan_openmpi.supp names its
+  # libraries, and full unwinding lets the stacks reach them.
+  list(APPEND GRAINS_MPI_TEST_ENV ASAN_OPTIONS=fast_unwind_on_malloc=0
+       LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_LIST_DIR}/lsan_openmpi.supp:print_suppressions=0)
+endif()
