@@ -311,6 +311,17 @@ int init_parallel(int* argc, char*** argv) {
                 << "): run with OMP_NUM_THREADS=1\n";
   }
   s.comm.emplace();
+  // A grains built against another MPI than the mpirun that started it (MPICH's under Open
+  // MPI's, say) starts each process as an MPI of one: N copies of one run, refused.
+  const LauncherSize launched = launcher_size_from(env);
+  if (launched.ranks > 1 && s.comm->size() != launched.ranks) {
+    if (s.comm->rank() == 0)
+      std::cerr << "grains: started as one of " << launched.ranks << " ranks (" << launched.variable << "="
+                << launched.ranks << ") but MPI sees " << s.comm->size()
+                << ": this grains was built against another MPI than the mpirun that started it\n";
+    finalize_parallel();
+    return 2;
+  }
   return 0;
 #else
   (void)argc;
