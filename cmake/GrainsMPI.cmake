@@ -26,8 +26,12 @@ else()
 endif()
 
 # grains_mpi_test(NAME name NP n COMMAND cmd... [THREADS t] [ENVIRONMENT VAR=value...]
-#                 [LABELS l...] [TIMEOUT s] [PASS_REGULAR_EXPRESSION re] [WILL_FAIL])
-# A ctest running `mpirun -np n cmd...`, registered only when MPI is used. The environment
+#                 [LABELS l...] [TIMEOUT s] [PASS_REGULAR_EXPRESSION re] [WILL_FAIL]
+#                 [PROPERTIES prop value...])
+# A ctest running `mpirun -np n cmd...`, registered only when MPI is used (label mpi; more
+# test properties, e.g. FIXTURES_SETUP for a test that compares the run's outputs after,
+# through PROPERTIES; a list-valued one with set_tests_properties after the call, inside
+# if(GRAINS_MPI_FOUND)). The environment
 # lets Open MPI start as root (CI and the dev machines run as root), oversubscribe the few
 # cores CI has, and start quickly and reliably in a container without network: shared
 # memory and loopback only (btl self,vader with the ob1 layer: probing UCX/OFI doubles the
@@ -38,7 +42,7 @@ endif()
 # (default 1) is each rank's OMP_NUM_THREADS; ctest counts n*t processors for the test.
 function(grains_mpi_test)
   cmake_parse_arguments(T "WILL_FAIL" "NAME;NP;THREADS;TIMEOUT;PASS_REGULAR_EXPRESSION"
-                        "COMMAND;ENVIRONMENT;LABELS" ${ARGN})
+                        "COMMAND;ENVIRONMENT;LABELS;PROPERTIES" ${ARGN})
   if(NOT GRAINS_MPI_FOUND)
     return()
   endif()
@@ -52,17 +56,21 @@ function(grains_mpi_test)
     set(T_TIMEOUT 300)
   endif()
   math(EXPR procs "${T_NP} * ${T_THREADS}")
+  set(labels mpi ${T_LABELS})
   add_test(NAME ${T_NAME}
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${T_NP} ${MPIEXEC_PREFLAGS}
                    ${T_COMMAND} ${MPIEXEC_POSTFLAGS})
   set_tests_properties(${T_NAME} PROPERTIES
-    PROCESSORS ${procs} TIMEOUT ${T_TIMEOUT} LABELS "mpi;${T_LABELS}"
+    PROCESSORS ${procs} TIMEOUT ${T_TIMEOUT} LABELS "${labels}"
     ENVIRONMENT "${GRAINS_MPI_TEST_ENV};OMP_NUM_THREADS=${T_THREADS};OMP_WAIT_POLICY=passive;${T_ENVIRONMENT}")
   if(T_PASS_REGULAR_EXPRESSION)
     set_tests_properties(${T_NAME} PROPERTIES PASS_REGULAR_EXPRESSION "${T_PASS_REGULAR_EXPRESSION}")
   endif()
   if(T_WILL_FAIL)
     set_tests_properties(${T_NAME} PROPERTIES WILL_FAIL ON)
+  endif()
+  if(T_PROPERTIES)
+    set_tests_properties(${T_NAME} PROPERTIES ${T_PROPERTIES})
   endif()
 endfunction()
 set(GRAINS_MPI_TEST_ENV

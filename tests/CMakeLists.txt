@@ -65,7 +65,7 @@ endforeach()
 # unset, so the re-exec happens under mpirun).
 if(TARGET test_mpi)
   foreach(np 1 2 3)
-    grains_mpi_test(NAME mpi_comm_np${np} NP ${np} COMMAND $<TARGET_FILE:test_mpi> TIMEOUT 60 LABELS mpi)
+    grains_mpi_test(NAME mpi_comm_np${np} NP ${np} COMMAND $<TARGET_FILE:test_mpi> TIMEOUT 60)
   endforeach()
 endif()
 if(TARGET grains AND GRAINS_MPI_FOUND)
