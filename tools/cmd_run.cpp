@@ -6,13 +6,16 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <vector>
 
 #include "commands.h"
+#include "grains/dem/comm.h"
 #include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/bed.h"
 #include "grains/demio/run_output.h"
@@ -65,6 +68,10 @@ void run(const RunArgs& a) {
       throw Exit(BadInput, e.what());
     }
   }
+  // Under mpirun: every rank read the same scene (and checkpoint); now each keeps its part.
+  dem::Comm& comm = dem::process_comm();
+  if (comm.size() > 1) sim.world.distribute(comm);
+  const bool root = comm.rank() == 0;
   sim.world.profile.enabled = a.profile;
   sim.guard.sync = scene.output.checkpoint_every;
   sim.guard.enabled = !a.no_guard;
@@ -81,7 +88,9 @@ void run(const RunArgs& a) {
     void stage_started(const dem::World& w, const dem::Stage& s, int i) override { o.stage_started(w, s, i); }
     void stepped(const dem::World& w, const dem::Stage& s, int i, std::int64_t k) override {
       o.stepped(w, s, i, k);
-      if (stop.load()) sim.stop_requested = true;
+      double asked = stop.load() ? 1 : 0;
+      w.max_over_ranks(&asked, 1);  // every rank stops at the same step
+      if (asked > 0) sim.stop_requested = true;
     }
     void stage_ended(const dem::World& w, const dem::Stage& s, int i, const std::string& why) override {
       o.stage_ended(w, s, i, why);
@@ -105,32 +114,56 @@ void run(const RunArgs& a) {
   g_stop = nullptr;
   const dem::World& w = sim.world;
   const std::int64_t steps = w.step_count - step0;
-  std::cout << "grains run: " << steps << " steps of " << w.particles().size() << " particles in " << std::fixed
+  // The ranks' shares (a decomposed run): grains, ghosts and time, gathered for rank 0's lines.
+  const std::int64_t grains_total = w.total(static_cast<std::int64_t>(w.owned()));
+  std::vector<std::vector<char>> shares;
+  {
+    const dem::World::DomainShare s = w.domain_share();
+    const double mine[6] = {double(s.grains), double(s.ghosts), double(s.migrated), s.exchange_seconds, secs,
+                            double(comm.stats().bytes)};
+    std::vector<char> b(sizeof mine);
+    std::memcpy(b.data(), mine, sizeof mine);
+    comm.allgather(b, shares);
+  }
+  // Everything below is collective (measurements) or rank 0's printing.
+  std::ostringstream cout;
+  cout << "grains run: " << steps << " steps of " << grains_total << " particles in " << std::fixed
             << std::setprecision(2) << secs << " s (" << std::scientific << std::setprecision(3)
-            << (secs > 0 ? double(steps) * double(w.particles().size()) / secs : 0.0) << " particle-steps/s, "
-            << omp_get_max_threads() << " thread(s)), dt " << w.opt.dt << "\n";
+            << (secs > 0 ? double(steps) * double(grains_total) / secs : 0.0) << " particle-steps/s, "
+            << omp_get_max_threads() << " thread(s)" << (comm.size() > 1 ? " x " + std::to_string(comm.size()) + " MPI ranks" : "")
+            << "), dt " << w.opt.dt << "\n";
+  if (comm.size() > 1)
+    for (int r = 0; r < comm.size(); ++r) {
+      cout << std::fixed;
+      double v[6];
+      std::memcpy(v, shares[static_cast<std::size_t>(r)].data(), sizeof v);
+      cout << "  rank " << r << ": " << static_cast<long long>(v[0]) << " grains (" << std::setprecision(1)
+           << 100.0 * v[0] / std::max<double>(1.0, double(grains_total)) << " %), " << static_cast<long long>(v[1])
+           << " ghosts, " << static_cast<long long>(v[2]) << " migrations, " << std::setprecision(2) << v[3] << " s of "
+           << v[4] << " s in exchanges, " << std::scientific << std::setprecision(3) << v[5] << " bytes sent" << std::fixed << "\n";
+    }
   const dem::BedMeasure bed = dem::bed_measure(w);
-  std::cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()
+  cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()
             << ", void ratio " << w.void_ratio() << " (the container's), ";
   if (bed.void_ratio > 0)
-    std::cout << "bed void ratio " << bed.void_ratio << " (below its free surface at z = " << bed.surface << ")\n";
+    cout << "bed void ratio " << bed.void_ratio << " (below its free surface at z = " << bed.surface << ")\n";
   else
-    std::cout << "no bed (most of the floor's columns hold no grain)\n";
+    cout << "no bed (most of the floor's columns hold no grain)\n";
   const double narrow = double(w.stats.total_narrow_calls - stats0.total_narrow_calls);
   const double support = double(w.stats.total_support_calls - stats0.total_support_calls);
   const double touching = double(w.stats.total_touching - stats0.total_touching);
   const double reused = double(w.stats.total_reused - stats0.total_reused);
   if (touching > 0 && narrow > 0)
-    std::cout << "  support calls per narrow-phase call " << support / narrow << ", per touching contact per step "
+    cout << "  support calls per narrow-phase call " << support / narrow << ", per touching contact per step "
               << support / touching << "\n";
-  std::cout << "  neighbour-list rebuilds " << w.stats.rebuilds - stats0.rebuilds << ", spatial sorts "
+  cout << "  neighbour-list rebuilds " << w.stats.rebuilds - stats0.rebuilds << ", spatial sorts "
             << w.stats.sorts - stats0.sorts << "\n";
   if (reused > 0)
-    std::cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
+    cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
               << w.opt.detector.reuse_tol << "): " << 100.0 * reused / (2.0 * support)
               << " %; pairs solved again exactly: " << contact::counters().reuse_resolves.load() << "\n";
   if (w.carry.carried + w.carry.checks > 0)
-    std::cout << "  touching contacts carried between exact solves (contact carry_steps " << w.opt.carry_steps
+    cout << "  touching contacts carried between exact solves (contact carry_steps " << w.opt.carry_steps
               << ", carry_tol " << w.opt.carry_tol << "): " << 100.0 * double(w.carry.carried) / std::max(1.0, touching)
               << " % of contact-steps; at the " << w.carry.checks << " exact solves that ended carried stretches the normal was within "
               << w.carry.max_angle << " rad and the depth within " << w.carry.max_depth_error << " of the exact ones ("
@@ -139,20 +172,21 @@ void run(const RunArgs& a) {
   if (a.profile) {
     double total = 0;
     for (double s : w.profile.seconds) total += s;
-    std::cout << "profile (" << total << " s in the step):\n";
+    cout << "profile (" << total << " s in the step):\n";
     for (int k = 0; k < dem::Profile::kSlots; ++k)
-      std::cout << "  " << std::left << std::setw(26) << dem::Profile::slot_name(k) << std::right << std::fixed
+      cout << "  " << std::left << std::setw(26) << dem::Profile::slot_name(k) << std::right << std::fixed
                 << std::setprecision(4) << std::setw(10) << w.profile.seconds[k] << " s  " << std::setprecision(1)
                 << std::setw(5) << (total > 0 ? 100 * w.profile.seconds[k] / total : 0) << " %\n";
     for (const auto& [name, s] : w.profile.effect_seconds)
-      std::cout << "  effect " << std::left << std::setw(19) << name << std::right << std::fixed << std::setprecision(4)
+      cout << "  effect " << std::left << std::setw(19) << name << std::right << std::fixed << std::setprecision(4)
                 << std::setw(10) << s << " s\n";
-    std::cout << std::defaultfloat;
+    cout << std::defaultfloat;
   }
-  std::cout << "outputs in " << std::filesystem::absolute(dir).lexically_normal().string()
+  cout << "outputs in " << std::filesystem::absolute(dir).lexically_normal().string()
             << " (series.csv, coordination.csv, log.txt, checkpoint.bin" << (scene.output.vtk_every > 0 ? ", vtk/" : "")
             << ")\n";
   if (sim.stop_requested) throw Exit(PartialFailure, "interrupted; resume with --resume " + out.checkpoint_path());
+  if (root) std::cout << cout.str() << std::flush;
 }
 
 void setup(CLI::App& app) {

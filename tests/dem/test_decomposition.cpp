@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "grains/checkpoint/checkpoint.h"
 #include "grains/dem/mesh_wall.h"
 #include "grains/scene/scene.h"
 #include "support/dem_scratch.h"
@@ -120,4 +121,32 @@ TEST(Decomposition, FallingGrainsOnWallsAreBitIdenticalAtAnyRankCount) {
     std::printf("%d ranks: %zu rows compared, %lld migrations, up to %lld ghosts on rank 0\n", ranks, many.rows.size(),
                 static_cast<long long>(many.migrated), static_cast<long long>(many.ghosts));
   }
+}
+
+TEST(Decomposition, CheckpointAtThreeRanksResumesAtTwoAsTheUninterruptedRun) {
+  const fs::path d = testdem::scratch_dir("decomposition_checkpoint");
+  const std::string text = falling_scene(d);
+  const Record one = run(text, d, 1);
+  const std::string path = (d / "checkpoint.bin").string();
+  testdem::run_ranks(3, [&](Comm& c) {
+    Scene sc = load_scene_text(text, "dd.toml", d.string());
+    sc.sim.world.distribute(c);
+    testdem::StopAt stop(sc.sim, 3000);
+    sc.sim.run(&stop);
+    save_checkpoint(path, sc.sim, sc.hash);
+  });
+  Record resumed;
+  testdem::run_ranks(2, [&](Comm& c) {
+    Scene sc = load_scene_text(text, "dd.toml", d.string());
+    load_checkpoint(path, sc.sim, sc.hash);
+    sc.sim.world.distribute(c);
+    Record r;
+    sc.sim.run(&r);
+    if (c.rank() == 0) resumed = std::move(r);
+  });
+  ASSERT_FALSE(resumed.rows.empty());
+  // The resumed run's rows are the uninterrupted run's last ones.
+  Record tail;
+  tail.rows.assign(one.rows.end() - static_cast<std::ptrdiff_t>(resumed.rows.size()), one.rows.end());
+  expect_same(tail, resumed, "3 -> 2 ranks");
 }

@@ -10,9 +10,10 @@ namespace grains::dem {
 
 // The servo's speed cap: max_velocity, or (0) 1e-3 of the mean bounding radius per step.
 inline double servo_speed_cap(const World& w, double max_velocity) {
-  double r = 0;
-  for (double x : w.particles().radius) r += x;
-  r = w.particles().size() ? r / static_cast<double>(w.particles().size()) : 1;
+  ExactSum sum;  // over every rank's own grains
+  for (std::size_t k = 0; k < w.owned(); ++k) sum.add(w.particles().radius[k]);
+  const std::int64_t n = w.total(static_cast<std::int64_t>(w.owned()));
+  const double r = n ? w.total(sum) / static_cast<double>(n) : 1;
   return max_velocity > 0 ? max_velocity : 1e-3 * r / w.opt.dt;
 }
 

@@ -1,5 +1,6 @@
 #include "grains/demio/run_output.h"
 
+#include <cstring>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -54,6 +55,29 @@ OutputsRecord parse_record(const std::string& text) {
 RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool progress,
                      const std::string& resume_record)
     : scene_(scene), dir_(std::move(dir)), progress_(progress) {
+  Comm* comm = scene.sim.world.comm();
+  writer_ = !comm || comm->rank() == 0;
+  if (!writer_) {
+    progress_ = false;
+    const OutputsRecord rec = parse_record(resume_record);
+    if (resumed && rec.stage_end && rec.stage == scene.sim.stage_index) ended_stage_ = rec.stage;
+  }
+  if (writer_) open_files(scene, resumed, resume_record);
+  if (comm && comm->size() > 1) {
+    // What decides whether a row is written (and so measured) again: rank 0's, from its files.
+    std::vector<char> b(sizeof(std::int64_t) + 2 * sizeof(int));
+    std::memcpy(b.data(), &last_row_step_, 8);
+    std::memcpy(b.data() + 8, &last_row_stage_, 4);
+    std::memcpy(b.data() + 12, &ended_stage_, 4);
+    comm->broadcast(b, 0);
+    std::memcpy(&last_row_step_, b.data(), 8);
+    std::memcpy(&last_row_stage_, b.data() + 8, 4);
+    std::memcpy(&ended_stage_, b.data() + 12, 4);
+  }
+  if (!writer_ && scene.output.vtk_every > 0) vtk_on_ = true;
+}
+
+void RunOutput::open_files(const Scene& scene, bool resumed, const std::string& resume_record) {
   fs::create_directories(dir_);
   const std::string csv = dir_ + "/series.csv", coord = dir_ + "/coordination.csv";
   const bool append = resumed && fs::exists(csv);
@@ -119,6 +143,7 @@ RunOutput::RunOutput(const Scene& scene, std::string dir, bool resumed, bool pro
     o.append = resumed;
     vtk_ = std::make_unique<VtkSeries>(dir_ + "/vtk", "", o);
     if (resumed && rec.vtk_frames >= 0) vtk_->truncate(static_cast<std::size_t>(rec.vtk_frames));
+    vtk_on_ = true;
   }
 }
 
@@ -161,7 +186,7 @@ std::string RunOutput::csv_row(const World& w, int stage, const std::vector<Effe
   std::ostringstream o;
   o << std::setprecision(10) << w.time << "," << w.step_count << "," << stage << "," << kt << "," << kr << "," << kt + kr
     << "," << pot << "," << el << "," << kt + kr + pot << "," << w.mean_coordination() << "," << w.void_ratio() << ","
-    << bed_measure(w).void_ratio << "," << w.stats.touching_pairs << "," << w.stats.wall_contacts << "," << pr << "," << q;
+    << bed_measure(w).void_ratio << "," << w.total(w.stats.touching_pairs) << "," << w.total(w.stats.wall_contacts) << "," << pr << "," << q;
   for (std::size_t k = 0; k < w.walls().size(); ++k) {
     const Wall& W = w.wall(k);
     if (W.kind == Wall::Kind::Mesh) {
@@ -188,14 +213,14 @@ void RunOutput::stage_started(const World& w, const Stage& s, int index) {
   // interrupted run wrote it already).
   if (scene_.sim.stage_step == 0 && index != ended_stage_) {
     write_row(w, index);
-    if (vtk_) write_vtk(w);
+    if (vtk_on_) write_vtk(w);
   }
 }
 
 void RunOutput::stepped(const World& w, const Stage&, int index, std::int64_t stage_step) {
   const OutputOptions& o = scene_.output;
   if (o.csv_every > 0 && w.step_count % o.csv_every == 0) write_row(w, index);
-  if (vtk_ && w.step_count % o.vtk_every == 0) write_vtk(w);
+  if (vtk_on_ && w.step_count % o.vtk_every == 0) write_vtk(w);
   if (o.checkpoint_every > 0 && w.step_count % o.checkpoint_every == 0) checkpoint(scene_.sim, false);
   if (bar_) bar_->update(static_cast<std::uint64_t>(stage_step));
 }
@@ -217,17 +242,26 @@ void RunOutput::stage_ended(const World& w, const Stage& s, int index, const std
   // and an uninterrupted run has no row here.
   if (interrupted) checkpoint(scene_.sim, false);
   write_row(w, index);  // flushed there
-  if (vtk_) write_vtk(w);
-  log_ << "stage " << index << " '" << s.name << "' ends at step " << w.step_count << ", t = " << w.time
-       << " (stop: " << why << "), coordination " << w.mean_coordination() << ", void ratio " << w.void_ratio()
-       << ", bed void ratio " << bed_measure(w).void_ratio;
-  for (const Effect* e : fx_)
-    if (auto st = e->status(w); !st.empty()) log_ << ", " << st;
-  log_ << "\n";
-  log_.flush();
+  if (vtk_on_) write_vtk(w);
+  {
+    // Measured by every rank (collectives), written by rank 0.
+    std::ostringstream line;
+    line << "stage " << index << " '" << s.name << "' ends at step " << w.step_count << ", t = " << w.time
+         << " (stop: " << why << "), coordination " << w.mean_coordination() << ", void ratio " << w.void_ratio()
+         << ", bed void ratio " << bed_measure(w).void_ratio;
+    for (const Effect* e : fx_)
+      if (auto st = e->status(w); !st.empty()) line << ", " << st;
+    log_ << line.str() << "\n";
+    log_.flush();
+  }
   if (interrupted) return;
-  // Coordination histogram (paper Fig. 21D), appended per stage.
-  const auto z = w.coordination();
+  // Coordination histogram (paper Fig. 21D), appended per stage: of the whole world.
+  const World whole = w.gathered();
+  if (!writer_) {
+    checkpoint(scene_.sim, true);
+    return;
+  }
+  const auto z = whole.coordination();
   std::map<int, int> hist;
   for (int c : z) ++hist[c];
   const std::string path = dir_ + "/coordination.csv";
@@ -253,8 +287,9 @@ void RunOutput::note(const std::string& line) {
 void RunOutput::write_row(const World& w, int index) {
   if (w.step_count == last_row_step_ && index == last_row_stage_) return;
   // Flushed per row (one write per csv_every steps), as triaxial.csv is: a long run's
-  // progress shows in the file, not only at the next checkpoint.
-  csv_ << csv_row(w, index, fx_) << "\n" << std::flush;
+  // progress shows in the file, not only at the next checkpoint. Every rank measures.
+  const std::string row = csv_row(w, index, fx_);
+  if (writer_) csv_ << row << "\n" << std::flush;
   ++csv_rows_;
   last_row_step_ = w.step_count;
   last_row_stage_ = index;
@@ -271,7 +306,12 @@ void RunOutput::checkpoint(const Simulation& sim, bool stage_end) {
   ++checkpoints_;
 }
 
-void RunOutput::write_vtk(const World& w) {
+void RunOutput::write_vtk(const World& wr) {
+  // The whole world in id order (World::gathered): the same frames from any number of ranks
+  // and from a resumed run; every rank gathers, rank 0 writes.
+  const World whole = wr.gathered();
+  if (!writer_) return;
+  const World& w = whole;
   // One frame per time: a stage end on a vtk_every step, and the next stage's start, show
   // the same state.
   if (vtk_->frames() > 0 && vtk_->last_time() == w.time) return;

@@ -53,6 +53,11 @@ class RunOutput : public Observer {
   const Scene& scene_;
   std::string dir_;
   bool progress_;
+  // Rank 0 of a decomposed run, or the only process, writes the files; the other ranks take
+  // part in the same measurements and gatherings (collectives) and write nothing.
+  bool writer_ = true;
+  bool vtk_on_ = false;  // frames are written (vtk_: rank 0's writer)
+  void open_files(const Scene& scene, bool resumed, const std::string& resume_record);
   std::ofstream csv_, log_;
   std::unique_ptr<ProgressBar> bar_;
   std::unique_ptr<VtkSeries> vtk_;

@@ -85,9 +85,14 @@ class TargetVoidRatio final : public Effect {
   void attach(World& w) override {
     mats_.clear();
     for (const std::string& m : o_.materials) mats_.push_back(w.materials.find(m));
-    if (mats_.empty())
-      for (std::uint32_t m : w.particles().material)
-        if (std::find(mats_.begin(), mats_.end(), static_cast<int>(m)) == mats_.end()) mats_.push_back(static_cast<int>(m));
+    if (mats_.empty()) {
+      // The materials of the grains, of every rank's.
+      std::vector<double> used(w.materials.materials.size(), 0.0);
+      for (std::size_t k = 0; k < w.owned(); ++k) used[w.particles().material[k]] = 1;
+      w.max_over_ranks(used.data(), static_cast<int>(used.size()));
+      for (std::size_t m = 0; m < used.size(); ++m)
+        if (used[m] > 0) mats_.push_back(static_cast<int>(m));
+    }
     double mu = 0;
     for (int m : mats_) mu = std::max(mu, w.materials.materials[m].friction);
     s_ = State{};
