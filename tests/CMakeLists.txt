@@ -74,4 +74,20 @@ if(TARGET grains AND GRAINS_MPI_FOUND)
   grains_mpi_test(NAME mpi_grains_starts NP 2 COMMAND $<TARGET_FILE:grains> --version TIMEOUT 60
                   PASS_REGULAR_EXPRESSION "grains [0-9.]+[^\n]*\n[^\n]*grains [0-9.]+")
   set_tests_properties(mpi_grains_starts PROPERTIES ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=unset:;GOMP_SPINCOUNT=unset:")
+  # grains run on 1, 2 and 3 ranks: every output file byte for byte, and a run interrupted at
+  # 3 ranks resumed at 2 (tests/mpi/runs_agree.sh). A short servo triaxial (plane walls), and
+  # the turning drum (a mesh wall) with VTK frames.
+  set(agree ${CMAKE_CURRENT_SOURCE_DIR}/mpi/runs_agree.sh)
+  set(scenes ${PROJECT_SOURCE_DIR}/data/scenes)
+  add_test(NAME mpi_run_triaxial_agrees
+           COMMAND bash ${agree} $<TARGET_FILE:grains> ${CMAKE_BINARY_DIR}/test_output/mpi/triaxial
+                   ${scenes}/triaxial_poly_reduced.toml --set particles[0].count=150 --set stages[0].stop.steps=1000
+                   --set stages[1].stop.steps=1500 --set stages[2].stop.steps=1500)
+  add_test(NAME mpi_run_drum_agrees
+           COMMAND bash ${agree} $<TARGET_FILE:grains> ${CMAKE_BINARY_DIR}/test_output/mpi/drum ${scenes}/drum_stl.toml
+                   --set particles[0].count=60 --set particles[1].count=30 --set stages[0].stop.steps=3000
+                   --set output.vtk_every=500)
+  set_tests_properties(mpi_run_triaxial_agrees mpi_run_drum_agrees PROPERTIES
+    LABELS mpi PROCESSORS 2 TIMEOUT 300
+    ENVIRONMENT "${GRAINS_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE};OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
 endif()

@@ -39,16 +39,21 @@ struct RunArgs {
 void run(const RunArgs& a) {
   if (a.threads < 0) throw Exit(BadInput, "--threads " + std::to_string(a.threads) + ": must be >= 1");
   if (a.threads > 0) omp_set_num_threads(a.threads);
+  // Under mpirun every rank reads the same scene (and checkpoint), then keeps its part;
+  // rank 0 prints and writes.
+  dem::Comm& comm = dem::process_comm();
+  const bool root = comm.rank() == 0;
   dem::Scene scene;
   try {
     scene = dem::load_scene(a.scene, a.set);
   } catch (const dem::SceneError& e) {
-    throw Exit(BadInput, e.what());
+    throw Exit(BadInput, e.what(), true);  // every rank reads the same scene
   }
-  for (const auto& w : scene.warnings) std::cerr << w << "\n";
+  if (root)
+    for (const auto& w : scene.warnings) std::cerr << w << "\n";
   // Beyond the critical step itself (a `safety` above 1, or a dt past it) the run is all but
   // certain to blow up: the stability guard will stop it, but say why up front.
-  if (scene.sim.world.opt.dt > scene.critical_dt)
+  if (root && scene.sim.world.opt.dt > scene.critical_dt)
     std::cerr << a.scene << ": warning: the time step dt = " << scene.sim.world.opt.dt << " s is "
               << scene.sim.world.opt.dt / scene.critical_dt << " x the critical step " << scene.critical_dt
               << " s (a [time] safety above 1, or a dt beyond it): the run will most likely go unstable\n";
@@ -63,15 +68,14 @@ void run(const RunArgs& a) {
       std::vector<std::string> notes;
       dem::load_checkpoint(a.resume, sim, scene.hash, &outputs_record, &notes,
                            a.numerics == "scene" ? dem::ResumeNumerics::Scene : dem::ResumeNumerics::Run);
-      for (const auto& n : notes) std::cerr << n << "\n";
+      if (root)
+        for (const auto& n : notes) std::cerr << n << "\n";
     } catch (const dem::CheckpointError& e) {
-      throw Exit(BadInput, e.what());
+      throw Exit(BadInput, e.what(), true);
     }
   }
   // Under mpirun: every rank read the same scene (and checkpoint); now each keeps its part.
-  dem::Comm& comm = dem::process_comm();
   if (comm.size() > 1) sim.world.distribute(comm);
-  const bool root = comm.rank() == 0;
   sim.world.profile.enabled = a.profile;
   sim.guard.sync = scene.output.checkpoint_every;
   sim.guard.enabled = !a.no_guard;
@@ -108,7 +112,8 @@ void run(const RunArgs& a) {
     const std::string good = out.checkpoints_written() > 0 ? out.checkpoint_path() : a.resume;
     throw Exit(Unstable, std::string(e.what()) + (good.empty() ? "; this run wrote no checkpoint"
                                                                : "; the last checkpoint, " + good +
-                                                                     ", holds the last state that passed the guard"));
+                                                                     ", holds the last state that passed the guard"),
+               true);  // the guard's finding is every rank's (Simulation::check_stability)
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   g_stop = nullptr;
@@ -119,8 +124,8 @@ void run(const RunArgs& a) {
   std::vector<std::vector<char>> shares;
   {
     const dem::World::DomainShare s = w.domain_share();
-    const double mine[6] = {double(s.grains), double(s.ghosts), double(s.migrated), s.exchange_seconds, secs,
-                            double(comm.stats().bytes)};
+    const double mine[7] = {double(s.grains), double(s.ghosts), double(s.migrated), s.exchange_seconds, secs,
+                            double(comm.stats().bytes), double(comm.stats().messages)};
     std::vector<char> b(sizeof mine);
     std::memcpy(b.data(), mine, sizeof mine);
     comm.allgather(b, shares);
@@ -135,12 +140,13 @@ void run(const RunArgs& a) {
   if (comm.size() > 1)
     for (int r = 0; r < comm.size(); ++r) {
       cout << std::fixed;
-      double v[6];
+      double v[7];
       std::memcpy(v, shares[static_cast<std::size_t>(r)].data(), sizeof v);
       cout << "  rank " << r << ": " << static_cast<long long>(v[0]) << " grains (" << std::setprecision(1)
            << 100.0 * v[0] / std::max<double>(1.0, double(grains_total)) << " %), " << static_cast<long long>(v[1])
            << " ghosts, " << static_cast<long long>(v[2]) << " migrations, " << std::setprecision(2) << v[3] << " s of "
-           << v[4] << " s in exchanges, " << std::scientific << std::setprecision(3) << v[5] << " bytes sent" << std::fixed << "\n";
+           << v[4] << " s in exchanges, " << std::scientific << std::setprecision(3) << v[5] << " bytes in "
+           << static_cast<long long>(v[6]) << " messages sent" << std::fixed << "\n";
     }
   const dem::BedMeasure bed = dem::bed_measure(w);
   cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()
@@ -185,8 +191,8 @@ void run(const RunArgs& a) {
   cout << "outputs in " << std::filesystem::absolute(dir).lexically_normal().string()
             << " (series.csv, coordination.csv, log.txt, checkpoint.bin" << (scene.output.vtk_every > 0 ? ", vtk/" : "")
             << ")\n";
-  if (sim.stop_requested) throw Exit(PartialFailure, "interrupted; resume with --resume " + out.checkpoint_path());
   if (root) std::cout << cout.str() << std::flush;
+  if (sim.stop_requested) throw Exit(PartialFailure, "interrupted; resume with --resume " + out.checkpoint_path(), true);
 }
 
 void setup(CLI::App& app) {

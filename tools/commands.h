@@ -21,7 +21,10 @@ enum ExitCode : int { Ok = 0, Failure = 1, BadInput = 2, PartialFailure = 3, Uns
 // on stderr, prefixed with "grains <subcommand>: ".
 struct Exit : std::runtime_error {
   int code;
-  Exit(int c, const std::string& msg) : std::runtime_error(msg), code(c) {}
+  // Every rank of an mpirun ends so, at the same point (a scene error, an interrupted or
+  // unstable run): rank 0 says why and all end cleanly, instead of one rank's failure.
+  bool everywhere = false;
+  Exit(int c, const std::string& msg, bool all_ranks = false) : std::runtime_error(msg), code(c), everywhere(all_ranks) {}
 };
 
 using Setup = std::function<void(CLI::App&)>;

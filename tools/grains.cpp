@@ -96,8 +96,8 @@ int main(int argc, char** argv) {
     std::cerr << "grains" << (current.empty() ? "" : " " + current) << ": " << e.what() << "\n";
     return parallel.done(BadInput, true);
   } catch (const Exit& e) {
-    std::cerr << "grains " << current << ": " << e.what() << "\n";
-    return parallel.done(e.code);
+    if (!e.everywhere || grains::dem::process_comm().rank() == 0) std::cerr << "grains " << current << ": " << e.what() << "\n";
+    return parallel.done(e.code, e.everywhere);
   } catch (const grains::ShapeError& e) {
     std::cerr << "grains " << current << ": " << e.what() << "\n";
     return parallel.done(BadInput);

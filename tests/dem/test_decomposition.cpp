@@ -6,7 +6,10 @@
 
 #include <filesystem>
 #include <cstdio>
+#include <array>
+#include <cmath>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -149,4 +152,108 @@ TEST(Decomposition, CheckpointAtThreeRanksResumesAtTwoAsTheUninterruptedRun) {
   Record tail;
   tail.rows.assign(one.rows.end() - static_cast<std::ptrdiff_t>(resumed.rows.size()), one.rows.end());
   expect_same(tail, resumed, "3 -> 2 ranks");
+}
+
+namespace {
+// A gas: spheres and poly-superellipsoids thrown in every direction in a closed box without
+// gravity, so that grains cross every face of every rank's domain.
+std::string gas_scene(int seed) {
+  return R"([domain]
+min = [0, 0, 0]
+max = [0.2, 0.2, 0.2]
+[time]
+dt = 5e-5
+[[materials]]
+name = "g"
+kn = 1e5
+kt = 7e4
+friction = 0.3
+restitution = 0.8
+[[walls]]
+type = "box"
+min = [0, 0, 0]
+max = [0.2, 0.2, 0.2]
+[[particles]]
+count = 40
+placement = "random"
+seed = )" + std::to_string(seed) + R"(
+orientation = "random"
+region = { min = [0.01, 0.01, 0.01], max = [0.19, 0.19, 0.19] }
+shape = { kind = "poly_superellipsoid", e1 = [0.5, 1.5], e2 = [0.5, 1.5], lx = 0.012, ly = [0.006, 0.012], lz = [0.006, 0.012], ex = [0.3, 0.7], ey = [0.3, 0.7], ez = [0.3, 0.7] }
+[[particles]]
+count = 40
+placement = "random"
+seed = )" + std::to_string(seed + 1) + R"(
+region = { min = [0.01, 0.01, 0.01], max = [0.19, 0.19, 0.19] }
+shape = { kind = "sphere", radius = [0.005, 0.01] }
+)";
+}
+
+// Gives every grain a random velocity of up to `speed` (m/s) in each component, the same on
+// every rank (by id).
+void throw_grains(World& w, double speed) {
+  for (std::size_t k = 0; k < w.particles().size(); ++k) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(w.particles().id[k]) * 7919u + 13u);
+    std::uniform_real_distribution<double> u(-speed, speed);
+    w.particles().v[k] = Vec3(u(rng), u(rng), u(rng));
+  }
+}
+
+// The gas on `ranks` ranks: rank 0's record, and every rank's box and the migrations out
+// through each of its faces.
+struct GasRun {
+  Record record;
+  std::vector<World::DomainShare> shares;
+};
+GasRun run_gas(const std::string& text, int ranks) {
+  GasRun out;
+  out.shares.resize(static_cast<std::size_t>(ranks));
+  auto body = [&](Comm* c) {
+    Scene sc = load_scene_text(text + "[[stages]]\nstop = { steps = 4000 }\n", "gas.toml", ".");
+    throw_grains(sc.sim.world, 2.0);
+    sc.sim.forces_ready = false;  // the thrown velocities enter the first force evaluation
+    if (c) sc.sim.world.distribute(*c);
+    Record r(100);
+    sc.sim.run(&r);
+    if (c) out.shares[static_cast<std::size_t>(c->rank())] = sc.sim.world.domain_share();
+    if (!c || c->rank() == 0) out.record = std::move(r);
+  };
+  if (ranks == 1) body(nullptr);
+  else testdem::run_ranks(ranks, [&](Comm& c) { body(&c); });
+  return out;
+}
+}  // namespace
+
+TEST(Decomposition, GrainsMigrateAcrossEveryFaceOfEveryDomain) {
+  const std::string text = gas_scene(3);
+  const GasRun one = run_gas(text, 1);
+  const GasRun eight = run_gas(text, 8);  // cuts along x, y and z
+  expect_same(one.record, eight.record, "8 ranks");
+  int finite_faces = 0;
+  for (std::size_t r = 0; r < eight.shares.size(); ++r) {
+    const World::DomainShare& s = eight.shares[r];
+    for (int f = 0; f < 6; ++f) {
+      const double bound = f % 2 ? s.box_hi[f / 2] : s.box_lo[f / 2];
+      if (!std::isfinite(bound)) continue;  // the outer faces reach to infinity
+      ++finite_faces;
+      EXPECT_GT(s.crossed[static_cast<std::size_t>(f)], 0) << "rank " << r << " face " << f;
+    }
+  }
+  EXPECT_GE(finite_faces, 24);  // 8 boxes of a 2 x 2 x 2 split: 3 inner faces each
+}
+
+TEST(Decomposition, AGrainLargerThanADomainIsAGhostOfEveryRankItReaches) {
+  // One boulder (radius 0.06 in a 0.2 box) among small grains, on 6 ranks: the domains are
+  // narrower than the boulder, which each rank it reaches holds as a ghost.
+  std::string text = gas_scene(5);
+  text.insert(text.find("[[particles]]"),
+              "[[particles]]\ncount = 1\nplacement = \"random\"\nseed = 2\n"
+              "region = { min = [0.035, 0.035, 0.035], max = [0.165, 0.165, 0.165] }\n"
+              "shape = { kind = \"sphere\", radius = 0.06 }\n");
+  const GasRun one = run_gas(text, 1);
+  const GasRun six = run_gas(text, 6);
+  expect_same(one.record, six.record, "6 ranks");
+  std::int64_t ghosts = 0;
+  for (const World::DomainShare& s : six.shares) ghosts += s.ghosts;
+  EXPECT_GT(ghosts, 0);
 }

@@ -233,7 +233,6 @@ void World::spatial_sort() {
   pairs_ = std::move(sorted);
   permute_mesh_contacts(perm);
   for (Effect* e : active_effects) e->permute(perm);
-  ++stats.sorts;
 }
 
 void World::rebuild_neighbours() {
@@ -243,6 +242,7 @@ void World::rebuild_neighbours() {
   }
   if (x_at_build_.size() == p.size() && opt.sort_every > 0 && ++rebuilds_since_sort_ >= opt.sort_every) {
     rebuilds_since_sort_ = 0;
+    ++stats.sorts;  // on the schedule, whether or not it moves a grain (as a decomposed run counts)
     spatial_sort();
   }
   std::vector<std::uint32_t> ni, nj;

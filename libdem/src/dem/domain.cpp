@@ -79,17 +79,33 @@ struct GrainRows {
         },
         to, from);
   }
+  // Which optional columns the world keeps: by what it uses, the same on every rank (a
+  // store's emptiness is not: a rank without pairs or grains has empty columns).
+  struct Optional {
+    bool pair_spring, plane_spring, cache, carry;
+    bool pair(ColumnInfo::Only o) const {
+      return o == ColumnInfo::Always || (o == ColumnInfo::Friction && pair_spring) ||
+             (o == ColumnInfo::SupportCache && cache) || (o == ColumnInfo::Carry && carry);
+    }
+    bool plane(ColumnInfo::Only o) const {
+      return o == ColumnInfo::Always || (o == ColumnInfo::Friction && plane_spring) || (o == ColumnInfo::SupportCache && cache);
+    }
+  };
+  static Optional optional(const World& w) {
+    return {w.materials.any_friction, w.wall_friction(), w.uses_support_cache(), w.uses_carry()};
+  }
   // Plane rows of grain k of a store of n rows, for every wall.
-  static void put_plane(Bytes& o, const PlaneContacts& pc, std::size_t nw, std::size_t n, std::size_t k) {
-    pc.for_each_column([&](const ColumnInfo&, const auto& col) {
-      if (col.empty()) return;
-      for (std::size_t w = 0; w < nw; ++w) o.put(col[w * n + k]);
+  static void put_plane(Bytes& o, const Optional& f, const PlaneContacts& pc, std::size_t nw, std::size_t n, std::size_t k) {
+    pc.for_each_column([&](const ColumnInfo& c, const auto& col) {
+      using T = typename std::decay_t<decltype(col)>::value_type;
+      if (!f.plane(c.only)) return;
+      for (std::size_t w = 0; w < nw; ++w) o.put(w * n + k < col.size() ? col[w * n + k] : column_fill<T>());
     });
   }
-  static void get_plane(Cursor& in, PlaneContacts& pc, std::size_t nw, std::size_t n, std::size_t k) {
-    pc.for_each_column([&](const ColumnInfo&, auto& col) {
+  static void get_plane(Cursor& in, const Optional& f, PlaneContacts& pc, std::size_t nw, std::size_t n, std::size_t k) {
+    pc.for_each_column([&](const ColumnInfo& c, auto& col) {
       using T = typename std::decay_t<decltype(col)>::value_type;
-      if (col.empty()) return;
+      if (!f.plane(c.only)) return;
       for (std::size_t w = 0; w < nw; ++w) col[w * n + k] = in.get<T>();
     });
   }
@@ -106,7 +122,10 @@ struct GrainRows {
     for (std::size_t m = 0; m < mc.size(); ++m) {
       const std::size_t e = m * n + k;
       o.put(mc.count[e]);
-      for (int s = 0; s < MeshContacts::kSlots; ++s) o.put(mc.cur[e * MeshContacts::kSlots + s]);
+      // Slots beyond the count are unused (what an earlier step left there): sent as empty,
+      // so that a grain's state does not depend on its history of layouts.
+      for (int s = 0; s < MeshContacts::kSlots; ++s)
+        o.put(s < mc.count[e] ? mc.cur[e * MeshContacts::kSlots + s] : MeshContacts::Slot{});
     }
   }
   static void get_mesh(Cursor& in, MeshContacts& mc, std::size_t n, std::size_t k) {
@@ -119,9 +138,11 @@ struct GrainRows {
   static void copy_mesh(MeshContacts& to, std::size_t nt, std::size_t kt, const MeshContacts& from, std::size_t nf,
                         std::size_t kf) {
     for (std::size_t m = 0; m < to.size(); ++m) {
-      to.count[m * nt + kt] = from.count[m * nf + kf];
-      std::copy_n(from.cur.begin() + static_cast<std::ptrdiff_t>((m * nf + kf) * MeshContacts::kSlots), MeshContacts::kSlots,
-                  to.cur.begin() + static_cast<std::ptrdiff_t>((m * nt + kt) * MeshContacts::kSlots));
+      const std::uint8_t c = from.count[m * nf + kf];
+      to.count[m * nt + kt] = c;
+      for (int s = 0; s < MeshContacts::kSlots; ++s)  // the unused slots empty (put_mesh)
+        to.cur[(m * nt + kt) * MeshContacts::kSlots + static_cast<std::size_t>(s)] =
+            s < c ? from.cur[(m * nf + kf) * MeshContacts::kSlots + static_cast<std::size_t>(s)] : MeshContacts::Slot{};
     }
   }
   static void size_mesh(MeshContacts& mc, std::size_t n) {
@@ -134,23 +155,25 @@ struct GrainRows {
   // Empty stores of n rows shaped like w's (the same optional columns, the same mesh walls).
   static void make_stores(const World& w, std::size_t n, Particles& p, PlaneContacts& pc, MeshContacts& mc) {
     p.resize(n);
-    pc.reset(w.walls_.size() * n, !w.plane_contacts_.spring.empty(), !w.plane_contacts_.cache.empty());
+    const Optional f = optional(w);
+    pc.reset(w.walls_.size() * n, f.plane_spring, f.cache);
     mc.wall = w.mesh_contacts_.wall;
     mc.dropped = w.mesh_contacts_.dropped;
     size_mesh(mc, n);
   }
   // A pair's state (every column but i, j), with its grains' ids first.
-  static void put_pair(Bytes& o, const PairStore& s, std::size_t k, std::int64_t id_i, std::int64_t id_j) {
+  static void put_pair(Bytes& o, const Optional& f, const PairStore& s, std::size_t k, std::int64_t id_i, std::int64_t id_j) {
     o.put(id_i);
     o.put(id_j);
     s.for_each_column([&](const ColumnInfo& c, const auto& col) {
-      if (!c.key && !col.empty()) o.put(col[k]);
+      using T = typename std::decay_t<decltype(col)>::value_type;
+      if (!c.key && f.pair(c.only)) o.put(k < col.size() ? col[k] : column_fill<T>());
     });
   }
-  static void get_pair(Cursor& in, PairStore& s, std::size_t k) {
+  static void get_pair(Cursor& in, const Optional& f, PairStore& s, std::size_t k) {
     s.for_each_column([&](const ColumnInfo& c, auto& col) {
       using T = typename std::decay_t<decltype(col)>::value_type;
-      if (!c.key && !col.empty()) col[k] = in.get<T>();
+      if (!c.key && f.pair(c.only)) col[k] = in.get<T>();
     });
   }
 };
@@ -310,6 +333,16 @@ void Decomposition::distribute(World& w) {
       for (std::uint32_t k : ghosts_of[static_cast<std::size_t>(r)])
         if (own[k] == me) send_rows[static_cast<std::size_t>(r)].push_back(local_of[k]);
   w.keep_rows(rows, n_own);
+  // The counters a run carries (a resumed run brings the whole run's) are sums over the
+  // ranks' grains and pairs: rank 0 keeps what came before, the others count from zero.
+  if (me != 0) {
+    StepStats& s = w.stats;
+    s.touching_pairs = s.wall_contacts = s.narrow_calls = s.support_calls = s.reused_supports = 0;
+    s.total_narrow_calls = s.total_support_calls = s.total_touching = s.total_reused = 0;
+    CarryStats& c = w.carry;
+    c.carried = c.checks = c.over = c.apart = 0;
+    c.depth_sum = 0;
+  }
 }
 
 void Decomposition::exchange_ghosts(World& w) {
@@ -359,6 +392,7 @@ void Decomposition::rebuild(World& w) {
   Particles& p = w.p;
   const std::size_t n_old = p.size(), own_old = w.owned();
   const std::size_t nw = w.walls_.size();
+  const GrainRows::Optional opt = GrainRows::optional(w);
   // Rebalance when the modelled cost has drifted (or at the first rebuild after a resume).
   if (++rebuilds_since_balance >= kBalanceEvery) {
     rebuilds_since_balance = 0;
@@ -420,13 +454,17 @@ void Decomposition::rebuild(World& w) {
     }
     Bytes o{out[static_cast<std::size_t>(r)]};
     GrainRows::put_particle(o, p, k);
-    GrainRows::put_plane(o, w.plane_contacts_, nw, n_old, k);
+    GrainRows::put_plane(o, opt, w.plane_contacts_, nw, n_old, k);
     GrainRows::put_mesh(o, w.mesh_contacts_, n_old, k);
     o.put(static_cast<std::int64_t>(pairs_of[k].size()));
     for (std::uint32_t c : pairs_of[k])
-      GrainRows::put_pair(o, w.pairs_, c, p.id[w.pairs_.i[c]], p.id[w.pairs_.j[c]]);
+      GrainRows::put_pair(o, opt, w.pairs_, c, p.id[w.pairs_.i[c]], p.id[w.pairs_.j[c]]);
     ++sent_count[static_cast<std::size_t>(r)];
     ++migrated;
+    for (int a = 0; a < 3; ++a) {
+      if (p.x[k][a] < box_lo[static_cast<std::size_t>(me)][a]) ++crossed[static_cast<std::size_t>(2 * a)];
+      if (p.x[k][a] >= box_hi[static_cast<std::size_t>(me)][a]) ++crossed[static_cast<std::size_t>(2 * a + 1)];
+    }
   }
   for (int r = 0; r < R; ++r) std::memcpy(out[static_cast<std::size_t>(r)].data(), &sent_count[static_cast<std::size_t>(r)], 8);
   comm.alltoall(out, in);
@@ -445,7 +483,7 @@ void Decomposition::rebuild(World& w) {
   // The pool of pairs' state to carry on: this rank's old pairs and the arrived ones, by ids.
   PairStore pool;
   std::vector<std::uint64_t> pool_key;
-  const bool fric = !w.pairs_.spring.empty(), cache = !w.pairs_.cache.empty(), carry = !w.pairs_.carry.empty();
+  const bool fric = opt.pair_spring, cache = opt.cache, carry = opt.carry;
   std::size_t npool = w.pairs_.size();
   pool.resize(npool, fric, cache, carry);
   for (std::size_t k = 0; k < w.pairs_.size(); ++k) {
@@ -465,13 +503,13 @@ void Decomposition::rebuild(World& w) {
       const auto count = c.get<std::int64_t>();
       for (std::int64_t g = 0; g < count; ++g, ++k) {
         GrainRows::get_particle(c, np, k);
-        GrainRows::get_plane(c, pc, nw, own_new, k);
+        GrainRows::get_plane(c, opt, pc, nw, own_new, k);
         GrainRows::get_mesh(c, mc, own_new, k);
         const auto npairs = c.get<std::int64_t>();
         for (std::int64_t e = 0; e < npairs; ++e) {
           const auto a = c.get<std::int64_t>(), bb = c.get<std::int64_t>();
           pool.resize(npool + 1, fric, cache, carry);
-          GrainRows::get_pair(c, pool, npool);
+          GrainRows::get_pair(c, opt, pool, npool);
           pool_key.push_back(id_key(a, bb));
           ++npool;
         }
@@ -562,13 +600,14 @@ World Decomposition::gather(const World& w) const {
   // pairs of which they are grain i, to rank 0.
   const int R = ranks();
   const std::size_t own = w.owned(), n = w.p.size(), nw = w.walls_.size();
+  const GrainRows::Optional opt = GrainRows::optional(w);
   std::vector<std::vector<char>> to(static_cast<std::size_t>(R)), recv;  // all to rank 0
   {
     Bytes o{to[0]};
     o.put(static_cast<std::int64_t>(own));
     for (std::size_t k = 0; k < own; ++k) {
       GrainRows::put_particle(o, w.p, k);
-      GrainRows::put_plane(o, w.plane_contacts_, nw, n, k);
+      GrainRows::put_plane(o, opt, w.plane_contacts_, nw, n, k);
       GrainRows::put_mesh(o, w.mesh_contacts_, n, k);
       o.put(k < w.x_at_build_.size() ? w.x_at_build_[k] : Vec3(Vec3::Zero()));
       o.put(k < w.radius_at_build_.size() ? w.radius_at_build_[k] : 0.0);
@@ -577,7 +616,7 @@ World Decomposition::gather(const World& w) const {
     for (std::size_t k = 0; k < w.pairs_.size(); ++k) np += w.pairs_.i[k] < own;
     o.put(np);
     for (std::size_t k = 0; k < w.pairs_.size(); ++k)
-      if (w.pairs_.i[k] < own) GrainRows::put_pair(o, w.pairs_, k, w.p.id[w.pairs_.i[k]], w.p.id[w.pairs_.j[k]]);
+      if (w.pairs_.i[k] < own) GrainRows::put_pair(o, opt, w.pairs_, k, w.p.id[w.pairs_.i[k]], w.p.id[w.pairs_.j[k]]);
     // The counters each rank keeps of its own grains and pairs.
     o.put(w.stats);
     o.put(w.carry);
@@ -612,7 +651,7 @@ World Decomposition::gather(const World& w) const {
   std::vector<Vec3> xb(total);
   std::vector<double> rb(total);
   PairStore pairs;
-  const bool fric = !w.pairs_.spring.empty(), cache = !w.pairs_.cache.empty(), carry = !w.pairs_.carry.empty();
+  const bool fric = opt.pair_spring, cache = opt.cache, carry = opt.carry;
   std::vector<std::pair<std::int64_t, std::int64_t>> pair_ids;
   StepStats stats{};
   CarryStats cs{};
@@ -622,7 +661,7 @@ World Decomposition::gather(const World& w) const {
     const auto count = c.get<std::int64_t>();
     for (std::int64_t e = 0; e < count; ++e, ++k) {
       GrainRows::get_particle(c, all, k);
-      GrainRows::get_plane(c, pc, nw, total, k);
+      GrainRows::get_plane(c, opt, pc, nw, total, k);
       GrainRows::get_mesh(c, mc, total, k);
       xb[k] = c.get<Vec3>();
       rb[k] = c.get<double>();
@@ -631,7 +670,7 @@ World Decomposition::gather(const World& w) const {
     for (std::int64_t e = 0; e < np; ++e) {
       const auto a = c.get<std::int64_t>(), bb = c.get<std::int64_t>();
       pairs.resize(npairs + 1, fric, cache, carry);
-      GrainRows::get_pair(c, pairs, npairs++);
+      GrainRows::get_pair(c, opt, pairs, npairs++);
       pair_ids.emplace_back(a, bb);
     }
     const StepStats s = c.get<StepStats>();
@@ -656,7 +695,7 @@ World Decomposition::gather(const World& w) const {
   std::iota(perm.begin(), perm.end(), 0u);
   std::sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t b) { return all.id[a] < all.id[b]; });
   g.p.resize(total);
-  g.plane_contacts_.reset(nw * total, !pc.spring.empty(), !pc.cache.empty());
+  g.plane_contacts_.reset(nw * total, opt.plane_spring, opt.cache);
   g.mesh_contacts_.wall = mc.wall;
   g.mesh_contacts_.dropped = mc.dropped;
   GrainRows::size_mesh(g.mesh_contacts_, total);
@@ -723,6 +762,9 @@ World::DomainShare World::domain_share() const {
     s.ghost_rows_sent = dd_->ghost_rows_sent;
     s.balances = dd_->balances;
     s.exchange_seconds = dd_->seconds;
+    s.box_lo = dd_->box_lo[static_cast<std::size_t>(dd_->rank())];
+    s.box_hi = dd_->box_hi[static_cast<std::size_t>(dd_->rank())];
+    s.crossed = dd_->crossed;
   }
   return s;
 }
@@ -757,7 +799,10 @@ void World::keep_rows(const std::vector<std::uint32_t>& rows, std::size_t n_own)
   };
   std::sort(kept.begin(), kept.end(), [&](std::uint32_t a, std::uint32_t b) { return slot(a) < slot(b); });
   PairStore ps;
-  ps.resize(kept.size(), !pairs_.spring.empty(), !pairs_.cache.empty(), !pairs_.carry.empty());
+  {
+    const GrainRows::Optional f = GrainRows::optional(*this);
+    ps.resize(kept.size(), f.pair_spring, f.cache, f.carry);
+  }
   for (std::size_t e = 0; e < kept.size(); ++e) {
     ps.i[e] = local[pairs_.i[kept[e]]];
     ps.j[e] = local[pairs_.j[kept[e]]];

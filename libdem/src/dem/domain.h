@@ -13,6 +13,7 @@
 // sums) a run gives the same results on any number of ranks.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -47,6 +48,7 @@ struct Decomposition {
   static constexpr int kBalanceEvery = 10;
   // Counters for the run's summary.
   std::int64_t migrated = 0, ghost_rows_sent = 0, balances = 0;
+  std::array<std::int64_t, 6> crossed{};  // migrations out through each face (x-, x+, ...)
   double seconds = 0;  // in this rank's exchanges (waiting included)
 
   int rank() const { return comm.rank(); }

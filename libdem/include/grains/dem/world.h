@@ -300,6 +300,9 @@ class World {
   struct DomainShare {
     std::int64_t grains = 0, ghosts = 0, migrated = 0, ghost_rows_sent = 0, balances = 0;
     double exchange_seconds = 0;
+    Vec3 box_lo = Vec3::Constant(-INFINITY), box_hi = Vec3::Constant(INFINITY);  // this rank's domain now
+    // Grains that left through each face of the domain (x-, x+, y-, y+, z-, z+).
+    std::array<std::int64_t, 6> crossed{};
   };
   DomainShare domain_share() const;
 
