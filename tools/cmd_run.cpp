@@ -124,8 +124,8 @@ void run(const RunArgs& a) {
   std::vector<std::vector<char>> shares;
   {
     const dem::World::DomainShare s = w.domain_share();
-    const double mine[7] = {double(s.grains), double(s.ghosts), double(s.migrated), s.exchange_seconds, secs,
-                            double(comm.stats().bytes), double(comm.stats().messages)};
+    const double mine[8] = {double(s.grains), double(s.ghosts), double(s.migrated), s.exchange_seconds, secs,
+                            double(comm.stats().bytes), double(comm.stats().messages), double(s.balances)};
     std::vector<char> b(sizeof mine);
     std::memcpy(b.data(), mine, sizeof mine);
     comm.allgather(b, shares);
@@ -140,13 +140,14 @@ void run(const RunArgs& a) {
   if (comm.size() > 1)
     for (int r = 0; r < comm.size(); ++r) {
       cout << std::fixed;
-      double v[7];
+      double v[8];
       std::memcpy(v, shares[static_cast<std::size_t>(r)].data(), sizeof v);
       cout << "  rank " << r << ": " << static_cast<long long>(v[0]) << " grains (" << std::setprecision(1)
            << 100.0 * v[0] / std::max<double>(1.0, double(grains_total)) << " %), " << static_cast<long long>(v[1])
            << " ghosts, " << static_cast<long long>(v[2]) << " migrations, " << std::setprecision(2) << v[3] << " s of "
            << v[4] << " s in exchanges, " << std::scientific << std::setprecision(3) << v[5] << " bytes in "
-           << static_cast<long long>(v[6]) << " messages sent" << std::fixed << "\n";
+           << static_cast<long long>(v[6]) << " messages sent, " << static_cast<long long>(v[7]) << " rebalances"
+           << std::fixed << "\n";
     }
   const dem::BedMeasure bed = dem::bed_measure(w);
   cout << std::defaultfloat << "  final: t = " << w.time << ", coordination " << w.mean_coordination()

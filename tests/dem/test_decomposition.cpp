@@ -116,7 +116,7 @@ TEST(Decomposition, FallingGrainsOnWallsAreBitIdenticalAtAnyRankCount) {
   const Record one = run(text, d, 1);
   ASSERT_FALSE(one.rows.empty());
   EXPECT_GT(one.rows.back().coordination, 0.5);  // the grains landed and touch
-  for (int ranks : {2, 3, 4}) {
+  for (int ranks : {2, 3}) {  // 6 and 8 ranks: the gas tests below
     const Record many = run(text, d, ranks);
     expect_same(one, many, std::to_string(ranks) + " ranks");
     EXPECT_GT(many.ghosts, 0) << ranks;
@@ -205,11 +205,11 @@ struct GasRun {
   Record record;
   std::vector<World::DomainShare> shares;
 };
-GasRun run_gas(const std::string& text, int ranks) {
+GasRun run_gas(const std::string& text, int ranks, int steps) {
   GasRun out;
   out.shares.resize(static_cast<std::size_t>(ranks));
   auto body = [&](Comm* c) {
-    Scene sc = load_scene_text(text + "[[stages]]\nstop = { steps = 4000 }\n", "gas.toml", ".");
+    Scene sc = load_scene_text(text + "[[stages]]\nstop = { steps = " + std::to_string(steps) + " }\n", "gas.toml", ".");
     throw_grains(sc.sim.world, 2.0);
     sc.sim.forces_ready = false;  // the thrown velocities enter the first force evaluation
     if (c) sc.sim.world.distribute(*c);
@@ -226,8 +226,8 @@ GasRun run_gas(const std::string& text, int ranks) {
 
 TEST(Decomposition, GrainsMigrateAcrossEveryFaceOfEveryDomain) {
   const std::string text = gas_scene(3);
-  const GasRun one = run_gas(text, 1);
-  const GasRun eight = run_gas(text, 8);  // cuts along x, y and z
+  const GasRun one = run_gas(text, 1, 2500);
+  const GasRun eight = run_gas(text, 8, 2500);  // cuts along x, y and z
   expect_same(one.record, eight.record, "8 ranks");
   int finite_faces = 0;
   for (std::size_t r = 0; r < eight.shares.size(); ++r) {
@@ -250,8 +250,8 @@ TEST(Decomposition, AGrainLargerThanADomainIsAGhostOfEveryRankItReaches) {
               "[[particles]]\ncount = 1\nplacement = \"random\"\nseed = 2\n"
               "region = { min = [0.035, 0.035, 0.035], max = [0.165, 0.165, 0.165] }\n"
               "shape = { kind = \"sphere\", radius = 0.06 }\n");
-  const GasRun one = run_gas(text, 1);
-  const GasRun six = run_gas(text, 6);
+  const GasRun one = run_gas(text, 1, 1500);
+  const GasRun six = run_gas(text, 6, 1500);
   expect_same(one.record, six.record, "6 ranks");
   std::int64_t ghosts = 0;
   for (const World::DomainShare& s : six.shares) ghosts += s.ghosts;

@@ -1,6 +1,7 @@
 #!/bin/bash
-# runs_agree.sh GRAINS OUT SCENE [--set ...]: `grains run` of SCENE as one process and on 2
-# and 3 MPI ranks gives the same run folder, every file byte for byte; then a 3-rank run
+# runs_agree.sh GRAINS OUT SCENE [--set ...]: `grains run` of SCENE as one process, on 2 and
+# 3 MPI ranks and on 2 ranks of 2 threads gives the same run folder, every file byte for
+# byte; then a 3-rank run
 # stopped by SIGTERM mid-way (it writes its checkpoint and exits) and resumed on 2 ranks
 # ends with the same folder again. The MPI environment comes from ctest (grains_mpi_test's
 # variables); MPIEXEC is the launcher.
@@ -25,6 +26,11 @@ for np in 2 3; do
   grep -q "rank $((np - 1)):" "$OUT/np$np.txt" || fail "$np ranks: the summary names no rank $((np - 1))"
   compare "$OUT/np$np"
 done
+# Ranks x threads: 2 ranks of 2 OpenMP threads each.
+OMP_NUM_THREADS=2 "$MPIEXEC" -np 2 -x OMP_NUM_THREADS "$GRAINS" run "$SCENE" -o "$OUT/np2x2" --no-progress "$@" \
+  > "$OUT/np2x2.txt" 2>&1 || fail "2 ranks x 2 threads: $(tail -5 "$OUT/np2x2.txt")"
+grep -q "2 thread(s) x 2 MPI ranks" "$OUT/np2x2.txt" || fail "2 ranks x 2 threads: the summary does not say so"
+compare "$OUT/np2x2"
 # Interrupted at 3 ranks once a third of the rows are written, resumed at 2.
 rows=$(wc -l < "$OUT/one/series.csv")
 "$MPIEXEC" -np 3 "$GRAINS" run "$SCENE" -o "$OUT/cut" --no-progress "$@" > "$OUT/cut.txt" 2>&1 &
