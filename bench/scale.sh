@@ -89,7 +89,7 @@ callgrind)
       --callgrind-out-file="$PWD/$out.cg.%q{OMPI_COMM_WORLD_RANK}" "$GRAINS" run "$scene" --threads 1 --no-progress \
       -o "$out" --resume "$work/p$n.bin" $(sets "$n" "$steps") > "$out.log" 2>&1
   done
-  "$0" cgrows "$n" "$@" ;;
+  main cgrows "$n" "$@" ;;
 cgrows)
   # The rows of the callgrind runs already made (callgrind_annotate's inclusive costs; libmpi's
   # entry points are named PMPI_*, its MPI_* being aliases of them).

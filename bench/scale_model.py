@@ -170,6 +170,16 @@ with open(f"{res}/model_predictions.csv", "w") as f:
     for case, grains, n, work, comm, eff in out:
         f.write(f"{case},{grains:.0f},{n},{work:.6g},{comm:.6g},{eff:.4f}\n")
 
+# Where the 1e5 case on one node loses: each term of its step.
+grains, n = 1e5, 16
+npr, gr = grains / n, ghost_ratio(1e5, 16)
+imb = max(1.05, 1 + (imb16 - 1) * math.sqrt((P / 16) / npr))
+p2p = gr * npr * bpg * halo_peak * c_node + msgs16 * lat_node
+coll = colls * math.log2(n) * (lat_node + coll_bytes * c_node)
+coll_net = colls * math.log2(n) * (lat_net + coll_bytes * c_net)
+print(f"1e5 at 16 ranks, one step: ideal work {1e3 * tg * grains / n:.2f} ms x imbalance {imb:.2f} x ghosts {1 + beta * gr:.3f}; "
+      f"point-to-point {1e3 * p2p:.2f} ms, collectives {1e3 * coll:.3f} ms (at 100 Gb/s, 1.5 us: {1e3 * coll_net:.3f} ms)")
+
 # The shipped 1e5 scene's whole run at 16 ranks: 16000 steps at most (2000 + 4000 + 10000) after the setup.
 case = out[-5]
 t_step = case[3] + case[4]
