@@ -43,8 +43,9 @@ P = sum(int(r["grains"]) for r in counts[1])
 # beta: work_r / work_1 * P = owned_r + beta * ghosts_r (least squares over the ranks of N > 1).
 w1 = float(cg[1][0]["work_ir"])
 A, b = [], []
+FIT = (2, 4)  # beta from these; a callgrind run at more ranks checks it
 for n, rs in cg.items():
-    if n == 1:
+    if n not in FIT:
         continue
     share = {int(r["rank"]): r for r in counts[n]}
     for r in rs:
@@ -59,6 +60,12 @@ for n, rs in sorted(cg.items()):
     mpi = max(float(r["mpi_ir"]) / float(r["run_ir"]) for r in rs)
     print(f"  callgrind {n} ranks: work summed over ranks {tot / w1:.3f} x one rank's, most loaded rank "
           f"{mx / w1 * n:.3f} x the mean share, inside MPI at most {100 * mpi:.1f} % of a rank's loop")
+    if n > 1:
+        share = {int(r["rank"]): r for r in counts[n]}
+        model = [(int(share[int(r["rank"])]["grains"]) + beta * int(share[int(r["rank"])]["ghosts"])) / P for r in rs]
+        print(f"    the counts with beta: summed {sum(model):.3f}, most loaded {max(model) * n:.3f}"
+              + ("" if n in FIT else f" (a check: rank {n} not in the fit); instruction efficiency "
+                 f"{100 * w1 / (n * max(float(r['run_ir']) for r in rs)):.0f} %"))
 
 # Step-loop time of one rank (free host: the fastest runs), per grain-step.
 t_rows = rows("timing_2026-12-22.csv")
