@@ -64,7 +64,7 @@ for n, rs in sorted(cg.items()):
         share = {int(r["rank"]): r for r in counts[n]}
         model = [(int(share[int(r["rank"])]["grains"]) + beta * int(share[int(r["rank"])]["ghosts"])) / P for r in rs]
         print(f"    the counts with beta: summed {sum(model):.3f}, most loaded {max(model) * n:.3f}"
-              + ("" if n in FIT else f" (a check: rank {n} not in the fit); instruction efficiency "
+              + ("" if n in FIT else f" (a check: {n} ranks are not in the fit); instruction efficiency "
                  f"{100 * w1 / (n * max(float(r['run_ir']) for r in rs)):.0f} %"))
 
 # Step-loop time of one rank (free host: the fastest runs), per grain-step.
