@@ -18,7 +18,7 @@ def main():
     steps = int(re.search(r"^grains run: (\d+) steps of", text, re.M).group(1))
     share = {}
     for m in re.finditer(r"^  rank (\d+): (\d+) grains \([^)]*\), (\d+) ghosts, (\d+) migrations, ([0-9.]+) s of "
-                         r"([0-9.]+) s in exchanges, ([0-9.e+]+) bytes sent", text, re.M):
+                         r"([0-9.]+) s in exchanges, ([0-9.e+]+) bytes (?:in \d+ messages )?sent", text, re.M):
         share[int(m.group(1))] = m.groups()[1:]
     if ranks == 1:
         m = re.search(r"^grains run: \d+ steps of (\d+) particles in ([0-9.]+) s", text, re.M)

@@ -164,9 +164,13 @@ TEST(DemScene, ShippedScenesParse) {
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     if (e.path().extension() != ".toml") continue;
-    // Only parse (the full scenes are bench runs): load builds the world, no steps.
+    // Only parse (the full scenes are bench runs): load builds the world, no steps. The
+    // 1e5-grain scene's setup alone takes most of a minute (bench/scale.md): it is read with
+    // its golden grain count (tests/golden/expected), every other key as shipped.
+    std::vector<std::string> sets;
+    if (e.path().stem() == "triaxial_poly_1e5") sets.push_back("particles[0].count=300");
     EXPECT_NO_THROW({
-      Scene s = load_scene(e.path().string());
+      Scene s = load_scene(e.path().string(), sets);
       EXPECT_GT(s.sim.world.particles().size(), 0u) << e.path();
     }) << e.path();
     ++n;
