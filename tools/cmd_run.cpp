@@ -156,10 +156,22 @@ void run(const RunArgs& a) {
     cout << "bed void ratio " << bed.void_ratio << " (below its free surface at z = " << bed.surface << ")\n";
   else
     cout << "no bed (most of the floor's columns hold no grain)\n";
-  const double narrow = double(w.stats.total_narrow_calls - stats0.total_narrow_calls);
-  const double support = double(w.stats.total_support_calls - stats0.total_support_calls);
-  const double touching = double(w.stats.total_touching - stats0.total_touching);
-  const double reused = double(w.stats.total_reused - stats0.total_reused);
+  // Each rank counts its own grains' and pairs' work: the lines below are over every rank.
+  const double narrow = double(w.total(w.stats.total_narrow_calls - stats0.total_narrow_calls));
+  const double support = double(w.total(w.stats.total_support_calls - stats0.total_support_calls));
+  const double touching = double(w.total(w.stats.total_touching - stats0.total_touching));
+  const double reused = double(w.total(w.stats.total_reused - stats0.total_reused));
+  dem::CarryStats carry = w.carry;
+  carry.carried = w.total(carry.carried), carry.checks = w.total(carry.checks);
+  carry.over = w.total(carry.over), carry.apart = w.total(carry.apart);
+  {
+    double m[3] = {carry.max_angle, carry.max_depth_error, carry.max_depth_abs_error};
+    w.max_over_ranks(m, 3);
+    carry.max_angle = m[0], carry.max_depth_error = m[1], carry.max_depth_abs_error = m[2];
+    dem::ExactSum d;
+    d.add(carry.depth_sum);
+    carry.depth_sum = w.total(d);
+  }
   if (touching > 0 && narrow > 0)
     cout << "  support calls per narrow-phase call " << support / narrow << ", per touching contact per step "
               << support / touching << "\n";
@@ -169,13 +181,13 @@ void run(const RunArgs& a) {
     cout << "  shape support points reused from the pairs' caches (contact reuse_tol "
               << w.opt.detector.reuse_tol << "): " << 100.0 * reused / (2.0 * support)
               << " %; pairs solved again exactly: " << contact::counters().reuse_resolves.load() << "\n";
-  if (w.carry.carried + w.carry.checks > 0)
+  if (carry.carried + carry.checks > 0)
     cout << "  touching contacts carried between exact solves (contact carry_steps " << w.opt.carry_steps
-              << ", carry_tol " << w.opt.carry_tol << "): " << 100.0 * double(w.carry.carried) / std::max(1.0, touching)
-              << " % of contact-steps; at the " << w.carry.checks << " exact solves that ended carried stretches the normal was within "
-              << w.carry.max_angle << " rad and the depth within " << w.carry.max_depth_error << " of the exact ones ("
-              << w.carry.depth_error_of_mean_depth() << " of their mean depth), "
-              << w.carry.over << " beyond carry_tol, " << w.carry.apart << " carried overlaps that were none\n";
+              << ", carry_tol " << w.opt.carry_tol << "): " << 100.0 * double(carry.carried) / std::max(1.0, touching)
+              << " % of contact-steps; at the " << carry.checks << " exact solves that ended carried stretches the normal was within "
+              << carry.max_angle << " rad and the depth within " << carry.max_depth_error << " of the exact ones ("
+              << carry.depth_error_of_mean_depth() << " of their mean depth), "
+              << carry.over << " beyond carry_tol, " << carry.apart << " carried overlaps that were none\n";
   if (a.profile) {
     double total = 0;
     for (double s : w.profile.seconds) total += s;
