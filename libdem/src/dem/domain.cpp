@@ -743,8 +743,6 @@ void World::distribute(Comm& c) {
 World World::gathered() const {
   if (dd_) return dd_->gather(*this);
   // One rank: the same canonical world (rows in id order) as a decomposed run's.
-  Comm* none = nullptr;
-  (void)none;
   World copy = *this;
   std::vector<std::uint32_t> perm(p.size());
   std::iota(perm.begin(), perm.end(), 0u);
