@@ -19,6 +19,12 @@
 
 namespace grains::dem {
 
+// A neighbour pair's cost in the contact loop, in units of a pair whose bounding spheres are
+// apart (or whose gap is proven): a touching non-spherical pair's solve costs ~30 of them,
+// two touching spheres ~3. The thread split below weighs pairs so, and so does the domain
+// decomposition's partition (dem/domain.cpp).
+inline double pair_cost(bool touching, bool both_spheres) { return touching ? (both_spheres ? 3.0 : 30.0) : 1.0; }
+
 // Splits [0, n) into omp_get_max_threads() contiguous ranges of about equal total cost,
 // cost(k) >= 0 (a cheap estimate from last step's state): bounds gets the parts + 1 ends.
 // Allocates only when the thread count grows.

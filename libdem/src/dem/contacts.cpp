@@ -99,9 +99,8 @@ void World::contact_phase() {
   const int carry_max = opt.carry_steps;
   const double carry_tol = opt.carry_tol;
   const bool parallel = np > par_min_pairs() && omp_get_max_threads() > 1;
-  // A touching non-spherical pair's solve costs ~30 apart pairs (a distance test or a gap
-  // decrement); two touching spheres ~3. With the carry on, a touching pair is solved once
-  // per stretch and carried between: callgrind of the settled poly packing gives a carried
+  // A touching pair's cost: pair_cost (balance.h). With the carry on, a touching pair is
+  // solved once per stretch and carried between: callgrind of the settled poly packing gives a carried
   // step (the contact law with the carried points) ~25 apart pairs and a solve ~110 more,
   // so over the next steps it costs 25 + 110 / stretch a step.
   // The split is made at each neighbour rebuild and every kResplitSteps steps, not every
@@ -113,12 +112,11 @@ void World::contact_phase() {
   if (parallel && (split_rebuilds_ != stats.rebuilds || split_age_ >= kResplitSteps ||
                    pair_bounds_.size() != static_cast<std::size_t>(omp_get_max_threads()) + 1 ||
                    pair_bounds_.back() != np)) {
-    const double w_touch = all_spheres_ ? 3.0 : 30.0;
     if (carry_on)
       split_by_cost(np, [&](std::ptrdiff_t k) { return pairs_.touching[k] ? 25.0 + 110.0 / pairs_.carry[k].stretch : 1.0; },
                     &pair_bounds_);
     else
-      split_by_cost(np, [&](std::ptrdiff_t k) { return pairs_.touching[k] ? w_touch : 1.0; }, &pair_bounds_);
+      split_by_cost(np, [&](std::ptrdiff_t k) { return pair_cost(pairs_.touching[k], all_spheres_); }, &pair_bounds_);
     split_rebuilds_ = stats.rebuilds;
     split_age_ = 0;
   }

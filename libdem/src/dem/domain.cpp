@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dem/balance.h"
+
 namespace grains::dem {
 
 namespace {
@@ -265,15 +267,14 @@ void Decomposition::partition(const std::vector<Vec3>& x, const std::vector<doub
 }
 
 namespace {
-// A grain's modelled cost: its share of its pairs' (the contact loop's weights, balance.h:
-// a touching non-spherical pair costs ~30 apart ones, two touching spheres ~3), plus its own
-// integration.
+// A grain's modelled cost: its share of its pairs' (the contact loop's weights, pair_cost in
+// balance.h), plus its own integration.
 std::vector<double> grain_costs(const World& w, std::size_t n) {
   std::vector<double> c(n, 1.0);
   const PairStore& s = w.pairs();
   const Particles& p = w.particles();
   for (std::size_t k = 0; k < s.size(); ++k) {
-    const double pc = s.touching[k] ? (p.sphere[s.i[k]] && p.sphere[s.j[k]] ? 3.0 : 30.0) : 1.0;
+    const double pc = pair_cost(s.touching[k], p.sphere[s.i[k]] && p.sphere[s.j[k]]);
     if (s.i[k] < n) c[s.i[k]] += 0.5 * pc;
     if (s.j[k] < n) c[s.j[k]] += 0.5 * pc;
   }
@@ -397,12 +398,12 @@ void Decomposition::rebuild(World& w) {
   if (++rebuilds_since_balance >= kBalanceEvery) {
     rebuilds_since_balance = 0;
     const std::vector<double> cost = grain_costs(w, own_old);
-    double mine[2] = {std::accumulate(cost.begin(), cost.end(), 0.0), 0};
-    double most = mine[0];
+    const double mine = std::accumulate(cost.begin(), cost.end(), 0.0);
+    double most = mine;
     comm.max(&most, 1);
-    std::int64_t tot[1] = {static_cast<std::int64_t>(std::llround(mine[0] * 2))};  // half-units: exact
-    comm.sum(tot, 1);
-    const double mean = 0.5 * static_cast<double>(tot[0]) / R;
+    std::int64_t total = std::llround(mine * 2);  // costs are multiples of 1/2: exact in half-units
+    comm.sum(&total, 1);
+    const double mean = 0.5 * static_cast<double>(total) / R;
     if (mean > 0 && most > kImbalance * mean) {
       // Every rank's grains (position, cost, id) on every rank, in id order.
       std::vector<char> b;
@@ -694,11 +695,7 @@ World Decomposition::gather(const World& w) const {
   std::vector<std::uint32_t> perm(total);
   std::iota(perm.begin(), perm.end(), 0u);
   std::sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t b) { return all.id[a] < all.id[b]; });
-  g.p.resize(total);
-  g.plane_contacts_.reset(nw * total, opt.plane_spring, opt.cache);
-  g.mesh_contacts_.wall = mc.wall;
-  g.mesh_contacts_.dropped = mc.dropped;
-  GrainRows::size_mesh(g.mesh_contacts_, total);
+  GrainRows::make_stores(w, total, g.p, g.plane_contacts_, g.mesh_contacts_);
   g.x_at_build_.resize(total);
   g.radius_at_build_.resize(total);
   std::vector<std::uint32_t> index_of_id;  // id -> row
