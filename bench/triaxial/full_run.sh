@@ -15,6 +15,13 @@
 #   bash bench/triaxial/full_run.sh save G                      copy the run's record back (after it ended)
 #   python3 bench/triaxial/full_status.py [--parts]              where the kept runs stand, CPU left
 #
+# VARIANT=paper_void_ratios (issue 26): the same scenes with the consolidation replaced by the
+# target_void_ratio preparation at the paper's void ratio of the group (spheres 0.633,
+# ellipsoids 0.583, superellipsoids 0.481, poly 0.502; docs/triaxial.md "A chosen density"),
+# kept in bench/results/triaxial/paper_void_ratios/<G>/, run in build/paper_void_ratios/<G>/.
+# The numerical options are this build's defaults (carried contacts, carry_steps 8), where the
+# runs in full/ kept those they started with (every contact solved every step).
+#
 # G: poly | ellipsoids | superellipsoids | spheres. GRAINS: default build/bin/grains.
 # `run` works in build/full_runs/<G>/ (with FROM, created from the state committed then), one
 # thread (THREADS; results are bit-identical for any thread count), nice 19; at SECONDS it
@@ -33,13 +40,32 @@ case "$G" in poly | ellipsoids | superellipsoids | spheres) ;; *) echo "full_run
 scene="data/scenes/triaxial_$G.toml"
 keep="$ROOT/bench/results/triaxial/full/resumable/$G"
 work=${WORK:-$ROOT/build/full_runs/$G}  # WORK: another run directory of the same layout
+variant=()  # the overrides of a variant (part of the checkpoint's scene hash: every part passes them)
+case "${VARIANT:-}" in
+  "") ;;
+  paper_void_ratios)
+    # The paper's void ratio and a starting friction loose enough for it at 5000 grains
+    # (the frictionless 5000-grain consolidations: 0.642 / 0.464 / 0.447; poly 0.615 at 0.2).
+    case "$G" in
+      spheres) e=0.633 f=0.3 ;; ellipsoids) e=0.583 f=0.3 ;;
+      superellipsoids) e=0.481 f=0.2 ;; poly) e=0.502 f=0.2 ;;
+    esac
+    keep="$ROOT/bench/results/triaxial/paper_void_ratios/$G"
+    work=${WORK:-$ROOT/build/paper_void_ratios/$G}
+    variant=(--set "stages[1].effects=[{type=\"triaxial\",mode=\"isotropic\",confining=1e5},{type=\"target_void_ratio\",void_ratio=$e,friction=$f}]"
+      --set "stages[1].stop={steps=2000000,converged=true,min_steps=2000,check_every=500}") ;;
+  *) echo "full_run.sh: unknown VARIANT '$VARIANT' (paper_void_ratios)" >&2; exit 2 ;;
+esac
 files=(triaxial.csv series.csv coordination.csv log.txt)
 # The grains processes writing to $work/run (not /usr/bin/time or timeout, whose command
-# lines hold grains' arguments too).
+# lines hold grains' arguments too). Matched by command line, not by name: grains re-executes
+# itself through /proc/self/exe (to set its OpenMP environment), so its name is "exe", and a
+# binary may be a copy named otherwise.
 run_pids() {
   local p
-  for p in $(pgrep -x grains); do
-    tr '\0' ' ' < "/proc/$p/cmdline" 2> /dev/null | grep -q -- "-o $work/run " && echo "$p"
+  for p in $(pgrep -f -- "-o $work/run "); do
+    case "$(cat "/proc/$p/comm" 2> /dev/null)" in time | timeout | bash) continue ;; esac
+    tr '\0' ' ' < "/proc/$p/cmdline" 2> /dev/null | grep -q -- "run .* -o $work/run " && echo "$p"
   done
   return 0
 }
@@ -65,7 +91,7 @@ case "$cmd" in
     elif [ ! -f "$work/run/checkpoint.bin" ] && [ -f "$keep/log.txt" ]; then
       echo "full_run.sh: $G has a kept run ($keep) but no checkpoint in $work/run; checkpoints are not committed: FROM=463fb18 resumes the last committed one" >&2; exit 2
     fi
-    args=(run "$scene" -o "$work/run" --threads "$threads" --no-progress --set output.checkpoint_every=50000)
+    args=(run "$scene" -o "$work/run" --threads "$threads" --no-progress --set output.checkpoint_every=50000 "${variant[@]}")
     [ -f "$work/run/checkpoint.bin" ] && args+=(--resume "$work/run/checkpoint.bin")
     # NUMERICS=scene: this part takes the scene's numerical options as this build reads them
     # instead of the run's (grains run --numerics; later parts keep what it ran with).
