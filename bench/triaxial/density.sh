@@ -7,7 +7,10 @@
 # side by side.
 #   bash bench/triaxial/density.sh GROUP "E1 E2 ..." [OUT]
 # Env: STRAIN (0.40), FRICTION (the starting friction, 0.5), SEED (another specimen:
-# particles[0].seed; the runs are then e_<E>_seed<SEED>).
+# particles[0].seed; the runs are then e_<E>_seed<SEED>), COUNT (another number of grains in
+# the same scene: particles[0].count; the box is sized from the grains, so a larger specimen
+# has relatively fewer grains in the loose layer along the walls and reaches denser states;
+# give it its own OUT).
 # Then: python3 bench/triaxial/summary.py OUT --critical 10, gnuplot bench/triaxial/density.gp
 # (bench/triaxial.md "Loose and dense specimens at a chosen void ratio").
 set -euo pipefail
@@ -28,7 +31,7 @@ for t in $targets; do
   (
     local e=$t${SEED:+_seed$SEED}
     cmd=("$GRAINS" run "$ROOT/data/scenes/triaxial_${g}_reduced.toml" -o "$OUT/e_$e" --threads 1 --no-progress
-      ${SEED:+--set "particles[0].seed=$SEED"}
+      ${SEED:+--set "particles[0].seed=$SEED"} ${COUNT:+--set "particles[0].count=$COUNT"}
       --set "stages[1].effects=[{type=\"triaxial\",mode=\"isotropic\",confining=1e5},{type=\"target_void_ratio\",void_ratio=$t,friction=$FRICTION}]"
       --set "stages[1].stop={steps=2000000,converged=true,min_steps=2000,check_every=500}"
       --set "stages[2].effects[0].target_strain=$STRAIN" --set "stages[2].stop.time=$time"
