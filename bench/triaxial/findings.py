@@ -7,7 +7,8 @@ critical state (the last WINDOW, default 5 %, of 40 % axial strain) says "not ye
 every run it compares has reached 40 %; the others are judged on the strain the runs share.
 Every verdict is computed from the rows: a difference counts only when it exceeds the
 runs' own fluctuation over the window (the larger standard deviation of the two). "Slightly
-lower" is read as lower by at most 10 %; a peak counts once q/p has fallen 2 % below it."""
+lower" is read as lower by at most 10 %; a peak counts once q/p has fallen 2 % below it
+(a run before its peak can judge a finding only where its q/p so far already decides it)."""
 import bisect, os, statistics, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -85,13 +86,21 @@ def missing(name, groups):
 # one only once the run has softened from it (q/p now below it by more than 2 %).
 peaks = {g: peak(runs[g])["q_over_p"] for g in HAVE}
 passed = {g: runs[g][-1]["q_over_p"] < 0.98 * peaks[g] for g in HAVE}
-if all(passed.values()):
-    top = max(peaks, key=peaks.get)
-    verdict = "holds" if top == "superellipsoids" else f"does not hold ({top} strongest)"
-    if len(HAVE) < len(GROUPS):
-        verdict += " among " + ", ".join(HAVE)
+# A run that has not passed its peak can still rise: the superellipsoids are strongest once
+# every other group passed a peak below their highest q/p so far, and are not once a group's
+# q/p so far exceeds a peak they have passed.
+top = max(peaks, key=peaks.get)
+others = [g for g in HAVE if g != "superellipsoids"]
+if "superellipsoids" not in runs:
+    verdict = "no specimen of superellipsoids"
+elif top == "superellipsoids" and all(passed[g] for g in others):
+    verdict = "holds"
+elif top != "superellipsoids" and passed["superellipsoids"]:
+    verdict = f"does not hold ({top} strongest)"
 else:
     verdict = "not yet: no peak passed in " + ", ".join(g for g in HAVE if not passed[g])
+if len(HAVE) < len(GROUPS) and verdict.startswith(("holds", "does")):
+    verdict += " among " + ", ".join(HAVE)
 rows.append(("Superellipsoids strongest at peak", f"peak q/p: {order(peaks)}", verdict))
 if missing("Poly's peak slightly lower than the superellipsoids'", ["poly", "superellipsoids"]):
     pass
