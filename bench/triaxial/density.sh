@@ -16,6 +16,7 @@
 set -euo pipefail
 main() {
 HERE=$(cd "$(dirname "$0")" && pwd)
+source "$HERE/target_sets.sh"
 ROOT=$(cd "$HERE/../.." && pwd)
 GRAINS=${GRAINS:-$ROOT/build/bin/grains}
 g=$1
@@ -30,10 +31,10 @@ time=$(awk -v s="$STRAIN" 'BEGIN{print s / 0.01 * 1.02}')
 for t in $targets; do
   (
     local e=$t${SEED:+_seed$SEED}
+    target_sets "$t" "$FRICTION"
     cmd=("$GRAINS" run "$ROOT/data/scenes/triaxial_${g}_reduced.toml" -o "$OUT/e_$e" --threads 1 --no-progress
       ${SEED:+--set "particles[0].seed=$SEED"} ${COUNT:+--set "particles[0].count=$COUNT"}
-      --set "stages[1].effects=[{type=\"triaxial\",mode=\"isotropic\",confining=1e5},{type=\"target_void_ratio\",void_ratio=$t,friction=$FRICTION}]"
-      --set "stages[1].stop={steps=2000000,converged=true,min_steps=2000,check_every=500}"
+      "${target_sets_args[@]}"
       --set "stages[2].effects[0].target_strain=$STRAIN" --set "stages[2].stop.time=$time"
       --set "stages[2].effects[1].every=1000" --set "output.csv_every=2000" --set "output.checkpoint_every=0")
     echo "${cmd[*]}" > "$OUT/e_$e.command"

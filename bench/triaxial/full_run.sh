@@ -52,8 +52,9 @@ case "${VARIANT:-}" in
     esac
     keep="$ROOT/bench/results/triaxial/paper_void_ratios/$G"
     work=${WORK:-$ROOT/build/paper_void_ratios/$G}
-    variant=(--set "stages[1].effects=[{type=\"triaxial\",mode=\"isotropic\",confining=1e5},{type=\"target_void_ratio\",void_ratio=$e,friction=$f}]"
-      --set "stages[1].stop={steps=2000000,converged=true,min_steps=2000,check_every=500}") ;;
+    source "$ROOT/bench/triaxial/target_sets.sh"
+    target_sets "$e" "$f"
+    variant=("${target_sets_args[@]}") ;;
   *) echo "full_run.sh: unknown VARIANT '$VARIANT' (paper_void_ratios)" >&2; exit 2 ;;
 esac
 files=(triaxial.csv series.csv coordination.csv log.txt)
