@@ -21,7 +21,12 @@ args = sys.argv[1:]
 window = 0.05
 if "--window" in args:
     i = args.index("--window")
-    window = float(args[i + 1]) / 100
+    try:
+        window = float(args[i + 1]) / 100
+    except (IndexError, ValueError):
+        sys.exit(f"findings.py: --window wants a percentage of axial strain, not '{' '.join(args[i + 1:i + 2])}'")
+    if not 0 < window <= END:
+        sys.exit(f"findings.py: --window {100*window:g}: must lie in (0, {100*END:g}] %")
     del args[i:i + 2]
 if len(args) != 4:
     sys.exit(__doc__)
